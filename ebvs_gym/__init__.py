@@ -1,0 +1,21 @@
+"""ebvs-gym: event-based visual servoing in MuJoCo.
+
+The data path, one sub-package per stage::
+
+    sim/         MuJoCo scene: UR10, flange camera, suction cups, table, prism objects
+    camera/      frames rendered through EGL -> event camera model -> events
+    events.py    the event dtype and event files
+    perception/  SAE + corner detector, SACE heat-map + tracking, SAVE (numpy/numba/OpenCV)
+    envs/        Gymnasium environments joining the stages
+
+Importing the package sets ``MUJOCO_GL=egl`` when unset (headless rendering); see
+:func:`ebvs_gym.gl.check_gl_backend` for what happens when mujoco was imported first.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+__version__ = "0.1.0"
