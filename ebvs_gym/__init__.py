@@ -19,3 +19,21 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
+
+ENV_IDS = ("ebvs_gym/EBVSPick-v0", "ebvs_gym/EBVSReach-v0")
+
+
+def register_envs() -> None:
+    """Register the environment ids with Gymnasium (idempotent; runs on import)."""
+    import gymnasium as gym
+
+    specs = {
+        "ebvs_gym/EBVSPick-v0": ("ebvs_gym.envs.pick:EBVSPickEnv", 1500),  # 30 s at 20 ms
+        "ebvs_gym/EBVSReach-v0": ("ebvs_gym.envs.reach:EBVSReachEnv", 750),  # 15 s
+    }
+    for env_id, (entry_point, max_steps) in specs.items():
+        if env_id not in gym.registry:
+            gym.register(env_id, entry_point=entry_point, max_episode_steps=max_steps)
+
+
+register_envs()

@@ -1,0 +1,31 @@
+"""The camera stage: frames rendered from MuJoCo, the event camera model, adaptive sampling.
+
+- :class:`FrameRenderer`: grayscale linear-intensity frames from a MuJoCo camera (EGL).
+- :class:`EventSimulator` with :class:`DVSConfig`: frames in, DVS events out.
+- :mod:`ebvs_gym.camera.sampling` with :class:`SamplingConfig`: when to render the frames.
+"""
+
+from __future__ import annotations
+
+from ebvs_gym.camera.config import DVSConfig, SamplingConfig
+from ebvs_gym.camera.dvs import EventSimulator, EventSimulatorStats, log_response
+from ebvs_gym.camera.frames import FrameRenderer
+from ebvs_gym.camera.sampling import (
+    frames_for_interval,
+    image_motion_bound_px_per_s,
+    log_change_exceeds,
+    max_log_rate_per_s,
+)
+
+__all__ = [
+    "DVSConfig",
+    "EventSimulator",
+    "EventSimulatorStats",
+    "FrameRenderer",
+    "SamplingConfig",
+    "frames_for_interval",
+    "image_motion_bound_px_per_s",
+    "log_change_exceeds",
+    "log_response",
+    "max_log_rate_per_s",
+]

@@ -1,0 +1,207 @@
+"""Grayscale linear-intensity frames from a MuJoCo camera, rendered offscreen through EGL.
+
+The GL context is created on the first render, not at construction (Gymnasium's
+AsyncVectorEnv builds a throw-away env in the parent before it forks, and no GL state may
+cross a fork), and freed by :meth:`FrameRenderer.close`.
+
+The renderer talks to MuJoCo's low-level API (one ``MjvScene``/``MjrContext`` reused,
+``mjr_readPixels`` into a preallocated buffer), which is a little faster than
+``mujoco.Renderer`` and allocates nothing per frame. Multisampling is the model's
+``visual/quality/offsamples`` (4 by default: the sub-pixel edge ramps that event timing needs);
+the offscreen buffer, ``visual/global/offwidth`` x ``offheight``, should equal the sensor size,
+since its whole area is resolved on every read.
+
+MuJoCo's fixed-function lighting writes linear values without gamma encoding, so the 8-bit
+framebuffer divided by 255 is taken as linear intensity.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable
+from types import TracebackType
+
+import cv2
+import mujoco
+import numpy as np
+
+from ebvs_gym.gl import check_gl_backend
+
+__all__ = ["FrameRenderer"]
+
+
+class FrameRenderer:
+    """Renders a named MuJoCo camera to grayscale frames (and RGB images for videos).
+
+    Args:
+        model: the MuJoCo model; its offscreen buffer must hold ``width`` x ``height``.
+        data: the MuJoCo data whose state is rendered (read at each render).
+        camera: the name of a camera of ``model``.
+        width: image width in pixels.
+        height: image height in pixels.
+        shadows: render shadows; off by default (about 30x the cost on Mesa's CPU renderer,
+            and a moving shadow is a moving edge). Planar reflections are always off, and
+            sites (markers, not matter) are not drawn.
+        mesh_versions: for a model whose mesh vertices change at run time (the scene's prisms
+            are rescaled in place), a callable returning a version count per mesh id; meshes
+            whose count changed are re-uploaded before the next render.
+
+    Raises:
+        ValueError: no camera of that name, a size that is not positive, or an offscreen
+            buffer smaller than the image.
+
+    Example::
+
+        with FrameRenderer(model, data, "event_camera", 240, 180) as renderer:
+            frame = renderer.render()          # float32 (180, 240), linear intensity in [0, 1]
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        camera: str,
+        width: int,
+        height: int,
+        *,
+        shadows: bool = False,
+        mesh_versions: Callable[[], np.ndarray] | None = None,
+    ) -> None:
+        if width <= 0 or height <= 0:
+            raise ValueError(f"image size must be positive, got {width} x {height}")
+        camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        if camera_id < 0:
+            names = [model.camera(i).name for i in range(model.ncam)]
+            raise ValueError(f"the model has no camera {camera!r}; cameras: {names}")
+        buffer_w, buffer_h = model.vis.global_.offwidth, model.vis.global_.offheight
+        if buffer_w < width or buffer_h < height:
+            raise ValueError(
+                f"the model's offscreen buffer is {buffer_w} x {buffer_h}, smaller than the "
+                f'{width} x {height} image; set <visual><global offwidth="{width}" '
+                f'offheight="{height}"/></visual> (or model.vis.global_.offwidth/offheight '
+                "before the first render)"
+            )
+        self.model = model
+        self.data = data
+        self.width = int(width)
+        self.height = int(height)
+        self._camera = mujoco.MjvCamera()
+        self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._camera.fixedcamid = camera_id
+        self._shadows = shadows
+        self._rect = mujoco.MjrRect(0, 0, self.width, self.height)
+        self._rgb = np.empty((self.height, self.width, 3), np.uint8)  # bottom-up, as GL reads
+        self._gray = np.empty((self.height, self.width), np.uint8)
+        self._gl_context: mujoco.GLContext | None = None
+        self._mjr_context: mujoco.MjrContext | None = None
+        self._scene: mujoco.MjvScene | None = None
+        self._option = mujoco.MjvOption()
+        self._mesh_versions = mesh_versions
+        self._uploaded_versions: np.ndarray | None = None
+        self._option.sitegroup[:] = 0
+
+    @property
+    def has_context(self) -> bool:
+        """Whether the GL context exists (created by the first render, freed by close)."""
+        return self._gl_context is not None
+
+    def render(self, out: np.ndarray | None = None) -> np.ndarray:
+        """Render the camera's current view as linear intensity.
+
+        Args:
+            out: optional float32 (H, W) array to write into.
+
+        Returns:
+            float32 (H, W) frame in [0, 1], row 0 at the top (``out`` when given).
+
+        Raises:
+            RuntimeError: mujoco uses a GL backend that needs a display.
+            ValueError: ``out`` has the wrong shape or dtype.
+        """
+        if out is None:
+            out = np.empty((self.height, self.width), np.float32)
+        elif out.shape != (self.height, self.width) or out.dtype != np.float32:
+            raise ValueError(
+                f"out must be float32 of shape {(self.height, self.width)}, "
+                f"got {out.dtype} of shape {out.shape}"
+            )
+        self._draw()
+        cv2.cvtColor(self._rgb, cv2.COLOR_RGB2GRAY, dst=self._gray)
+        # GL rows run bottom-up: flip while scaling to [0, 1].
+        np.multiply(self._gray[::-1], np.float32(1.0 / 255.0), out=out)
+        return out
+
+    def render_rgb(self) -> np.ndarray:
+        """Render the camera's current view in colour (for videos).
+
+        Returns:
+            uint8 (H, W, 3) RGB image, row 0 at the top.
+
+        Raises:
+            RuntimeError: mujoco uses a GL backend that needs a display.
+        """
+        self._draw()
+        return self._rgb[::-1].copy()
+
+    def close(self) -> None:
+        """Free the GL resources; safe to call more than once. A later render reopens them."""
+        if self._mjr_context is not None:
+            if self._gl_context is not None:
+                self._gl_context.make_current()
+            self._mjr_context.free()
+            self._mjr_context = None
+        if self._gl_context is not None:
+            self._gl_context.free()
+            self._gl_context = None
+        self._scene = None
+
+    def __enter__(self) -> FrameRenderer:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        # An EGL context left open prints errors at interpreter exit; close() is idempotent.
+        # GL may already be torn down at interpreter exit: nothing left to free then.
+        with contextlib.suppress(Exception):
+            self.close()
+
+    def _open(self) -> None:
+        check_gl_backend()
+        self._gl_context = mujoco.GLContext(self.width, self.height)
+        self._gl_context.make_current()
+        self._scene = mujoco.MjvScene(self.model, maxgeom=max(1000, 2 * self.model.ngeom))
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self._shadows
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        self._mjr_context = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._mjr_context)
+        if self._mesh_versions is not None:  # the new context holds the meshes as they are now
+            self._uploaded_versions = self._mesh_versions()
+
+    def _upload_changed_meshes(self) -> None:
+        """Re-upload meshes whose vertices the model's owner changed since the last render."""
+        versions = self._mesh_versions()
+        for mesh_id in np.flatnonzero(versions != self._uploaded_versions):
+            mujoco.mjr_uploadMesh(self.model, self._mjr_context, int(mesh_id))
+        self._uploaded_versions = versions
+
+    def _draw(self) -> None:
+        """Render the current state into ``self._rgb`` (bottom-up rows)."""
+        if self._gl_context is None:
+            self._open()
+        else:
+            self._gl_context.make_current()
+            if self._mesh_versions is not None:
+                self._upload_changed_meshes()
+        mujoco.mjv_updateScene(
+            self.model, self.data, self._option, None, self._camera,
+            mujoco.mjtCatBit.mjCAT_ALL, self._scene,
+        )  # fmt: skip
+        mujoco.mjr_render(self._rect, self._scene, self._mjr_context)
+        mujoco.mjr_readPixels(self._rgb, None, self._rect, self._mjr_context)

@@ -1,0 +1,235 @@
+"""Adaptive frame sampling: how many frames an interval needs (pure functions).
+
+The event model interpolates log intensity linearly between frames, which is faithful while
+no edge moves more than about a pixel between them (DESIGN.md). Two criteria, as in ESIM:
+
+- Motion: :func:`image_motion_bound_px_per_s` bounds the image speed anywhere on the sensor
+  from the commanded camera twist, the depth range in view and the object's velocity (pushed,
+  lifted), before anything is rendered; :func:`frames_for_interval` turns it into a count.
+- Intensity: changes that no motion predicts (a light switched, an object moved while the
+  camera is still). :func:`log_change_exceeds` tells whether a probe frame differs from the
+  last one by more than ``lambda * C`` anywhere; :func:`max_log_rate_per_s` measures
+  ``max |dL/dt|`` over a pair of frames, and ``frames_for_interval(..., log_rate_per_s=...)``
+  keeps every pixel's change per frame below ``lambda * C`` (ESIM's lambda_b = 0.5). Use the
+  rate of frames during which no motion was predicted: at a moving edge the log change per
+  pixel of motion is the edge's whole contrast, which the motion criterion already covers.
+
+Conventions: OpenCV camera frame (x right, y down, z along the optical axis), SI units.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ebvs_gym.camera.config import SamplingConfig
+
+__all__ = [
+    "frames_for_interval",
+    "image_motion_bound_px_per_s",
+    "log_change_exceeds",
+    "max_log_rate_per_s",
+]
+
+
+def image_motion_bound_px_per_s(
+    linear_velocity_m_s: np.ndarray,
+    angular_velocity_rad_s: np.ndarray,
+    min_depth_m: float,
+    focal_px: float,
+    width: int,
+    height: int,
+    principal_point_px: tuple[float, float] | None = None,
+    object_velocity_m_s: np.ndarray | None = None,
+    max_depth_m: float = math.inf,
+) -> float:
+    """An upper bound of the image speed of any scene point on the sensor.
+
+    A point at normalised image coordinates (x, y) and inverse depth r = 1/Z moves, for a
+    camera twist (v, w), by the point-feature interaction matrix::
+
+        x' = r (-vx + x vz) + x y wx - (1 + x^2) wy + y wz
+        y' = r (-vy + y vz) + (1 + y^2) wx - x y wy - x wz
+
+    Each component is linear in r and in one coordinate and quadratic in the other, so its
+    largest magnitude over the sensor and the depth range is found exactly among a dozen
+    candidates (the range ends and the parabola's vertex); the bound is the norm of the two
+    maxima (at most sqrt(2) above the true maximum speed). A point of a moving object sees the
+    camera move at v - u (u the object's velocity), so the bound is the larger of the scene's
+    and the object's.
+
+    Args:
+        linear_velocity_m_s: camera velocity (vx, vy, vz), camera frame, m/s.
+        angular_velocity_rad_s: camera angular velocity (wx, wy, wz), camera frame, rad/s.
+        min_depth_m: the nearest depth of anything in view, metres (> 0).
+        focal_px: focal length in pixels.
+        width: sensor width in pixels.
+        height: sensor height in pixels.
+        principal_point_px: (cx, cy); the sensor centre when None.
+        object_velocity_m_s: the velocity of the fastest point of a moving object (u), in the
+            camera frame, m/s; None for a still scene.
+        max_depth_m: the farthest depth in view (the table's, say); infinite by default.
+
+    Returns:
+        The bound, in pixels per second.
+
+    Raises:
+        ValueError: a vector is not 3 finite numbers, a bad depth range, a focal length or
+            size that is not positive.
+    """
+    v = _vector3("linear_velocity_m_s", linear_velocity_m_s)
+    w = _vector3("angular_velocity_rad_s", angular_velocity_rad_s)
+    if not 0.0 < min_depth_m <= max_depth_m:
+        raise ValueError(
+            f"need 0 < min_depth_m <= max_depth_m, got {min_depth_m!r} and {max_depth_m!r}"
+        )
+    if not focal_px > 0.0:
+        raise ValueError(f"focal_px must be positive, got {focal_px!r}")
+    if width <= 0 or height <= 0:
+        raise ValueError(f"sensor size must be positive, got {width} x {height}")
+    cx, cy = principal_point_px if principal_point_px is not None else (width / 2, height / 2)
+    x_range = (-cx / focal_px, (width - cx) / focal_px)
+    y_range = (-cy / focal_px, (height - cy) / focal_px)
+    r_range = (1.0 / max_depth_m, 1.0 / min_depth_m)
+
+    def bound(t: np.ndarray) -> float:
+        # y' is x' with the axes swapped: a = y, b = x, and (wa, wb, wc) = (-wy, -wx, -wz).
+        speed_x = _max_abs_component(x_range, y_range, r_range, t[0], t[2], w[0], w[1], w[2])
+        speed_y = _max_abs_component(y_range, x_range, r_range, t[1], t[2], -w[1], -w[0], -w[2])
+        return focal_px * math.hypot(speed_x, speed_y)
+
+    speed = bound(v)
+    if object_velocity_m_s is not None:
+        speed = max(speed, bound(v - _vector3("object_velocity_m_s", object_velocity_m_s)))
+    return speed
+
+
+def _max_abs_component(
+    a_range: tuple[float, float],
+    b_range: tuple[float, float],
+    r_range: tuple[float, float],
+    va: float,
+    vz: float,
+    wa: float,
+    wb: float,
+    wc: float,
+) -> float:
+    """max |r (-va + a vz) + a b wa - (1 + a^2) wb + b wc| over the box of (a, b, r).
+
+    Linear in b and r, so their extremes are at the range ends; quadratic in a, so a's are
+    at its ends or the vertex.
+    """
+    b = np.array(b_range)[:, None, None]
+    r = np.array(r_range)[None, :, None]
+    a_ends = np.broadcast_to(np.array(a_range)[None, None, :], (2, 2, 2))
+    # d/da = r vz + b wa - 2 a wb = 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = np.where(wb != 0.0, (r * vz + b * wa) / (2.0 * wb), a_range[0])
+    a = np.concatenate([a_ends, np.clip(vertex, *a_range)], axis=2)
+    value = r * (-va + a * vz) + a * b * wa - (1.0 + a**2) * wb + b * wc
+    return float(np.abs(value).max())
+
+
+def frames_for_interval(
+    speed_px_per_s: float,
+    interval_s: float,
+    config: SamplingConfig,
+    log_rate_per_s: float = 0.0,
+    contrast_threshold: float = 0.2,
+) -> int:
+    """How many frames to render over an interval (evenly spaced, the last at its end).
+
+    Enough that no point moves more than ``config.max_pixel_motion_per_frame`` and no pixel's
+    log intensity more than ``config.max_log_change_per_frame_c * contrast_threshold``
+    between consecutive frames, but frames no closer than ``config.min_frame_interval_us``.
+
+    Args:
+        speed_px_per_s: a bound of the image speed (:func:`image_motion_bound_px_per_s`).
+        interval_s: the interval's length, seconds.
+        config: the sampling criteria.
+        log_rate_per_s: a bound of ``|dL/dt|`` not explained by motion
+            (:func:`max_log_rate_per_s`); 0 when only motion changes the image.
+        contrast_threshold: the event model's contrast threshold C (log units).
+
+    Returns:
+        0 when the image is static (no render needed: the last frame still holds), else the
+        number of frames, at least 1.
+
+    Raises:
+        ValueError: a negative or non-finite speed, rate or interval, or a threshold <= 0.
+    """
+    for name, value in (
+        ("speed_px_per_s", speed_px_per_s),
+        ("interval_s", interval_s),
+        ("log_rate_per_s", log_rate_per_s),
+    ):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    if not contrast_threshold > 0.0:
+        raise ValueError(f"contrast_threshold must be positive, got {contrast_threshold!r}")
+    motion_frames = speed_px_per_s * interval_s / config.max_pixel_motion_per_frame
+    log_step = config.max_log_change_per_frame_c * contrast_threshold
+    intensity_frames = log_rate_per_s * interval_s / log_step
+    needed = math.ceil(max(motion_frames, intensity_frames))
+    if needed == 0:
+        return 0
+    most = max(1, math.floor(interval_s * 1e6 / config.min_frame_interval_us))
+    return min(needed, most)
+
+
+def max_log_rate_per_s(prev_log: np.ndarray, new_log: np.ndarray, interval_s: float) -> float:
+    """ESIM's predictor: the largest ``|dL/dt|`` over the sensor between two frames.
+
+    Args:
+        prev_log: log intensity (:func:`ebvs_gym.camera.log_response`) of the earlier frame.
+        new_log: log intensity of the later frame, same shape.
+        interval_s: the time between them, seconds (> 0).
+
+    Returns:
+        The rate, log units per second.
+
+    Raises:
+        ValueError: the shapes differ or the interval is not positive.
+    """
+    if not interval_s > 0.0:
+        raise ValueError(f"interval_s must be positive, got {interval_s!r}")
+    return _max_abs_change(prev_log, new_log) / interval_s
+
+
+def log_change_exceeds(
+    prev_log: np.ndarray, new_log: np.ndarray, contrast_threshold: float, config: SamplingConfig
+) -> bool:
+    """Whether some pixel's log intensity changed by more than ``lambda * C``.
+
+    Args:
+        prev_log: log intensity of the earlier frame.
+        new_log: log intensity of the later frame, same shape.
+        contrast_threshold: the event model's contrast threshold C (log units).
+        config: gives lambda, ``max_log_change_per_frame_c``.
+
+    Returns:
+        True when the change calls for denser frames.
+
+    Raises:
+        ValueError: the shapes differ.
+    """
+    return _max_abs_change(prev_log, new_log) > config.max_log_change_per_frame_c * (
+        contrast_threshold
+    )
+
+
+def _max_abs_change(prev_log: np.ndarray, new_log: np.ndarray) -> float:
+    prev_log, new_log = np.asarray(prev_log), np.asarray(new_log)
+    if prev_log.shape != new_log.shape:
+        raise ValueError(f"frame shapes differ: {prev_log.shape} and {new_log.shape}")
+    if prev_log.size == 0:
+        return 0.0
+    return float(np.max(np.abs(new_log - prev_log)))
+
+
+def _vector3(name: str, value: np.ndarray) -> np.ndarray:
+    array = np.asarray(value, dtype=np.float64)
+    if array.shape != (3,) or not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
+    return array

@@ -1,0 +1,306 @@
+"""The environment junction: scene, event sensor, perception and task, joined in `step`.
+
+Concrete environments (`EBVSPickEnv`, `EBVSReachEnv`) choose the task and carry the manual
+in their docstrings; everything they share lives here.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, ClassVar, Mapping
+
+import cv2
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from ebvs_gym.envs.config import AXES, EnvConfig, load_env_config
+from ebvs_gym.envs.features import FeatureLayout
+from ebvs_gym.envs.render import composite_view
+from ebvs_gym.envs.sensor import EventSensor
+from ebvs_gym.envs.task import SHAPE_CHOICES, Task, signed_alignment_rad
+from ebvs_gym.perception import EventPipeline, ImageMotion
+from ebvs_gym.sim import SHAPES, Scene
+
+__all__ = ["OBS_MODES", "REWARD_MODES", "EBVSEnv"]
+
+OBS_MODES = ("surfaces", "features", "dict", "state")
+REWARD_MODES = ("dense", "sparse")
+SENSOR_STREAM = 0x5E4507  # spawn key of the sensor's random stream (the task uses np_random)
+SETTLE_S = 0.1  # the object settles on the table before the episode's clock starts
+
+
+class EBVSEnv(gym.Env, EzPickle):
+    """Base of the EBVS environments; see `EBVSPickEnv` for the manual."""
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
+    task_class: ClassVar[type[Task]]
+
+    def __init__(
+        self,
+        shape: str = "random",
+        obs_mode: str = "dict",
+        reward_mode: str = "dense",
+        render_mode: str | None = None,
+        config: EnvConfig | Mapping[str, Any] | str | Path | None = None,
+        return_events: bool = False,
+    ):
+        EzPickle.__init__(self, shape, obs_mode, reward_mode, render_mode, config, return_events)
+        if shape not in SHAPE_CHOICES:
+            raise ValueError(f"shape={shape!r} is not one of {', '.join(SHAPE_CHOICES)}")
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"obs_mode={obs_mode!r} is not one of {', '.join(OBS_MODES)}")
+        if reward_mode not in REWARD_MODES:
+            raise ValueError(f"reward_mode={reward_mode!r} is not one of {', '.join(REWARD_MODES)}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r} is not one of None, rgb_array")
+        self.config = load_env_config(config)
+        self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
+        self.return_events = return_events
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period_s)}
+
+        cfg = self.config
+        self.scene = Scene(cfg.scene)
+        self.sensor = EventSensor(self.scene, cfg.dvs, cfg.sampling)
+        width, height = self.sensor.width, self.sensor.height
+        self.perception = EventPipeline(cfg.perception, width=width, height=height)
+        self.task = self.task_class(cfg.task, self.scene, shape, reward_mode)
+        self.layout = FeatureLayout(cfg.observation.max_corners)
+        self._free = np.array([AXES.index(a) for a in cfg.action.free_axes])
+        self._scales = np.array(cfg.action.scales)
+        self._scene_view = None  # renderer of the overview camera, made on the first render()
+        self._sensor_rng: np.random.Generator | None = None
+        self._closed = False
+
+        n = len(cfg.action.free_axes) + 1
+        self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        self.observation_space = self._make_observation_space(width, height)
+        self._last_events = None
+        self._twist = np.zeros(6)
+
+    # -- Gymnasium API -----------------------------------------------------------------------
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        """Names of the entries of the "features" observation, in order."""
+        return self.layout.names
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        if seed is not None or self._sensor_rng is None:
+            entropy = seed if seed is not None else int(self.np_random.integers(2**63))
+            self._sensor_rng = np.random.default_rng([entropy, SENSOR_STREAM])
+        self.scene.reset()
+        self.task.np_random = self.np_random
+        self.task.reset()
+        self.scene.step(round(SETTLE_S / self.scene.model.opt.timestep))
+        self.sensor.reset(seed=int(self._sensor_rng.integers(2**63)))
+        self.perception.reset()
+        self.perception.process(self.sensor.collect(), until_us=self._time_us())
+        self._twist = np.zeros(6)
+        self._last_events = self.sensor.collect()
+        return self._observation(), self._info(0, {}, success=False, failure=None)
+
+    def step(self, action: np.ndarray):
+        twist, suction = self._action_to_command(action)
+        self.scene.command_twist(twist, reference=self.config.action.reference)
+        self.scene.set_suction(suction)
+        events = self._simulate(twist)
+        self._perceive(events, twist)
+        status = self.task.evaluate(self.config.control_period_s)
+        terminated = status.success or status.failure is not None
+        info = self._info(len(events), status.terms, status.success, status.failure)
+        if self.return_events:
+            info["events"] = events
+        return self._observation(), status.reward, terminated, False, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        if self._scene_view is None:
+            from ebvs_gym.camera import FrameRenderer
+
+            self._scene_view = FrameRenderer(
+                self.scene.model, self.scene.data, "scene_view", self.sensor.width, self.sensor.height
+            )
+        return composite_view(
+            scene_rgb=self._scene_view.render_rgb(),
+            events=self._last_events,
+            surfaces=self.perception.surfaces(),
+            corners=self.perception.corners,
+            centroid=self.perception.centroid,
+            desired=self._desired_point(),
+            sensor_size=(self.sensor.width, self.sensor.height),
+        )
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self.sensor.close()
+        if self._scene_view is not None:
+            self._scene_view.close()
+
+    # -- the parts of a step -----------------------------------------------------------------
+    def _action_to_command(self, action: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Validate a normalised action and scale it into a camera twist and suction."""
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise ValueError(
+                f"action has shape {action.shape}, expected {self.action_space.shape}: "
+                f"({', '.join(self.config.action.free_axes)}, suction)"
+            )
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action {action.tolist()} contains NaN or infinity")
+        outside = np.flatnonzero(np.abs(action) > 1.0 + 1e-6)
+        if outside.size:
+            i = int(outside[0])
+            raise ValueError(f"action[{i}]={action[i]:.4g} is outside [-1, 1]")
+        twist = np.zeros(6)
+        twist[self._free] = np.clip(action[:-1], -1.0, 1.0) * self._scales
+        return twist, bool(action[-1] > 0.0)
+
+    def _simulate(self, twist: np.ndarray) -> np.ndarray:
+        """Physics substeps of one control step, with frames rendered where they are needed."""
+        n = self.config.substeps
+        chunks = self.sensor.schedule(n, twist)
+        if not chunks:
+            self.scene.step(n)
+            self.sensor.advance()
+        for k in chunks:
+            self.scene.step(k)
+            self.sensor.capture()
+        self._twist = twist
+        self._last_events = self.sensor.collect()
+        return self._last_events
+
+    def _perceive(self, events: np.ndarray, twist: np.ndarray) -> None:
+        f, cx, cy = self.scene.intrinsics
+        motion = ImageMotion.from_twist(twist, depth_m=self._depth_m(), focal_px=f, center_px=(cx, cy))
+        self.perception.set_desired_point(self._desired_point())
+        self.perception.process(events, until_us=self._time_us(), motion=motion)
+
+    # -- observations --------------------------------------------------------------------------
+    def _make_observation_space(self, width: int, height: int) -> spaces.Space:
+        size = self.config.observation.surface_size
+        w, h = size if size is not None else (width, height)
+        surfaces = spaces.Box(0, 255, (3, h, w), np.uint8)
+        features = spaces.Box(-np.inf, np.inf, (self.layout.size,), np.float32)
+        if self.obs_mode == "surfaces":
+            return surfaces
+        if self.obs_mode == "features":
+            return features
+        if self.obs_mode == "dict":
+            return spaces.Dict({"surfaces": surfaces, "features": features})
+        return spaces.Box(-np.inf, np.inf, (len(STATE_NAMES),), np.float32)
+
+    def _observation(self):
+        if self.obs_mode == "surfaces":
+            return self._surfaces()
+        if self.obs_mode == "features":
+            return self._features()
+        if self.obs_mode == "dict":
+            return {"surfaces": self._surfaces(), "features": self._features()}
+        return self._state()
+
+    def _surfaces(self) -> np.ndarray:
+        surfaces = self.perception.surfaces()
+        size = self.config.observation.surface_size
+        if size is None:
+            return surfaces
+        # Area averaging (DESIGN.md): every sensor pixel contributes, no aliasing of events.
+        resized = cv2.resize(np.ascontiguousarray(surfaces.transpose(1, 2, 0)), size, interpolation=cv2.INTER_AREA)
+        return np.ascontiguousarray(resized.transpose(2, 0, 1))
+
+    def _features(self) -> np.ndarray:
+        feats = self.perception.features()
+        w, h = self.sensor.width, self.sensor.height
+        center = np.array([w / 2.0, h / 2.0])
+        half = np.array([w / 2.0, h / 2.0])
+        k = self.layout.max_corners
+        vec = np.zeros(self.layout.size, dtype=np.float64)
+        if feats.centroid is not None:
+            vec[0:2] = (np.asarray(feats.centroid) - center) / half
+            vec[2] = 1.0
+        vec[3] = 2.0 * np.tanh(min(feats.corner_age_s, 1e6) / 0.5) - 1.0
+        vec[4:6] = (self._desired_point() - center) / half
+        corners = np.asarray(feats.corners, dtype=np.float64).reshape(-1, 2)
+        if len(corners) and feats.centroid is not None:
+            rel = corners - np.asarray(feats.centroid)
+            corners = corners[np.argsort(np.arctan2(rel[:, 1], rel[:, 0]))]
+        corners = corners[:k]
+        cs, ms = self.layout.corners_slice(), self.layout.mask_slice()
+        padded = np.zeros((k, 2))
+        padded[: len(corners)] = (corners - center) / half
+        vec[cs] = padded.ravel()
+        vec[ms.start : ms.start + len(corners)] = 1.0
+        c_th = self.config.perception.save.contiguity_threshold
+        tail = ms.stop
+        vec[tail] = float(feats.tracking)
+        vec[tail + 1] = float(np.clip(feats.contiguity / c_th, 0.0, 2.0)) - 1.0
+        vec[tail + 2] = np.tanh(feats.n_switch / 3.0)
+        vec[tail + 3 :] = self._proprioception()
+        return vec.astype(np.float32)
+
+    def _proprioception(self) -> np.ndarray:
+        scene = self.scene
+        low, high = (np.asarray(b, dtype=np.float64) for b in scene.workspace)
+        cups = scene.cups_center()
+        xy = (cups[:2] - (low + high) / 2.0) / ((high - low) / 2.0)
+        z = (cups[2] - scene.table_height_m) / scene.config.working_height_m - 1.0
+        x_axis = scene.camera_pose()[0][:, 0]
+        yaw = np.arctan2(x_axis[1], x_axis[0])
+        contacts = scene.cup_contacts()
+        return np.array([
+            xy[0], xy[1], z, np.sin(yaw), np.cos(yaw),
+            float(scene.suction_on), float(contacts[0]), float(contacts[1]), float(scene.attached()),
+        ])  # fmt: skip
+
+    def _state(self) -> np.ndarray:
+        """Privileged state: true object pose relative to the cups (upper-bound baselines)."""
+        scene, task = self.scene, self.task
+        top = scene.object_top_center()
+        rel = (top - scene.cups_center()) / 0.1
+        vertices = scene.object_vertices_xy()
+        angle = signed_alignment_rad(scene.cup_axis_yaw(), top[:2], vertices)
+        shape = np.array([task.current_shape == s for s in SHAPES], dtype=np.float64)
+        radius = np.max(np.linalg.norm(vertices - top[:2], axis=1)) / 0.1
+        return np.concatenate([rel, [np.sin(angle), np.cos(angle), radius], shape, self._proprioception()]).astype(np.float32)
+
+    # -- geometry the observations need (calibration, not ground truth) -------------------
+    def _depth_m(self) -> float:
+        """Depth of the expected object top along the optical axis (from the gripper height)."""
+        nominal_height = float(np.mean(self.config.task.height_range_m))
+        return max(self.scene.camera_height_m() - nominal_height, 0.05)
+
+    def _desired_point(self) -> np.ndarray:
+        """p_cc = c + f·d/Z: where the cups' centre projects at the current depth."""
+        f, cx, cy = self.scene.intrinsics
+        offset = self.scene.cups_offset_in_camera()
+        return np.array([cx, cy]) + f * offset[:2] / self._depth_m()
+
+    def _time_us(self) -> int:
+        return round(self.scene.time_s * 1e6)
+
+    def _info(
+        self, n_events: int, terms: dict[str, float], success: bool, failure: str | None
+    ) -> dict[str, Any]:
+        return {
+            "is_success": success,
+            "grasp_error_mm": self.task.grasp_error_mm,
+            "n_switch": int(self.perception.n_switch),
+            "shape": self.task.current_shape,
+            "n_events": int(n_events),
+            "failure": failure or "",
+            "frames_rendered": int(self.sensor.frames_rendered),
+            **terms,
+        }
+
+
+STATE_NAMES = (
+    "object_dx", "object_dy", "object_dz", "alignment_sin", "alignment_cos", "object_radius",
+    "is_triangle", "is_rectangle", "is_pentagon",
+    "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
+    "suction", "cup1_contact", "cup2_contact", "attached",
+)  # fmt: skip
+

@@ -1,0 +1,173 @@
+"""Configuration of the environments: one frozen dataclass per part, loaded from YAML.
+
+`EnvConfig` nests the configuration of every stage of the data path (scene, event camera,
+perception) and of the env's own parts (action, observation, task). Its defaults are the
+paper's setting; the YAML files under ``configs/env/`` are overlays of it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+from ebvs_gym.camera import DVSConfig, SamplingConfig
+from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
+from ebvs_gym.perception import PerceptionConfig
+from ebvs_gym.sim import SceneConfig
+
+__all__ = [
+    "AXES",
+    "ActionConfig",
+    "EnvConfig",
+    "ObservationConfig",
+    "TaskConfig",
+    "load_env_config",
+    "preset_names",
+]
+
+AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+
+@dataclass(frozen=True)
+class ActionConfig(Config):
+    """How a normalised action in [-1, 1] becomes a camera twist (DESIGN.md, Action)."""
+
+    # The paper constrains the camera to the plane, rotation about and travel along the axis.
+    free_axes: tuple[str, ...] = ("vx", "vy", "vz", "wz")
+    max_planar_speed_m_s: float = field(default=0.15, metadata=bounds(0.001, 1.0))
+    max_axial_speed_m_s: float = field(default=0.10, metadata=bounds(0.001, 1.0))
+    max_angular_speed_rad_s: float = field(default=0.6, metadata=bounds(0.01, 3.0))
+    # The twist is about the camera's optical centre ("camera") or the cups' centre ("cups").
+    reference: str = field(default="camera", metadata=choices("camera", "cups"))
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        unknown = [a for a in self.free_axes if a not in AXES]
+        if unknown or len(set(self.free_axes)) != len(self.free_axes) or not self.free_axes:
+            raise ConfigError(
+                f"ActionConfig.free_axes={list(self.free_axes)!r} must be distinct names "
+                f"from {', '.join(AXES)}"
+            )
+        if tuple(a for a in AXES if a in self.free_axes) != self.free_axes:
+            raise ConfigError(
+                f"ActionConfig.free_axes={list(self.free_axes)!r} must follow the order "
+                f"{', '.join(AXES)}"
+            )
+
+    @property
+    def scales(self) -> tuple[float, ...]:
+        """Maximum speed of each free axis (m/s or rad/s), in action order."""
+        per_axis = {
+            "vx": self.max_planar_speed_m_s,
+            "vy": self.max_planar_speed_m_s,
+            "vz": self.max_axial_speed_m_s,
+            "wx": self.max_angular_speed_rad_s,
+            "wy": self.max_angular_speed_rad_s,
+            "wz": self.max_angular_speed_rad_s,
+        }
+        return tuple(per_axis[a] for a in self.free_axes)
+
+
+@dataclass(frozen=True)
+class ObservationConfig(Config):
+    """What the agent sees."""
+
+    # Surfaces are downsampled by area averaging to (width, height); None keeps the sensor
+    # resolution. SB3's NatureCNN needs at least 36 x 36.
+    surface_size: tuple[int, int] | None = field(default=None, metadata=bounds(36, 4096))
+    max_corners: int = field(default=8, metadata=bounds(1, 16))  # K in DESIGN.md
+
+
+@dataclass(frozen=True)
+class TaskConfig(Config):
+    """Object sampling, success, failure and reward shaping (ours unless noted)."""
+
+    # Prism size: circumradius of the top face and height (m), drawn uniformly per reset.
+    circumradius_range_m: tuple[float, float] = field(default=(0.05, 0.07), metadata=bounds(0.02, 0.2))
+    height_range_m: tuple[float, float] = field(default=(0.04, 0.06), metadata=bounds(0.01, 0.2))
+    # Pick success: held by both cups and lifted this high (issue 4).
+    lift_height_m: float = field(default=0.10, metadata=bounds(0.01, 0.5))
+    # Reach success: cups' centre over the top-face centre and cup axis along a grasp direction,
+    # held this long (issue 4).
+    reach_position_tolerance_m: float = field(default=0.005, metadata=bounds(0.0005, 0.1))
+    reach_angle_tolerance_deg: float = field(default=5.0, metadata=bounds(0.1, 90.0))
+    reach_hold_s: float = field(default=0.5, metadata=bounds(0.0, 5.0))
+    # Dense reward weights (the terms are reported in info).
+    distance_weight: float = field(default=1.0, metadata=bounds(0.0, 100.0))
+    alignment_weight: float = field(default=0.3, metadata=bounds(0.0, 100.0))
+    contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))
+    lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))
+    success_bonus: float = field(default=10.0, metadata=bounds(0.0, 1000.0))
+    failure_penalty: float = field(default=5.0, metadata=bounds(0.0, 1000.0))
+
+
+@dataclass(frozen=True)
+class EnvConfig(Config):
+    """Everything an environment is made of; defaults are the paper's setting."""
+
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    dvs: DVSConfig = field(default_factory=DVSConfig)
+    sampling: SamplingConfig = field(default_factory=SamplingConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    action: ActionConfig = field(default_factory=ActionConfig)
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    # A control step: one action, its physics substeps, frames, events and perception.
+    control_period_s: float = field(default=0.02, metadata=bounds(0.002, 0.2))
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        ratio = self.control_period_s / self.scene.physics_timestep_s
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ConfigError(
+                f"EnvConfig.control_period_s={self.control_period_s} must be a whole multiple "
+                f"of scene.physics_timestep_s={self.scene.physics_timestep_s}"
+            )
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        return round(self.control_period_s / self.scene.physics_timestep_s)
+
+
+def preset_names() -> list[str]:
+    """Names of the overlays shipped under ``configs/env/``."""
+    folder = resources.files("configs") / "env"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_env_config(config: EnvConfig | Mapping[str, Any] | str | Path | None) -> EnvConfig:
+    """Resolve the ``config`` argument of the envs.
+
+    Args:
+        config: None (defaults), an EnvConfig, a mapping laid over the defaults, a preset name
+            shipped in ``configs/env/`` (e.g. ``"paper"``, ``"noisy"``) or a YAML file path.
+
+    Raises:
+        ConfigError: unknown preset or file, unknown key, value out of range.
+    """
+    if config is None:
+        return EnvConfig()
+    if isinstance(config, EnvConfig):
+        return config
+    if isinstance(config, Mapping):
+        return EnvConfig().merged(config)
+    if isinstance(config, (str, Path)):
+        path = Path(config)
+        if path.suffix in (".yaml", ".yml"):
+            return EnvConfig().merged(load_yaml(path))
+        name = str(config)
+        if name in preset_names():
+            overlay = resources.files("configs") / "env" / f"{name}.yaml"
+            with resources.as_file(overlay) as overlay_path:
+                return EnvConfig().merged(load_yaml(overlay_path))
+        raise ConfigError(
+            f"config={name!r} is neither a YAML file nor a preset; presets: "
+            f"{', '.join(preset_names())}"
+        )
+    raise ConfigError(
+        f"config must be None, an EnvConfig, a dict, a preset name or a YAML path, "
+        f"not {type(config).__name__}"
+    )

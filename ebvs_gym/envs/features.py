@@ -1,0 +1,86 @@
+"""The fixed layout of the "features" observation (DESIGN.md, Observation).
+
+Every entry is scaled to about [-1, 1]. Pixels are expressed relative to the principal
+point and divided by half the sensor width (x) or height (y), so (0, 0) is the image centre.
+Nothing here is ground truth about the object: the perception entries come from events, the
+proprioceptive ones from the arm and the gripper.
+
+=================  =======================================================================
+name               meaning (scaling)
+=================  =======================================================================
+centroid_x/_y      object centroid p_voc from the heat-map peaks (px, normalised)
+centroid_valid     1 when a centroid exists, else 0 (centroid entries are then 0)
+corner_age         age of the latest corner evidence, tanh(age / 0.5 s) mapped to [-1, 1]
+desired_x/_y       p_cc: where the cups' centre projects at the current depth (normalised)
+corner{i}_x/_y     up to K object corners ordered by angle about the centroid (normalised)
+corner{i}_valid    mask of the corners (1 present, 0 padding)
+tracking           1 while tracking corners, 0 while detecting on the heat-map
+contiguity         contiguity count / C_th, clipped to [0, 2] and shifted to [-1, 1]
+n_switch           tracking losses so far, tanh(n / 3)
+gripper_x/_y/_z    cups' centre in the workspace frame: x, y over half the workspace size,
+                   z (height above the table) over the working height, minus 1
+camera_yaw_sin/    yaw of the camera's x axis in the world plane, as sin and cos
+camera_yaw_cos
+suction            suction command (1 on, 0 off)
+cup1/2_contact     each cup touches something
+attached           the object is held by both cups
+=================  =======================================================================
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["FeatureLayout"]
+
+PERCEPTION_HEAD = ("centroid_x", "centroid_y", "centroid_valid", "corner_age", "desired_x", "desired_y")
+PERCEPTION_TAIL = ("tracking", "contiguity", "n_switch")
+PROPRIOCEPTION = (
+    "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
+    "suction", "cup1_contact", "cup2_contact", "attached",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FeatureLayout:
+    """Names and slices of the features vector for K corners."""
+
+    max_corners: int = 8
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        corners = tuple(f"corner{i}_{c}" for i in range(self.max_corners) for c in ("x", "y"))
+        mask = tuple(f"corner{i}_valid" for i in range(self.max_corners))
+        return PERCEPTION_HEAD + corners + mask + PERCEPTION_TAIL + PROPRIOCEPTION
+
+    @property
+    def size(self) -> int:
+        return len(self.names)
+
+    def index(self, name: str) -> int:
+        """Position of a named entry; ValueError names the unknown entry."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise ValueError(f"{name!r} is not a feature; see FeatureLayout.names") from None
+
+    def corners_slice(self) -> slice:
+        start = len(PERCEPTION_HEAD)
+        return slice(start, start + 2 * self.max_corners)
+
+    def mask_slice(self) -> slice:
+        start = len(PERCEPTION_HEAD) + 2 * self.max_corners
+        return slice(start, start + self.max_corners)
+
+    def unpack(self, vector: np.ndarray) -> dict[str, np.ndarray | float]:
+        """The named entries of one features vector, corners as a (K, 2) array and a mask."""
+        vector = np.asarray(vector, dtype=np.float64)
+        if vector.shape != (self.size,):
+            raise ValueError(f"features vector has shape {vector.shape}, expected ({self.size},)")
+        named = {n: float(vector[i]) for i, n in enumerate(self.names) if not n.startswith("corner")}
+        named["corner_age"] = float(vector[self.index("corner_age")])
+        named["corners"] = vector[self.corners_slice()].reshape(self.max_corners, 2)
+        named["corner_mask"] = vector[self.mask_slice()] > 0.5
+        return named

@@ -1,0 +1,103 @@
+"""EBVSPick-v0: the paper's pick task."""
+
+from __future__ import annotations
+
+from ebvs_gym.envs.base import EBVSEnv
+from ebvs_gym.envs.task import PickTask
+
+__all__ = ["EBVSPickEnv"]
+
+
+class EBVSPickEnv(EBVSEnv):
+    """
+    ## Description
+
+    The experiment of *Neuromorphic Eye-in-Hand Visual Servoing* (Muthusamy et al.) in
+    MuJoCo. A UR10 carries an event camera (DAVIS240C, 240 x 180) and two vacuum cups at its
+    flange, 0.5 m above a table; a prism (triangular, cuboid or pentagonal) lies somewhere in
+    the 1.2 m x 1.0 m workspace, usually outside the camera's initial view. The agent must
+    find it (explore), bring the cups over its centre (reach), turn the cup axis toward a
+    corner (align), descend along the optical axis, switch the suction on and lift the object
+    by 10 cm. It sees only what an event camera and the arm's own sensors tell it.
+
+    ## Action Space
+
+    `Box(-1, 1, (5,), float32)` with the paper's locks (the free axes are configurable,
+    `config.action.free_axes`). Each component is scaled by its maximum speed and gives a
+    twist of the camera in its own frame (OpenCV axes: x right, y down, z along the optical
+    axis), about the camera's optical centre (`config.action.reference="cups"` turns about
+    the cups' centre instead). Locked axes are held by the inner loop.
+
+    | Num | Action                                    | Scale (max)   | Unit  |
+    |-----|-------------------------------------------|---------------|-------|
+    | 0   | vx: camera velocity along its x (right)   | 0.15          | m/s   |
+    | 1   | vy: camera velocity along its y (down)    | 0.15          | m/s   |
+    | 2   | vz: velocity along the optical axis       | 0.10          | m/s   |
+    | 3   | wz: angular velocity about the axis       | 0.6           | rad/s |
+    | 4   | suction: on when > 0                      | -             | -     |
+
+    An action outside [-1, 1], with NaN or of the wrong shape raises a ValueError.
+
+    ## Observation Space
+
+    `obs_mode` chooses:
+
+    - `"surfaces"`: `Box(0, 255, (3, H, W), uint8)`, channel first: the SAE time surface
+      (exponential decay), the SACE corner heat-map and the SAVE (centroid's virtual events,
+      desired point, corners). H x W is 180 x 240, or `config.observation.surface_size`.
+    - `"features"`: `Box(-inf, inf, (49,), float32)` with entries scaled to about [-1, 1],
+      in the layout of `env.unwrapped.feature_names` (documented in
+      `ebvs_gym.envs.features`): centroid and its validity, corner-evidence age, desired
+      point, K = 8 corners ordered by angle about the centroid and their mask, tracking
+      state, contiguity count, number of switches; then proprioception (cups' position in
+      the workspace, cup-axis yaw, suction command, each cup's contact, attached).
+    - `"dict"` (default): `Dict(surfaces=..., features=...)`.
+    - `"state"`: `Box(-inf, inf, (18,), float32)`, privileged ground truth (object position
+      relative to the cups, alignment, size, shape) plus proprioception: for upper-bound
+      baselines only.
+
+    Nothing but `"state"` carries ground truth about the object.
+
+    ## Rewards
+
+    `reward_mode="dense"` (default) sums terms reported in `info` as `reward_<term>`:
+    `distance` (-|cups' centre - top-face centre| / 0.1 m), `alignment` (-angle to the nearest
+    grasp direction / 45 deg, weight 0.3), `contact` (+0.5 per cup touching, halved),
+    `lift` (+5 x lift / 10 cm while attached), `success` (+10), `failure` (-5). Weights are
+    in `config.task`. `reward_mode="sparse"`: 1 on success, else 0.
+
+    ## Starting State
+
+    The arm at its `home` keyframe (camera looking straight down, 0.5 m above the table, over
+    the workspace centre), suction off. The object's shape (`shape`, or drawn when
+    `"random"`), size (circumradius 5-7 cm, height 4-6 cm), position anywhere in the reachable
+    workspace and yaw are drawn from the task's random stream; sensor noise from its own
+    stream. `reset(seed=...)` fixes both.
+
+    ## Episode End
+
+    Terminates on success (the object held by both cups and lifted at least 10 cm) or failure
+    (`info["failure"]`: object pushed out of the workspace or toppled, arm hits the table).
+    Truncates after 1500 steps (30 s at the 20 ms control period).
+
+    ## Info
+
+    `is_success`, `grasp_error_mm` (the paper's e_grasp: cups' centre to the object's
+    centroid in the table plane when the cups first attach; NaN before), `n_switch` (tracking
+    losses), `shape`, `n_events` (this step), `frames_rendered` (cumulative), `failure`, the
+    reward terms; `events` (the step's raw events) with `return_events=True`.
+
+    ## Arguments
+
+    `gym.make("ebvs_gym/EBVSPick-v0", shape="random", obs_mode="dict", reward_mode="dense",
+    render_mode=None, config=None, return_events=False)`. `config` is a preset name
+    (`"paper"`, `"noisy"`, `"misaligned"`, `"dim"`), a YAML path, a dict laid over the
+    defaults, or an `EnvConfig`. `render_mode="rgb_array"` makes `render()` return a mosaic of
+    the scene, the step's events, the heat-map and the SAVE.
+
+    ## Version History
+
+    - v0: initial release.
+    """
+
+    task_class = PickTask

@@ -1,0 +1,61 @@
+"""The composite picture `render()` returns: what the scene looks like and what the controller sees."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+__all__ = ["composite_view", "event_frame"]
+
+ON_COLOUR = (255, 80, 40)  # RGB: ON events red, OFF events blue, as in most DVS viewers
+OFF_COLOUR = (40, 120, 255)
+
+
+def event_frame(events: np.ndarray | None, sensor_size: tuple[int, int]) -> np.ndarray:
+    """An RGB image of a batch of events: ON red, OFF blue, on white."""
+    width, height = sensor_size
+    image = np.full((height, width, 3), 255, np.uint8)
+    if events is not None and len(events):
+        on = events["p"] == 1
+        image[events["y"][on], events["x"][on]] = ON_COLOUR
+        image[events["y"][~on], events["x"][~on]] = OFF_COLOUR
+    return image
+
+
+def _label(image: np.ndarray, text: str) -> np.ndarray:
+    cv2.putText(image, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    return image
+
+
+def composite_view(
+    scene_rgb: np.ndarray,
+    events: np.ndarray | None,
+    surfaces: np.ndarray,
+    corners: np.ndarray,
+    centroid: np.ndarray | None,
+    desired: np.ndarray | None,
+    sensor_size: tuple[int, int],
+    caption: str = "",
+) -> np.ndarray:
+    """A 2 x 2 mosaic, each tile at sensor size, scaled 2x: scene | events / heat-map | SAVE.
+
+    Corners are drawn as green crosses, the centroid p_voc as a red dot and the desired point
+    p_cc as a blue ring.
+    """
+    heat = cv2.applyColorMap(surfaces[1], cv2.COLORMAP_INFERNO)[..., ::-1].copy()
+    save = cv2.cvtColor(255 - surfaces[2], cv2.COLOR_GRAY2RGB)
+    tiles = [
+        _label(np.ascontiguousarray(scene_rgb), caption or "scene"),
+        _label(event_frame(events, sensor_size), "events (step)"),
+        _label(heat, "SACE heat-map"),
+        _label(save, "SAVE"),
+    ]
+    for tile in tiles[1:]:
+        for x, y in np.asarray(corners, dtype=float).reshape(-1, 2):
+            cv2.drawMarker(tile, (round(x), round(y)), (0, 200, 0), cv2.MARKER_CROSS, 9, 1)
+        if centroid is not None:
+            cv2.circle(tile, (round(centroid[0]), round(centroid[1])), 3, (220, 0, 0), -1)
+        if desired is not None:
+            cv2.circle(tile, (round(desired[0]), round(desired[1])), 5, (0, 0, 220), 1)
+    mosaic = np.vstack([np.hstack(tiles[:2]), np.hstack(tiles[2:])])
+    return cv2.resize(mosaic, None, fx=2, fy=2, interpolation=cv2.INTER_NEAREST)

@@ -1,0 +1,166 @@
+"""The tasks: object sampling, success, failure and reward (panda-gym's task split).
+
+A task reads ground truth from the scene: rewards may use it (they are not observations),
+and so do success and the paper's grasp error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ebvs_gym.envs.config import TaskConfig
+from ebvs_gym.sim import SHAPES, Scene
+
+__all__ = [
+    "SHAPE_CHOICES",
+    "PickTask",
+    "ReachTask",
+    "Task",
+    "TaskStatus",
+    "alignment_error_rad",
+    "signed_alignment_rad",
+]
+
+SHAPE_CHOICES = (*SHAPES, "random")
+
+
+def signed_alignment_rad(cup_yaw: float, center_xy: np.ndarray, vertices_xy: np.ndarray) -> float:
+    """Signed angle (rad) from the cup axis to the nearest grasp direction (paper, eq. for θ).
+
+    The paper aligns the line through both cups with the line from the object's centroid to
+    a corner; every corner of a regular prism is equally far, and the cup pair is symmetric
+    under a half turn, so the angle is taken modulo π, to the nearest corner direction.
+    """
+    offsets = np.asarray(vertices_xy) - np.asarray(center_xy)
+    directions = np.arctan2(offsets[:, 1], offsets[:, 0])
+    diff = (directions - cup_yaw + np.pi / 2) % np.pi - np.pi / 2
+    return float(diff[np.argmin(np.abs(diff))])
+
+
+def alignment_error_rad(cup_yaw: float, center_xy: np.ndarray, vertices_xy: np.ndarray) -> float:
+    """Unsigned angle (rad) between the cup axis and the nearest grasp direction."""
+    return abs(signed_alignment_rad(cup_yaw, center_xy, vertices_xy))
+
+
+@dataclass
+class TaskStatus:
+    """What a task says of the current state."""
+
+    success: bool
+    failure: str | None
+    reward: float
+    terms: dict[str, float] = field(default_factory=dict)
+
+
+class Task:
+    """Samples the object and judges the episode; subclasses define success and reward."""
+
+    def __init__(self, config: TaskConfig, scene: Scene, shape: str, reward_mode: str):
+        if shape not in SHAPE_CHOICES:
+            raise ValueError(f"shape={shape!r} is not one of {', '.join(SHAPE_CHOICES)}")
+        self.config = config
+        self.scene = scene
+        self.shape = shape
+        self.reward_mode = reward_mode
+        self.np_random = np.random.default_rng()  # replaced by the env's stream at reset
+        self.current_shape = SHAPES[0]
+        self.grasp_error_mm = float("nan")
+
+    def reset(self) -> None:
+        """Place a new object: shape, size, position anywhere reachable, yaw."""
+        cfg, rng = self.config, self.np_random
+        self.current_shape = self.shape if self.shape != "random" else str(rng.choice(SHAPES))
+        low, high = self.scene.sampling_region
+        xy = rng.uniform(low, high)
+        self.scene.set_object(
+            self.current_shape,
+            circumradius_m=float(rng.uniform(*cfg.circumradius_range_m)),
+            height_m=float(rng.uniform(*cfg.height_range_m)),
+            xy_m=xy,
+            yaw_rad=float(rng.uniform(-np.pi, np.pi)),
+        )
+        self.grasp_error_mm = float("nan")
+        self._initial_height = float(self.scene.object_pose()[0][2])
+
+    # -- geometry shared by both tasks ----------------------------------------------------
+    def cups_to_top_xy_m(self) -> float:
+        """Distance in the table plane from the cups' centre to the top-face centre."""
+        return float(np.linalg.norm(self.scene.cups_center()[:2] - self.scene.object_top_center()[:2]))
+
+    def alignment_error_rad(self) -> float:
+        top = self.scene.object_top_center()[:2]
+        return alignment_error_rad(self.scene.cup_axis_yaw(), top, self.scene.object_vertices_xy())
+
+    def failure(self) -> str | None:
+        """Why the episode failed, or None."""
+        if not self.scene.object_in_workspace():
+            return "object_left_workspace"
+        if self.scene.object_toppled():
+            return "object_toppled"
+        if self.scene.arm_touches_table():
+            return "arm_hit_table"
+        return None
+
+    def record_grasp(self) -> None:
+        """The paper's e_grasp, taken when the cups first attach: cups' centre to centroid."""
+        if np.isnan(self.grasp_error_mm) and self.scene.attached():
+            self.grasp_error_mm = 1000.0 * self.cups_to_top_xy_m()
+
+    def evaluate(self, dt_s: float) -> TaskStatus:
+        raise NotImplementedError
+
+    def _finish(self, success: bool, failure: str | None, terms: dict[str, float]) -> TaskStatus:
+        cfg = self.config
+        if success:
+            terms["success"] = cfg.success_bonus
+        if failure is not None:
+            terms["failure"] = -cfg.failure_penalty
+        if self.reward_mode == "sparse":
+            reward = float(success)
+        else:
+            reward = float(sum(terms.values()))
+        return TaskStatus(success, failure, reward, {f"reward_{k}": v for k, v in terms.items()})
+
+
+class PickTask(Task):
+    """The paper's task: explore, reach, align, descend, grasp with both cups and lift."""
+
+    def evaluate(self, dt_s: float) -> TaskStatus:
+        cfg, scene = self.config, self.scene
+        self.record_grasp()
+        cups, top = scene.cups_center(), scene.object_top_center()
+        distance = float(np.linalg.norm(cups - top))
+        contacts = scene.cup_contacts()
+        attached = scene.attached()
+        lift = float(scene.object_pose()[0][2]) - self._initial_height if attached else 0.0
+        terms = {
+            "distance": -cfg.distance_weight * distance / 0.1,
+            "alignment": -cfg.alignment_weight * self.alignment_error_rad() / (np.pi / 4),
+            "contact": cfg.contact_weight * (contacts[0] + contacts[1]) / 2,
+            "lift": cfg.lift_weight * float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0)),
+        }
+        success = attached and lift >= cfg.lift_height_m
+        return self._finish(success, None if success else self.failure(), terms)
+
+
+class ReachTask(Task):
+    """The easier sub-task: hold the cups over the top-face centre, aligned, for a while."""
+
+    def reset(self) -> None:
+        super().reset()
+        self._held_s = 0.0
+
+    def evaluate(self, dt_s: float) -> TaskStatus:
+        cfg = self.config
+        distance = self.cups_to_top_xy_m()
+        angle = self.alignment_error_rad()
+        inside = distance <= cfg.reach_position_tolerance_m and np.degrees(angle) <= cfg.reach_angle_tolerance_deg
+        self._held_s = self._held_s + dt_s if inside else 0.0
+        terms = {
+            "distance": -cfg.distance_weight * distance / 0.1,
+            "alignment": -cfg.alignment_weight * angle / (np.pi / 4),
+        }
+        success = self._held_s >= cfg.reach_hold_s - 1e-9
+        return self._finish(success, None if success else self.failure(), terms)

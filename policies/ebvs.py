@@ -1,0 +1,258 @@
+"""The paper's EBVS controller as a scripted policy with Stable-Baselines3's `predict`.
+
+The policy owns the switching strategy (explore, reach, align, descend, lift); perception
+owns heat-map detection versus corner tracking and counts N_switch. The policy sees only the
+non-privileged "features" (or "dict") observation: perception output and proprioception.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+from gymnasium import spaces
+
+from ebvs_gym.config import Config, bounds
+from ebvs_gym.envs.features import FeatureLayout
+from policies.control_law import (
+    ibvs_twist,
+    rotation_compensation,
+    saturate,
+    wrap_to_period,
+)
+from policies.geometry import ServoGeometry
+
+__all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
+
+
+class Phase(enum.IntEnum):
+    """The switching strategy's phases (paper, Fig. 6 and Algorithm 1)."""
+
+    EXPLORE = 0
+    REACH = 1
+    ALIGN = 2
+    DESCEND = 3
+    LIFT = 4
+
+
+@dataclass(frozen=True)
+class EBVSPolicyConfig(Config):
+    """Gains and speeds of the scripted controller (ours unless noted)."""
+
+    control_period_s: float = field(default=0.02, metadata=bounds(0.001, 1.0))
+    # Explore: random virtual targets p_vr over the workspace (impl drives at 0.03 m/s; we go
+    # faster so an object anywhere is found within a few seconds), slowing on corner evidence.
+    explore_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
+    explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
+    evidence_age_s: float = field(default=0.1, metadata=bounds(0.0, 10.0))
+    target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
+    contiguity_threshold: int = field(default=3, metadata=bounds(1, 100))  # C_th, paper
+    # Reach: V = -λ L⁺ e (paper), saturated; centred within 3 px (impl) for a few steps.
+    gain_per_s: float = field(default=2.0, metadata=bounds(0.0, 100.0))
+    reach_speed_m_s: float = field(default=0.10, metadata=bounds(0.0, 1.0))
+    centred_px: float = field(default=3.0, metadata=bounds(0.1, 100.0))
+    centred_steps: int = field(default=5, metadata=bounds(1, 1000))
+    lost_after_s: float = field(default=0.4, metadata=bounds(0.0, 10.0))
+    # Align: rotate about the cups' axis at constant ω until within tolerance (paper).
+    align_speed_rad_s: float = field(default=0.4, metadata=bounds(0.01, 3.0))
+    align_tolerance_deg: float = field(default=1.0, metadata=bounds(0.01, 45.0))
+    farthest_corner_ratio: float = field(default=0.85, metadata=bounds(0.0, 1.0))
+    # Descend along the optical axis open-loop to contact, suction on, lift (paper).
+    descend_speed_m_s: float = field(default=0.08, metadata=bounds(0.0, 1.0))
+    contact_speed_m_s: float = field(default=0.01, metadata=bounds(0.0, 1.0))
+    lift_speed_m_s: float = field(default=0.08, metadata=bounds(0.0, 1.0))
+    seed: int = 0
+
+
+@dataclass
+class _EpisodeState:
+    """One env's phase-machine state."""
+
+    phase: Phase = Phase.EXPLORE
+    target_xy: np.ndarray | None = None  # explore target in the world plane (m)
+    lost_s: float = 0.0
+    centred_steps: int = 0
+    aligned: bool = False
+    yaw_goal: float | None = None  # camera yaw to reach in ALIGN (world, rad)
+
+
+class EBVSPolicy:
+    """The scripted EBVS controller; `predict` has Stable-Baselines3's signature.
+
+    Args:
+        observation_space: the env's space ("features" Box or "dict" with a "features" key).
+        action_space: the env's action space (free axes plus suction).
+        config: gains and speeds.
+        geometry: camera intrinsics, cup offset, workspace; by default the nominal scene's.
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Box,
+        config: EBVSPolicyConfig | None = None,
+        geometry: ServoGeometry | None = None,
+    ):
+        if isinstance(observation_space, spaces.Dict):
+            if "features" not in observation_space.spaces:
+                raise ValueError("EBVSPolicy needs the 'features' observation (obs_mode 'features' or 'dict')")
+            feature_space = observation_space["features"]
+        elif isinstance(observation_space, spaces.Box) and observation_space.dtype == np.float32:
+            feature_space = observation_space
+        else:
+            raise ValueError(
+                f"EBVSPolicy needs obs_mode 'features' or 'dict', got a space {observation_space}"
+            )
+        self.observation_space = observation_space
+        self.action_space = action_space
+        self.config = config or EBVSPolicyConfig()
+        self.geometry = geometry or ServoGeometry.nominal()
+        n_corners = (feature_space.shape[0] - FeatureLayout(0).size) // 3
+        self.layout = FeatureLayout(n_corners)
+        if self.layout.size != feature_space.shape[0]:
+            raise ValueError(f"features of size {feature_space.shape[0]} do not match any FeatureLayout")
+        if action_space.shape != (len(self.geometry.free_axes) + 1,):
+            raise ValueError(
+                f"action space {action_space.shape} does not match the free axes "
+                f"{self.geometry.free_axes} plus suction"
+            )
+        self._rng = np.random.default_rng(self.config.seed)
+        self._states: list[_EpisodeState] = []
+
+    # -- SB3's PolicyPredictor protocol ---------------------------------------------------
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Actions for a batch of observations (or a single one); state is kept internally."""
+        features = observation["features"] if isinstance(observation, dict) else observation
+        features = np.asarray(features, dtype=np.float64)
+        single = features.ndim == 1
+        batch = features[None] if single else features
+        if len(self._states) != len(batch):
+            self._states = [_EpisodeState() for _ in batch]
+        if episode_start is not None:
+            for i, start in enumerate(np.atleast_1d(episode_start)):
+                if start:
+                    self._states[i] = _EpisodeState()
+        actions = np.stack([self._act(self._states[i], f) for i, f in enumerate(batch)])
+        actions = actions.astype(np.float32)
+        return (actions[0] if single else actions), None
+
+    def reset(self) -> None:
+        """Forget every env's phase state."""
+        self._states = []
+
+    def phase(self, env_index: int = 0) -> Phase:
+        return self._states[env_index].phase if self._states else Phase.EXPLORE
+
+    def explore_target(self, env_index: int = 0) -> np.ndarray | None:
+        return self._states[env_index].target_xy if self._states else None
+
+    # -- the phase machine --------------------------------------------------------------------
+    def _act(self, st: _EpisodeState, vector: np.ndarray) -> np.ndarray:
+        obs = self.layout.unpack(vector)
+        geo, cfg = self.geometry, self.config
+        dt = cfg.control_period_s
+        if st.phase in (Phase.REACH, Phase.ALIGN):
+            st.lost_s = 0.0 if obs["centroid_valid"] > 0.5 else st.lost_s + dt
+            if st.lost_s > cfg.lost_after_s:  # the paper falls back to detection: explore again
+                st.phase, st.target_xy, st.aligned, st.centred_steps = Phase.EXPLORE, None, False, 0
+        twist, suction = np.zeros(6), False
+        if st.phase == Phase.EXPLORE:
+            twist = self._explore(st, obs)
+        elif st.phase == Phase.REACH:
+            twist = self._reach(st, obs)
+        elif st.phase == Phase.ALIGN:
+            twist = self._align(st, obs)
+        elif st.phase == Phase.DESCEND:
+            twist, suction = self._descend(st, obs)
+        else:
+            twist, suction = np.array([0, 0, -cfg.lift_speed_m_s, 0, 0, 0.0]), True
+        return geo.action_from(twist, suction)
+
+    def _explore(self, st: _EpisodeState, obs: dict) -> np.ndarray:
+        geo, cfg = self.geometry, self.config
+        contiguity = (obs["contiguity"] + 1.0) * cfg.contiguity_threshold
+        if obs["centroid_valid"] > 0.5 and contiguity >= cfg.contiguity_threshold - 1e-6:
+            st.phase, st.lost_s, st.centred_steps = Phase.REACH, 0.0, 0
+            return self._reach(st, obs)
+        position = geo.gripper_xy(obs)
+        if st.target_xy is None or np.linalg.norm(st.target_xy - position) < cfg.target_reached_m:
+            st.target_xy = self._rng.uniform(*geo.explore_region)
+        age_s = 0.5 * np.arctanh(np.clip((obs["corner_age"] + 1.0) / 2.0, 0.0, 1.0 - 1e-9))
+        speed = cfg.explore_slow_speed_m_s if age_s < cfg.evidence_age_s else cfg.explore_speed_m_s
+        world_velocity = saturate(st.target_xy - position, 1.0)
+        world_velocity = world_velocity / max(np.linalg.norm(world_velocity), 1e-9) * speed
+        return geo.camera_twist_from_world(world_velocity, obs)
+
+    def _error_px(self, obs: dict) -> tuple[np.ndarray, np.ndarray]:
+        geo = self.geometry
+        centroid = geo.pixels(np.array([obs["centroid_x"], obs["centroid_y"]]))
+        desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]))
+        return centroid, desired
+
+    def _reach(self, st: _EpisodeState, obs: dict) -> np.ndarray:
+        geo, cfg = self.geometry, self.config
+        if obs["centroid_valid"] < 0.5:
+            return np.zeros(6)
+        centroid, desired = self._error_px(obs)
+        depth = geo.object_depth_m(obs)
+        twist = ibvs_twist(centroid, desired, depth, geo.focal_px, geo.center_px, cfg.gain_per_s)
+        twist[:3] = saturate(twist[:3], cfg.reach_speed_m_s)
+        centred = np.linalg.norm(centroid - desired) < cfg.centred_px
+        st.centred_steps = st.centred_steps + 1 if centred else 0
+        if st.centred_steps >= cfg.centred_steps:
+            st.centred_steps = 0
+            if st.aligned:
+                st.phase = Phase.DESCEND
+            else:
+                st.phase, st.yaw_goal = Phase.ALIGN, None
+            return np.zeros(6)
+        return twist
+
+    def _align(self, st: _EpisodeState, obs: dict) -> np.ndarray:
+        geo, cfg = self.geometry, self.config
+        yaw = geo.camera_yaw(obs)
+        if st.yaw_goal is None:
+            st.yaw_goal = yaw + geo.yaw_change_for(self._rotation_to_grasp(obs))
+        remaining = float(wrap_to_period(st.yaw_goal - yaw, 2 * np.pi))
+        if abs(remaining) < np.radians(cfg.align_tolerance_deg):
+            st.phase, st.aligned, st.centred_steps = Phase.REACH, True, 0
+            return np.zeros(6)
+        # Turn at constant ω, slowing only in the last control step so as not to overshoot.
+        omega = min(cfg.align_speed_rad_s, abs(remaining) / cfg.control_period_s)
+        wz = geo.camera_wz_for_yaw_rate(np.sign(remaining) * omega)
+        twist = np.zeros(6)
+        twist[5] = wz
+        twist[:3] = rotation_compensation(wz, geo.cups_offset_m)
+        return twist
+
+    def _rotation_to_grasp(self, obs: dict) -> float:
+        """Camera rotation θ about its z that brings the cup axis onto a far corner (mod π)."""
+        geo, cfg = self.geometry, self.config
+        centroid, _ = self._error_px(obs)
+        corners = geo.pixels(obs["corners"][obs["corner_mask"]])
+        if len(corners) == 0:
+            return 0.0
+        offsets = corners - centroid
+        dist = np.linalg.norm(offsets, axis=1)
+        far = offsets[dist >= cfg.farthest_corner_ratio * dist.max()]
+        # Image directions of the far corners against the cup axis's image direction; turning
+        # the camera by +wz turns the image content by -wz, hence the sign.
+        theta = np.arctan2(far[:, 1], far[:, 0]) - geo.cup_axis_image_angle
+        theta = wrap_to_period(theta, np.pi)
+        return float(theta[np.argmin(np.abs(theta))])
+
+    def _descend(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
+        cfg = self.config
+        if obs["attached"] > 0.5:
+            st.phase = Phase.LIFT
+            return np.array([0, 0, -cfg.lift_speed_m_s, 0, 0, 0.0]), True
+        touching = obs["cup1_contact"] > 0.5 or obs["cup2_contact"] > 0.5
+        speed = cfg.contact_speed_m_s if touching else cfg.descend_speed_m_s
+        return np.array([0, 0, speed, 0, 0, 0.0]), touching

@@ -1,0 +1,110 @@
+"""What the controller knows of its own hardware: intrinsics, the cups' mount, the workspace.
+
+This is calibration, not ground truth about the object: the values come from the nominal
+scene (the robot's datasheet), so a misaligned camera in the env is not corrected for.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ebvs_gym.envs.config import AXES, EnvConfig
+
+__all__ = ["ServoGeometry"]
+
+
+@dataclass(frozen=True)
+class ServoGeometry:
+    """Camera intrinsics, cup mount, workspace and action scaling of one env configuration."""
+
+    focal_px: float
+    center_px: np.ndarray
+    sensor_size: tuple[int, int]
+    cups_offset_m: np.ndarray  # cups' centre in the camera frame (OpenCV axes)
+    cup_axis_image_angle: float  # direction of the line through both cups in the image (rad)
+    workspace_low: np.ndarray
+    workspace_high: np.ndarray
+    explore_region: tuple[np.ndarray, np.ndarray]
+    working_height_m: float
+    nominal_object_height_m: float
+    free_axes: tuple[str, ...]
+    action_scales: np.ndarray
+
+    @classmethod
+    def from_env_config(cls, config: EnvConfig | None = None) -> ServoGeometry:
+        """The geometry of the nominal scene of ``config`` (the defaults when None)."""
+        from ebvs_gym.sim import Scene
+
+        config = config or EnvConfig()
+        scene = Scene(config.scene)
+        f, cx, cy = scene.intrinsics
+        axis = scene.cup_axis_in_camera()
+        low, high = (np.asarray(b, dtype=np.float64) for b in scene.workspace)
+        sample_low, sample_high = (np.asarray(b, dtype=np.float64) for b in scene.sampling_region)
+        return cls(
+            focal_px=float(f),
+            center_px=np.array([cx, cy], dtype=np.float64),
+            sensor_size=(config.scene.camera.width, config.scene.camera.height),
+            cups_offset_m=np.asarray(scene.cups_offset_in_camera(), dtype=np.float64),
+            cup_axis_image_angle=float(np.arctan2(axis[1], axis[0])),
+            workspace_low=low,
+            workspace_high=high,
+            explore_region=(sample_low, sample_high),
+            working_height_m=config.scene.working_height_m,
+            nominal_object_height_m=float(np.mean(config.task.height_range_m)),
+            free_axes=config.action.free_axes,
+            action_scales=np.array(config.action.scales),
+        )
+
+    nominal = from_env_config
+
+    # -- reading the features' scaled entries back into physical units -------------------
+    def pixels(self, normalised: np.ndarray) -> np.ndarray:
+        """Pixels from feature coordinates (relative to the centre, over half the size)."""
+        w, h = self.sensor_size
+        return np.asarray(normalised) * np.array([w / 2.0, h / 2.0]) + self.center_px
+
+    def gripper_xy(self, obs: dict) -> np.ndarray:
+        """The cups' centre in the world plane (m)."""
+        half = (self.workspace_high - self.workspace_low) / 2.0
+        centre = (self.workspace_high + self.workspace_low) / 2.0
+        return centre + np.array([obs["gripper_x"], obs["gripper_y"]]) * half
+
+    def camera_yaw(self, obs: dict) -> float:
+        """Yaw of the camera's x axis in the world plane (rad)."""
+        return float(np.arctan2(obs["camera_yaw_sin"], obs["camera_yaw_cos"]))
+
+    def object_depth_m(self, obs: dict) -> float:
+        """Depth of a nominal object's top face from the gripper height (paper: from the arm)."""
+        cups_height = (obs["gripper_z"] + 1.0) * self.working_height_m
+        camera_height = cups_height + self.cups_offset_m[2]
+        return max(camera_height - self.nominal_object_height_m, 0.05)
+
+    # -- frames: the camera looks straight down, its z along the world's -z -----------------
+    def camera_twist_from_world(self, world_velocity_xy: np.ndarray, obs: dict) -> np.ndarray:
+        """A camera-frame twist moving the camera at a world-plane velocity."""
+        yaw = self.camera_yaw(obs)
+        c, s = np.cos(yaw), np.sin(yaw)
+        vx, vy = world_velocity_xy
+        # Camera axes in the world: x = (c, s, 0), y = z × x = (s, -c, 0) for z = (0, 0, -1).
+        return np.array([c * vx + s * vy, s * vx - c * vy, 0.0, 0.0, 0.0, 0.0])
+
+    @staticmethod
+    def yaw_change_for(camera_rotation_rad: float) -> float:
+        """World yaw change of a rotation about the camera's z (which points down)."""
+        return -camera_rotation_rad
+
+    @staticmethod
+    def camera_wz_for_yaw_rate(yaw_rate_rad_s: float) -> float:
+        return -yaw_rate_rad_s
+
+    def action_from(self, twist: np.ndarray, suction: bool) -> np.ndarray:
+        """The normalised action of a camera twist and a suction command."""
+        idx = [AXES.index(a) for a in self.free_axes]
+        locked = [a for a in AXES if a not in self.free_axes and abs(twist[AXES.index(a)]) > 1e-9]
+        if locked:
+            raise ValueError(f"the twist uses locked axes {locked}")
+        action = np.clip(np.asarray(twist)[idx] / self.action_scales, -1.0, 1.0)
+        return np.append(action, 1.0 if suction else -1.0)

@@ -1,0 +1,146 @@
+"""Adaptive frame sampling: the image-motion bound against projected points, frame counts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ebvs_gym.camera import SamplingConfig
+from ebvs_gym.camera.sampling import (
+    frames_for_interval,
+    image_motion_bound_px_per_s,
+    log_change_exceeds,
+    max_log_rate_per_s,
+)
+
+F, W, H = 243.0, 240, 180  # DAVIS240C with a 4.5 mm lens (DESIGN)
+CX, CY = W / 2, H / 2
+
+
+def skew(w: np.ndarray) -> np.ndarray:
+    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+
+
+def observed_speeds(v, w, points, u=None) -> np.ndarray:
+    """Pixel speeds of camera-frame points under camera twist (v, w) and point velocity u.
+
+    The derivative of the pinhole projection along the points' 3-D velocity, independent of
+    the interaction matrix that the bound uses.
+    """
+    # In the camera frame a still point moves by -v - w x P; a moving one adds u.
+    velocity = -np.asarray(v) - points @ skew(np.asarray(w)).T
+    if u is not None:
+        velocity = velocity + u
+    x, y, z = points.T
+    vx, vy, vz = velocity.T
+    return F * np.hypot(vx / z - x * vz / z**2, vy / z - y * vz / z**2)
+
+
+def points_in_view(n: int, z_min: float, z_max: float, rng: np.random.Generator) -> np.ndarray:
+    """Points spread over the sensor at depths in [z_min, z_max], corners at both ends."""
+    u = np.concatenate([rng.uniform(0, W, n), [0, W, 0, W] * 2])
+    v = np.concatenate([rng.uniform(0, H, n), [0, 0, H, H] * 2])
+    z = np.concatenate([rng.uniform(z_min, z_max, n), [z_min] * 4 + [z_max] * 4])
+    return np.stack([(u - CX) / F * z, (v - CY) / F * z, z], axis=1)
+
+
+def test_bound_holds_for_random_twists_and_is_nearly_reached() -> None:
+    rng = np.random.default_rng(0)
+    points = points_in_view(20_000, 0.3, 0.9, rng)
+    worst = 1.0
+    for _ in range(100):
+        v, w = rng.normal(0, 0.2, 3), rng.normal(0, 0.5, 3)
+        bound = image_motion_bound_px_per_s(v, w, 0.3, F, W, H, max_depth_m=0.9)
+        speeds = observed_speeds(v, w, points)
+        assert speeds.max() <= bound * (1 + 1e-6)
+        worst = min(worst, speeds.max() / bound)
+    # Never more than sqrt(2) above the true maximum (the components peak apart), so few
+    # frames are wasted.
+    assert worst >= 0.7
+    unbounded = image_motion_bound_px_per_s(v, w, 0.3, F, W, H)
+    assert unbounded >= bound
+
+
+def test_bound_holds_where_the_speed_peaks_inside_the_sensor() -> None:
+    # x' = 5 - (1 + x^2) + 0.5 x peaks at x = 0.25, not at the sensor's edge, and y' is
+    # small: a bound from the corners alone would be too small.
+    v, w = np.array([-1.5, 0.0, 0.15]), np.array([0.0, 1.0, 0.0])
+    u, vv = np.meshgrid(np.linspace(0, W, 481), np.linspace(0, H, 361))
+    z = np.full(u.size, 0.3)
+    plane = np.stack([(u.ravel() - CX) / F * z, (vv.ravel() - CY) / F * z, z], axis=1)
+    bound = image_motion_bound_px_per_s(v, w, 0.3, F, W, H, max_depth_m=0.3)
+    assert observed_speeds(v, w, plane).max() <= bound * (1 + 1e-9)
+
+
+def test_bound_is_exact_for_pure_translation_and_pure_roll() -> None:
+    assert image_motion_bound_px_per_s([0.1, 0, 0], [0, 0, 0], 0.5, F, W, H) == pytest.approx(
+        F * 0.1 / 0.5
+    )
+    # Rolling about the optical axis moves a corner at its distance from the centre times w.
+    roll = image_motion_bound_px_per_s([0, 0, 0], [0, 0, 0.6], 0.5, F, W, H)
+    assert roll == pytest.approx(0.6 * np.hypot(CX, CY))
+
+
+def test_object_motion_counts_when_the_camera_is_still() -> None:
+    still = image_motion_bound_px_per_s(np.zeros(3), np.zeros(3), 0.4, F, W, H)
+    assert still == 0.0
+    pushed = image_motion_bound_px_per_s(
+        np.zeros(3), np.zeros(3), 0.4, F, W, H, object_velocity_m_s=[0.05, 0, 0]
+    )
+    assert pushed == pytest.approx(F * 0.05 / 0.4)
+    points = points_in_view(500, 0.4, 4.0, np.random.default_rng(1))
+    speeds = observed_speeds(np.zeros(3), np.zeros(3), points, u=np.array([0.05, 0.02, -0.03]))
+    bound = image_motion_bound_px_per_s(
+        np.zeros(3), np.zeros(3), 0.4, F, W, H, object_velocity_m_s=[0.05, 0.02, -0.03]
+    )
+    assert speeds.max() <= bound * (1 + 1e-6)
+
+
+def test_bound_rejects_bad_arguments() -> None:
+    with pytest.raises(ValueError, match="min_depth_m"):
+        image_motion_bound_px_per_s(np.zeros(3), np.zeros(3), 0.0, F, W, H)
+    with pytest.raises(ValueError, match="max_depth_m"):
+        image_motion_bound_px_per_s(np.zeros(3), np.zeros(3), 0.5, F, W, H, max_depth_m=0.4)
+    with pytest.raises(ValueError, match="linear_velocity_m_s"):
+        image_motion_bound_px_per_s([0.1, 0.0], np.zeros(3), 0.5, F, W, H)
+    with pytest.raises(ValueError, match="angular_velocity_rad_s"):
+        image_motion_bound_px_per_s(np.zeros(3), [np.nan, 0, 0], 0.5, F, W, H)
+
+
+def test_frames_for_interval_keeps_motion_per_frame_under_the_limit() -> None:
+    config = SamplingConfig()
+    assert frames_for_interval(0.0, 0.01, config) == 0  # static: no render
+    assert frames_for_interval(1.0, 0.01, config) == 1  # 0.01 px: one frame
+    assert frames_for_interval(1_000.0, 0.01, config) == 10  # 10 px
+    assert frames_for_interval(1_001.0, 0.01, config) == 11
+    half = SamplingConfig(max_pixel_motion_per_frame=0.5)
+    assert frames_for_interval(1_000.0, 0.01, half) == 20
+    # Never closer than min_frame_interval_us (100 µs): at most 100 frames in 10 ms.
+    assert frames_for_interval(1e7, 0.01, config) == 100
+
+
+def test_frames_for_interval_follows_the_log_rate_criterion() -> None:
+    config = SamplingConfig()  # lambda = 0.5: at most 0.1 log units per frame with C = 0.2
+    assert frames_for_interval(0.0, 0.01, config, log_rate_per_s=50.0) == 5
+    assert frames_for_interval(0.0, 0.01, config, log_rate_per_s=50.0, contrast_threshold=0.1) == 10
+    assert frames_for_interval(500.0, 0.01, config, log_rate_per_s=50.0) == 5
+    assert frames_for_interval(1_000.0, 0.01, config, log_rate_per_s=50.0) == 10
+    with pytest.raises(ValueError, match="log_rate_per_s"):
+        frames_for_interval(0.0, 0.01, config, log_rate_per_s=-1.0)
+    with pytest.raises(ValueError, match="speed_px_per_s"):
+        frames_for_interval(np.inf, 0.01, config)
+
+
+def test_log_change_criteria() -> None:
+    config = SamplingConfig()
+    before = np.zeros((4, 5))
+    after = before.copy()
+    after[2, 3] = 0.11
+    assert log_change_exceeds(before, after, 0.2, config)
+    assert not log_change_exceeds(before, after, 0.25, config)  # 0.11 <= 0.125
+    assert max_log_rate_per_s(before, after, 0.002) == pytest.approx(55.0)
+    assert max_log_rate_per_s(before, before, 0.002) == 0.0
+    with pytest.raises(ValueError, match="shapes"):
+        log_change_exceeds(before, after[:3], 0.2, config)
+    with pytest.raises(ValueError, match="interval_s"):
+        max_log_rate_per_s(before, after, 0.0)
