@@ -16,8 +16,9 @@ import dataclasses
 import math
 import types
 import typing
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping, TypeVar
+from typing import Any, TypeVar
 
 import yaml
 
@@ -148,7 +149,8 @@ def _coerce(where: str, value: Any, tp: Any) -> Any:
             return tuple(_coerce(f"{where}[{i}]", v, args[0]) for i, v in enumerate(value))
         if len(args) != len(value):
             raise ConfigError(f"{where} needs {len(args)} values, got {len(value)}")
-        return tuple(_coerce(f"{where}[{i}]", v, a) for i, (v, a) in enumerate(zip(value, args)))
+        pairs = enumerate(zip(value, args, strict=True))
+        return tuple(_coerce(f"{where}[{i}]", v, a) for i, (v, a) in pairs)
     if tp is float and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
     return value
@@ -165,7 +167,7 @@ def _check_value(where: str, value: Any, tp: Any, metadata: Mapping[str, Any]) -
             raise ConfigError(f"{where} must be a list of values, got {value!r}")
         args = typing.get_args(tp)
         elem_types = [args[0]] * len(value) if args[-1] is Ellipsis else list(args)
-        for i, (v, t) in enumerate(zip(value, elem_types)):
+        for i, (v, t) in enumerate(zip(value, elem_types, strict=True)):
             _check_value(f"{where}[{i}]", v, t, metadata)
         return
     if tp is float:

@@ -1,0 +1,67 @@
+"""The configuration base: YAML in, typed frozen dataclasses out, errors that name the key."""
+
+from dataclasses import dataclass, field
+
+import pytest
+
+from ebvs_gym.config import Config, ConfigError, bounds, choices
+
+
+@dataclass(frozen=True)
+class Inner(Config):
+    rate_hz: float = field(default=0.2, metadata=bounds(0.0, 1.0))
+    size: tuple[int, int] = (240, 180)
+    mode: str = field(default="a", metadata=choices("a", "b"))
+
+
+@dataclass(frozen=True)
+class Outer(Config):
+    inner: Inner = field(default_factory=Inner)
+    count: int = 3
+    flag: bool = False
+
+
+def test_nested_mapping_builds_typed_values():
+    cfg = Outer.from_dict({"inner": {"rate_hz": 1, "size": [64, 48]}, "count": 5})
+    assert cfg.inner.rate_hz == 1.0 and isinstance(cfg.inner.rate_hz, float)
+    assert cfg.inner.size == (64, 48)
+    assert cfg.count == 5
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"inner": {"rate": 1}}, r"unknown key\(s\) 'rate' in Outer.inner"),
+        ({"inner": {"rate_hz": 2.0}}, r"Outer.inner.rate_hz=2.0 is outside \[0.0, 1.0\]"),
+        ({"inner": {"rate_hz": float("nan")}}, r"rate_hz must be finite"),
+        ({"count": 1.5}, r"Outer.count must be an integer"),
+        ({"flag": "yes"}, r"Outer.flag must be true or false"),
+        ({"inner": {"mode": "c"}}, r"mode='c' is not one of a, b"),
+        ({"inner": {"size": [1]}}, r"Outer.inner.size needs 2 values, got 1"),
+        ({"inner": 3}, r"Outer.inner must be a mapping"),
+    ],
+)
+def test_bad_values_name_the_key(data, message):
+    with pytest.raises(ConfigError, match=message):
+        Outer.from_dict(data)
+
+
+def test_yaml_file_errors_name_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("inner: {rate_hz: [1,\n")
+    with pytest.raises(ConfigError, match=r"bad\.yaml is not valid YAML"):
+        Outer.from_yaml(bad)
+    unknown = tmp_path / "unknown.yaml"
+    unknown.write_text("inner:\n  colour: red\n")
+    with pytest.raises(ConfigError, match=r"'colour' in .*unknown.yaml.inner"):
+        Outer.from_yaml(unknown)
+    with pytest.raises(ConfigError, match="does not exist"):
+        Outer.from_yaml(tmp_path / "missing.yaml")
+
+
+def test_merged_overlays_and_round_trips():
+    cfg = Outer().merged({"inner": {"mode": "b"}})
+    assert cfg.inner == Inner(mode="b")
+    assert Outer.from_dict(cfg.to_dict()) == cfg
+    with pytest.raises(ConfigError):
+        cfg.replace(count="many")
