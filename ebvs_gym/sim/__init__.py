@@ -1,0 +1,47 @@
+"""The MuJoCo scene: UR10, flange event camera, twin suction cups, table and prism objects.
+
+Usage::
+
+    from ebvs_gym.sim import Scene, SceneConfig, SHAPES
+    scene = Scene(SceneConfig())
+    scene.set_object("pentagon", 0.065, 0.04, (0.8, 0.1), 0.3)
+    scene.command_twist([0.05, 0, 0, 0, 0, 0])  # camera frame (OpenCV axes), m/s and rad/s
+    scene.step(10)                              # ten 2 ms physics substeps
+
+See :mod:`ebvs_gym.sim.scene` for frames, suction gating and object changes,
+:mod:`ebvs_gym.sim.robot` for the inner loop and :mod:`ebvs_gym.sim.model` for the model.
+"""
+
+from ebvs_gym.sim.config import (
+    SHAPES,
+    TWIST_AXES,
+    ArmConfig,
+    CameraMountConfig,
+    GripperConfig,
+    InnerLoopConfig,
+    ObjectConfig,
+    PrismConfig,
+    RenderConfig,
+    SceneConfig,
+    TableConfig,
+)
+from ebvs_gym.sim.robot import REFERENCES, ArmController
+from ebvs_gym.sim.scene import Region, Scene
+
+__all__ = [
+    "REFERENCES",
+    "SHAPES",
+    "TWIST_AXES",
+    "ArmConfig",
+    "ArmController",
+    "CameraMountConfig",
+    "GripperConfig",
+    "InnerLoopConfig",
+    "ObjectConfig",
+    "PrismConfig",
+    "Region",
+    "RenderConfig",
+    "Scene",
+    "SceneConfig",
+    "TableConfig",
+]

@@ -1,0 +1,266 @@
+"""Configuration of the MuJoCo scene: arm, flange camera, suction cups, table, object, rendering.
+
+Every default cites its source: the paper (``paper``), DESIGN.md (``design``), the UR10
+datasheet or ``ur_description`` (``UR``), MuJoCo Menagerie's UR10e model (``menagerie``), or
+marks a choice of ours (``ours``). Frames: world z is up, the table top is the plane z = 0,
+the robot base axis passes through the world origin and the workspace lies in front of it,
+along +x (see :class:`TableConfig`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ebvs_gym.config import Config, ConfigError, bounds, choices
+
+__all__ = [
+    "CIRCUMRADIUS_BOUNDS_M",
+    "HEIGHT_BOUNDS_M",
+    "MASS_BOUNDS_KG",
+    "SHAPES",
+    "TWIST_AXES",
+    "ArmConfig",
+    "CameraMountConfig",
+    "GripperConfig",
+    "InnerLoopConfig",
+    "ObjectConfig",
+    "PrismConfig",
+    "RenderConfig",
+    "SceneConfig",
+    "TableConfig",
+]
+
+SHAPES = ("triangle", "rectangle", "pentagon")
+"""The paper's objects: a triangular prism, a cuboid and a pentagonal prism."""
+
+TWIST_AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
+"""Names of the camera-twist components, in the order of the twist vector."""
+
+# Ranges shared by the config and by Scene.set_object (ours: objects a pair of 1 cm cups
+# spaced 4 cm can grip, that the camera sees whole from the working height).
+CIRCUMRADIUS_BOUNDS_M = (0.02, 0.15)
+HEIGHT_BOUNDS_M = (0.01, 0.15)
+MASS_BOUNDS_KG = (0.005, 2.0)
+
+_RGBA = bounds(0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class ArmConfig(Config):
+    """The UR10 arm: masses, limits and joint servos (kinematics: standard DH, model.UR10_DH)."""
+
+    link_masses_kg: tuple[float, ...] = field(
+        default=(7.1, 12.7, 4.27, 2.0, 2.0, 0.365),  # UR: ur_description ur10 shoulder..wrist_3
+        metadata=bounds(0.01, 100.0),
+    )
+    base_mass_kg: float = field(default=4.0, metadata=bounds(0.1, 100.0))  # UR: ur_description
+    link_radii_m: tuple[float, ...] = field(
+        default=(0.075, 0.06, 0.045, 0.045, 0.045, 0.045),  # ours: capsules the size of the links
+        metadata=bounds(0.01, 0.2),
+    )
+    joint_lower_rad: tuple[float, ...] = field(
+        default=(-2 * math.pi, -2 * math.pi, -math.pi, -2 * math.pi, -2 * math.pi, -2 * math.pi),
+        metadata=bounds(-2 * math.pi, 2 * math.pi),  # UR: ±360°; menagerie: elbow ±180°
+    )
+    joint_upper_rad: tuple[float, ...] = field(
+        default=(2 * math.pi, 2 * math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi),
+        metadata=bounds(-2 * math.pi, 2 * math.pi),
+    )
+    joint_speed_limits_deg_s: tuple[float, ...] = field(
+        default=(120.0, 120.0, 180.0, 180.0, 180.0, 180.0),  # UR10 datasheet, design
+        metadata=bounds(1.0, 360.0),
+    )
+    torque_limits_nm: tuple[float, ...] = field(
+        default=(330.0, 330.0, 150.0, 56.0, 56.0, 56.0),  # menagerie (UR max joint torques)
+        metadata=bounds(1.0, 1000.0),
+    )
+    armature_kg_m2: float = field(default=0.1, metadata=bounds(0.0, 10.0))  # menagerie
+    servo_bandwidth_hz: float = field(default=8.0, metadata=bounds(0.5, 30.0))  # ours
+    servo_damping_ratio: float = field(default=1.0, metadata=bounds(0.1, 5.0))  # ours: critical
+    base_height_m: float = field(default=0.3, metadata=bounds(0.0, 1.0))
+    """Height of the base mounting plane above the table top (ours: a 0.3 m riser lets the
+    tool-down arm reach ~1.2 m at the 0.5 m working height; on the table itself ~1.05 m)."""
+    home_xy_m: tuple[float, float] = field(default=(0.7, 0.0), metadata=bounds(-2.0, 2.0))
+    """Optical centre of the camera at the ``home`` keyframe, world xy (ours: the middle of the
+    sampling region; the keyframe looks straight down from the working height)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in (
+            "link_masses_kg",
+            "link_radii_m",
+            "joint_lower_rad",
+            "joint_upper_rad",
+            "joint_speed_limits_deg_s",
+            "torque_limits_nm",
+        ):
+            if len(getattr(self, name)) != 6:
+                raise ConfigError(f"ArmConfig.{name} needs 6 values (one per joint)")
+        for i, (lo, hi) in enumerate(zip(self.joint_lower_rad, self.joint_upper_rad, strict=True)):
+            if not lo < hi:
+                raise ConfigError(f"ArmConfig joint {i}: joint_lower_rad must be < joint_upper_rad")
+
+
+@dataclass(frozen=True)
+class CameraMountConfig(Config):
+    """The event camera at the flange (DAVIS240C) and its offset from the cups."""
+
+    width: int = field(default=240, metadata=bounds(16, 4096))  # paper: DAVIS240C 240 x 180
+    height: int = field(default=180, metadata=bounds(16, 4096))
+    focal_length_px: float = field(default=243.0, metadata=bounds(10.0, 10000.0))
+    """Design: 4.5 mm lens / 18.5 µm pixels ≈ 243 px; fovy = 2·atan(height / 2 / f)."""
+    offset_from_cups_m: tuple[float, float, float] = field(
+        default=(0.06, 0.0, -0.10), metadata=bounds(-0.5, 0.5)
+    )
+    """Optical centre minus the cups' centre (the centre of the two cup lips), in the flange
+    frame (z along the tool axis, out of the flange). Ours: 6 cm along the flange's x; the
+    optical centre 10 cm behind the lips keeps the cups out of view (design: the desired pixel
+    of the cups' centre leaves the sensor close to contact)."""
+
+
+@dataclass(frozen=True)
+class GripperConfig(Config):
+    """Two vacuum cups on a bracket at the flange (ours: the paper's custom gripper is not
+    specified beyond "two vacuum grippers")."""
+
+    cup_spacing_m: float = field(default=0.04, metadata=bounds(0.01, 0.2))
+    cup_radius_m: float = field(default=0.01, metadata=bounds(0.002, 0.05))
+    cup_length_m: float = field(default=0.14, metadata=bounds(0.05, 0.5))
+    """Flange face to the cup lips, along the tool axis."""
+    adhesion_gain_n: float = field(default=10.0, metadata=bounds(0.0, 500.0))
+    """Suction force of one cup at full command (MuJoCo adhesion actuator gain)."""
+    mass_kg: float = field(default=0.4, metadata=bounds(0.0, 10.0))
+    """Bracket, cups and camera together."""
+
+
+@dataclass(frozen=True)
+class TableConfig(Config):
+    """The table, the 1.2 m x 1.0 m workspace on it, and the region objects are sampled from.
+
+    World frame: the table top is z = 0, the base axis is x = y = 0 and the workspace spans
+    x in [near_edge, near_edge + depth], y in [-width / 2, width / 2].
+    """
+
+    workspace_depth_m: float = field(default=1.0, metadata=bounds(0.1, 3.0))  # paper: 1.2 x 1.0
+    workspace_width_m: float = field(default=1.2, metadata=bounds(0.1, 3.0))
+    workspace_near_edge_m: float = field(default=0.25, metadata=bounds(0.0, 2.0))
+    """Distance of the workspace's near edge from the base axis (ours: clear of the base)."""
+    margin_m: float = field(default=0.45, metadata=bounds(0.0, 2.0))
+    """Table beyond every workspace edge (design: no table edge in view; ours: the footprint's
+    half diagonal at 0.5 m, 0.31 m, plus the camera offset and yaw)."""
+    sampling_region_m: tuple[float, float, float, float] = field(
+        default=(0.33, 1.12, -0.52, 0.52), metadata=bounds(-3.0, 3.0)
+    )
+    """(x_min, x_max, y_min, y_max) of object centres: the workspace less a margin of the
+    largest object's circumradius (0.08 m), cut to where the arm reaches tool-down (ours;
+    design: shrink to the reachable part: tool-down, the arm misses the far corners, x > 1.18 m
+    at |y| = 0.52, and 1.12 keeps 5 cm to spare)."""
+    rgba: tuple[float, float, float, float] = field(default=(0.8, 0.8, 0.8, 1.0), metadata=_RGBA)
+    """Light matte table (design: contrasting with dark objects)."""
+    pedestal_radius_m: float = field(default=0.1, metadata=bounds(0.02, 0.5))
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        x0, x1, y0, y1 = self.sampling_region_m
+        ws = self.workspace_near_edge_m, self.workspace_near_edge_m + self.workspace_depth_m
+        if not (ws[0] <= x0 < x1 <= ws[1]):
+            raise ConfigError(
+                f"TableConfig.sampling_region_m x range [{x0}, {x1}] must be non-empty and "
+                f"inside the workspace's x range [{ws[0]}, {ws[1]}]"
+            )
+        half = self.workspace_width_m / 2
+        if not (-half <= y0 < y1 <= half):
+            raise ConfigError(
+                f"TableConfig.sampling_region_m y range [{y0}, {y1}] must be non-empty and "
+                f"inside the workspace's y range [{-half}, {half}]"
+            )
+
+
+@dataclass(frozen=True)
+class PrismConfig(Config):
+    """Defaults of one prism shape (ours: the paper gives no sizes or masses).
+
+    The same for every shape, so that a partial YAML overlay of one shape keeps its other
+    defaults. A circumradius of 8 cm leaves every shape's top face room for both cups (the
+    triangle's inradius, r/2 = 4 cm, exceeds the 3 cm from the cups' centre to a lip's edge).
+    """
+
+    circumradius_m: float = field(default=0.08, metadata=bounds(*CIRCUMRADIUS_BOUNDS_M))
+    height_m: float = field(default=0.04, metadata=bounds(*HEIGHT_BOUNDS_M))
+    rgba: tuple[float, float, float, float] = field(default=(0.12, 0.12, 0.12, 1.0), metadata=_RGBA)
+    """Dark, against the light table (design)."""
+    mass_kg: float = field(default=0.15, metadata=bounds(*MASS_BOUNDS_KG))
+
+
+@dataclass(frozen=True)
+class ObjectConfig(Config):
+    """The prism objects: extruded regular polygons (the rectangle: a cuboid of fixed aspect)."""
+
+    triangle: PrismConfig = PrismConfig()
+    rectangle: PrismConfig = PrismConfig()
+    pentagon: PrismConfig = PrismConfig()
+    default_shape: str = field(default="rectangle", metadata=choices(*SHAPES))
+    rectangle_aspect: float = field(default=0.6, metadata=bounds(0.2, 1.0))
+    """Short side / long side of the cuboid's top face (ours; its circumradius is half the
+    diagonal). Fixed at build time: scaling keeps it."""
+    friction: float = field(default=1.0, metadata=bounds(0.1, 2.0))
+    toppled_tilt_deg: float = field(default=20.0, metadata=bounds(1.0, 90.0))
+    """Scene.object_toppled: the prism's axis tilts more than this from vertical (ours)."""
+
+    def prism(self, shape: str) -> PrismConfig:
+        """The defaults of ``shape`` (one of SHAPES)."""
+        if shape not in SHAPES:
+            raise ValueError(f"shape {shape!r} is not one of {', '.join(SHAPES)}")
+        return getattr(self, shape)
+
+
+@dataclass(frozen=True)
+class RenderConfig(Config):
+    """Rendering options baked into the model (design: no shadows, no specular, no headlight)."""
+
+    msaa_samples: int = field(default=4, metadata=bounds(0, 16))  # design: 4x multisampling
+    light_diffuse: float = field(default=0.7, metadata=bounds(0.0, 1.0))  # ours
+    light_ambient: float = field(default=0.3, metadata=bounds(0.0, 1.0))  # ours
+    znear_m: float = field(default=0.01, metadata=bounds(0.001, 0.1))  # ours: near clip plane
+
+
+@dataclass(frozen=True)
+class InnerLoopConfig(Config):
+    """Resolved-rate control: camera twist -> joint velocities (the paper's second loop)."""
+
+    rate_hz: float = field(default=125.0, metadata=bounds(10.0, 2000.0))
+    """How often the stored twist is re-resolved on the current Jacobian (ours: the UR CB3
+    controller's 125 Hz); rounded to a whole number of physics substeps."""
+    locked_axes: tuple[str, ...] = field(default=("wx", "wy"), metadata=choices(*TWIST_AXES))
+    """Twist components held by feedback instead of commanded (paper: the tool axis stays
+    vertical; design: action (vx, vy, vz, wz)). Commanded values of locked axes are ignored."""
+    lock_gain_per_s: float = field(default=10.0, metadata=bounds(0.0, 100.0))  # ours
+    dls_damping: float = field(default=0.01, metadata=bounds(0.0, 1.0))  # ours
+    joint_limit_margin_rad: float = field(default=0.02, metadata=bounds(0.0, 0.5))  # ours
+    limit_horizon_s: float = field(default=0.1, metadata=bounds(0.001, 2.0))
+    """q̇ is scaled so that no joint passes its limit (less the margin) within this time."""
+    max_tracking_error_rad: float = field(default=0.01, metadata=bounds(0.001, 1.0))
+    """Anti-windup: the servo target stays this close to the joint, which bounds the force of
+    pushing into the table or the object (ours; free motion lags far less than this)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if len(set(self.locked_axes)) != len(self.locked_axes):
+            raise ConfigError(f"InnerLoopConfig.locked_axes has repeats: {self.locked_axes}")
+
+
+@dataclass(frozen=True)
+class SceneConfig(Config):
+    """Everything the MuJoCo scene is built from."""
+
+    arm: ArmConfig = ArmConfig()
+    camera: CameraMountConfig = CameraMountConfig()
+    gripper: GripperConfig = GripperConfig()
+    table: TableConfig = TableConfig()
+    object: ObjectConfig = ObjectConfig()
+    render: RenderConfig = RenderConfig()
+    inner_loop: InnerLoopConfig = InnerLoopConfig()
+    physics_timestep_s: float = field(default=0.002, metadata=bounds(1e-4, 0.002))  # issue
+    working_height_m: float = field(default=0.5, metadata=bounds(0.1, 1.5))
+    """Optical centre above the table top at the home keyframe (ours, design: ~0.5 m)."""
