@@ -1,0 +1,181 @@
+"""Perception throughput and detector accuracy on synthetic polygon streams.
+
+Run on one core::
+
+    LP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 taskset -c 0 python bench/bench_perception.py
+
+Prints medians of several repeats: eHarris and luvHarris alone (events per second), the whole
+pipeline (filter, detector, heat-map, tracking, SAVE) on a realistic stream in env-step chunks
+(20 ms), ``surfaces()``, and the accuracy of both detectors on the same streams. Times are CPU
+time of this process (``time.process_time``): on a shared machine wall time also counts other
+processes' turns on the core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "tests")]  # the package (uninstalled) and the generator
+
+from synthetic import (  # noqa: E402
+    SHAPES,
+    Trajectory,
+    add_noise,
+    chunks,
+    image_motion,
+    polygon_case,
+    polygon_events,
+    regular_polygon,
+)
+
+from ebvs_gym.perception import EventPipeline, PerceptionConfig  # noqa: E402
+from ebvs_gym.perception.eharris import EHarrisDetector  # noqa: E402
+from ebvs_gym.perception.luvharris import LuvHarrisDetector  # noqa: E402
+
+CHUNK_US = 20_000  # one env step
+
+
+def realistic_stream(seed: int = 0, duration_s: float = 2.0) -> np.ndarray:
+    """Three polygons moving and turning at 50-100 px/s, with v2e "noisy" shot noise and hot
+    pixels."""
+    templates = [regular_polygon(3, 25, 0.2), regular_polygon(4, 22, 0.5),
+                 regular_polygon(5, 20, 0.1)]
+    trajectories = [
+        Trajectory((50, 50), (60.0, 25.0), 0.8),
+        Trajectory((180, 60), (-50.0, 40.0), -1.0),
+        Trajectory((110, 140), (70.0, -45.0), 0.5),
+    ]
+    clean = polygon_events(templates, trajectories, duration_s)
+    rng = np.random.default_rng(seed)
+    hot = np.stack([rng.integers(0, 240, 4), rng.integers(0, 180, 4)], axis=1)
+    return add_noise(clean, rng, shot_rate_hz=5.0, hot_pixels=hot,
+                     t_range_us=(0, int(duration_s * 1e6)))
+
+
+def median_time(fn, repeats: int) -> float:
+    """Median CPU seconds of ``fn`` over ``repeats`` runs, after one warm-up run."""
+    fn()  # compile and warm the caches
+    times = []
+    for _ in range(repeats):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
+    return float(np.median(times))
+
+
+def bench_detectors(events: np.ndarray, repeats: int) -> None:
+    detectors = PerceptionConfig().detector
+    span_s = (events["t"][-1] - events["t"][0]) * 1e-6
+    cases = (
+        ("eharris", EHarrisDetector(detectors.eharris, 240, 180)),
+        ("luvharris", LuvHarrisDetector(detectors.luvharris, 240, 180)),
+        # The per-event path alone: TOS update and look-up, one score map for the whole run.
+        ("luvharris per-event path", LuvHarrisDetector(
+            detectors.luvharris.replace(refresh_period_us=1_000_000), 240, 180)),
+    )
+    for name, det in cases:
+
+        def run(det=det):
+            det.reset()
+            det.detect(events)
+
+        t = median_time(run, repeats)
+        print(f"{name:25s} alone: {events.size / t / 1e6:6.2f} M events/s "
+              f"({events.size} events over {span_s:.1f} s, median of {repeats})")
+    det = LuvHarrisDetector(detectors.luvharris, 240, 180)
+    det.detect(events)
+    refresh = median_time(det.refresh_all, repeats * 20)
+    print(f"luvharris score-map refresh (full frame): {refresh * 1e6:.0f} us, every "
+          f"{detectors.luvharris.refresh_period_us / 1000:.0f} ms of event time: "
+          f"{refresh * 1e6 / detectors.luvharris.refresh_period_us * 100:.1f} % of a core in "
+          "real time")
+
+
+def bench_pipeline(events: np.ndarray, repeats: int) -> None:
+    ends = np.arange(CHUNK_US, int(events["t"][-1]) + CHUNK_US, CHUNK_US)
+    cuts = np.searchsorted(events["t"], ends, side="right")
+    for name in ("eharris", "luvharris"):
+        pipe = EventPipeline(PerceptionConfig().merged({"detector": {"name": name}}))
+
+        def run(pipe=pipe):
+            pipe.reset()
+            start = 0
+            for stop, end in zip(cuts, ends, strict=True):
+                pipe.process(events[start:stop], until_us=int(end))
+                start = stop
+
+        t = median_time(run, repeats)
+        print(f"{name:10s} pipeline, 20 ms chunks: {events.size / t / 1e6:6.2f} M events/s "
+              f"({events.size} events incl. noise, {pipe.n_filtered_events} filtered, "
+              f"{pipe.n_corner_events} corner events)")
+    ts = []
+    for _ in range(300):
+        t0 = time.perf_counter()
+        pipe.surfaces()
+        ts.append(time.perf_counter() - t0)
+    print(f"surfaces() 240 x 180: {np.median(ts) * 1e3:.3f} ms (median of 300)")
+
+
+def accuracy() -> None:
+    print("\naccuracy on the test streams (50 px/s, with the motion hint; errors in px):")
+    print(f"{'case':22s} {'detector':9s} {'events <=2px':>12s} {'ev. median':>10s} "
+          f"{'corner err':>10s} {'p95':>5s} {'centroid max':>12s} {'precision':>9s}")
+    detectors = PerceptionConfig().detector
+    for shape in SHAPES:
+        for motion in ("translation", "rotation"):
+            template, traj, duration = polygon_case(shape, motion)
+            events = polygon_events(template, traj, duration)
+            t_eval = 0.5 if motion == "translation" else 1.25
+            for name in ("eharris", "luvharris"):
+                det = (EHarrisDetector(detectors.eharris, 240, 180) if name == "eharris"
+                       else LuvHarrisDetector(detectors.luvharris, 240, 180))
+                is_corner, pos = det.detect(events)
+                truth = np.array([traj.vertices(template, t * 1e-6)
+                                  for t in events["t"][is_corner]])
+                ev_err = np.hypot(*(pos[:, None, :] - truth).transpose(2, 0, 1)).min(axis=1)
+                pipe = EventPipeline(PerceptionConfig().merged({"detector": {"name": name}}))
+                errs, cerrs, good, reported = [], [], 0, 0
+                for chunk, end in chunks(events, CHUNK_US, int(duration * 1e6)):
+                    pipe.process(chunk, until_us=end,
+                                 motion=image_motion(traj, (end - CHUNK_US) * 1e-6))
+                    if end < t_eval * 1e6 or not len(pipe.corners):
+                        continue
+                    vert, corners = traj.vertices(template, end * 1e-6), pipe.corners
+                    d = np.hypot(*(corners[:, None, :] - vert[None]).transpose(2, 0, 1))
+                    errs.extend(d.min(axis=0))
+                    good += int((d.min(axis=1) <= 2.0).sum())
+                    reported += len(corners)
+                    cerrs.append(np.hypot(*(corners.mean(axis=0) - vert.mean(axis=0))))
+                print(f"{shape + ' ' + motion:22s} {name:9s} {np.mean(ev_err <= 2) * 100:11.0f}% "
+                      f"{np.median(ev_err):10.2f} {np.mean(errs):10.2f} "
+                      f"{np.percentile(errs, 95):5.2f} {np.max(cerrs):12.2f} "
+                      f"{good / max(reported, 1) * 100:8.0f}%")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--no-accuracy", action="store_true")
+    args = parser.parse_args()
+    noisy = realistic_stream()
+    clean_templates = [regular_polygon(n, 30, 0.3) for n in (3, 4, 5)]
+    clean = polygon_events(
+        clean_templates,
+        [Trajectory((60, 60), (60.0, 20.0)), Trajectory((170, 60), (-40.0, 50.0), 1.0),
+         Trajectory((120, 130), (50.0, -40.0), -0.8)],
+        2.0,
+    )
+    bench_detectors(clean, args.repeats)
+    bench_pipeline(noisy, args.repeats)
+    if not args.no_accuracy:
+        accuracy()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,254 @@
+"""Configuration of the perception layers, one frozen dataclass per stage.
+
+Defaults are the paper's values (DESIGN.md, "The paper's parameters"); where the paper is
+silent the authors' ROS implementation ("impl") or our own choice ("ours") is cited.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ebvs_gym.config import Config, ConfigError, bounds, choices
+
+__all__ = [
+    "DetectorConfig",
+    "EHarrisConfig",
+    "FilterConfig",
+    "HeatMapConfig",
+    "LuvHarrisConfig",
+    "PerceptionConfig",
+    "SaeConfig",
+    "SaveConfig",
+    "TrackingConfig",
+]
+
+
+@dataclass(frozen=True)
+class FilterConfig(Config):
+    """The noise filter ahead of every other stage (DESIGN.md: on by default).
+
+    Attributes:
+        enabled: run the filter at all.
+        support_window_us: background-activity filter: an event passes only if at least
+            ``min_support`` pixels of its 3 x 3 neighbourhood (itself included) fired an event
+            of its polarity within this window before it (ours, tuned on v2e's noisy shot rate
+            of 5 Hz per pixel).
+        min_support: pixels that must have fired within the window (ours).
+        hot_pixel_rate_hz: a pixel that fires faster than this over the current or the previous
+            window of ``hot_pixel_window_us`` is masked as hot (ours; the camera model's hot
+            pixels fire at 100 Hz, an edge sweeping past a pixel about 7 events).
+        hot_pixel_window_us: length of those windows (ours).
+        hot_pixels: pixels (x, y) masked from the start, e.g. a real sensor's known hot pixels.
+    """
+
+    enabled: bool = True
+    support_window_us: int = field(default=20_000, metadata=bounds(1, 1_000_000))
+    min_support: int = field(default=3, metadata=bounds(1, 9))
+    hot_pixel_rate_hz: float = field(default=50.0, metadata=bounds(0.1, 1e6))
+    hot_pixel_window_us: int = field(default=1_000_000, metadata=bounds(1_000, 100_000_000))
+    hot_pixels: tuple[tuple[int, int], ...] = ()
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for i, (x, y) in enumerate(self.hot_pixels):
+            if x < 0 or y < 0:
+                raise ConfigError(f"FilterConfig.hot_pixels[{i}]=({x}, {y}) is negative")
+
+
+@dataclass(frozen=True)
+class SaeConfig(Config):
+    """The surface of active events and its time-surface image.
+
+    Attributes:
+        time_surface_tau_us: decay constant of the observed time surface
+            exp(-(t - SAE)/tau) (ours: the paper renders 30 ms event frames, Fig. 5).
+    """
+
+    time_surface_tau_us: int = field(default=30_000, metadata=bounds(1, 10_000_000))
+
+
+@dataclass(frozen=True)
+class EHarrisConfig(Config):
+    """eHarris (Mueggler et al. 2017 as adapted by the paper, Sec. II-B).
+
+    The binary patch is 9 x 9 and the Sobel kernel 5 x 5 (paper), fixed.
+
+    Attributes:
+        queue_size: the newest N events (distinct pixels) of the patch, per polarity, make the
+            binary surface (paper N = 20; impl 25).
+        threshold: HC_th on the normalised score (paper 5; impl 4; upstream eHarris 8). The
+            score normalisation is that of upstream eHarris: Sobel divided by its largest
+            coefficient, Gaussian window (sigma 1) summing to one; see ``eharris.py``.
+        harris_k: k of det - k tr^2 (paper, impl: 0.04).
+        localize: place a corner event where the gradient lines of its binary patch meet (the
+            least-squares point of Förstner's operator, as in cv2.cornerSubPix) instead of at
+            the event's pixel (ours: the event lies anywhere on the two edges within 3 px of
+            the vertex; this halves the error on the synthetic polygons).
+    """
+
+    queue_size: int = field(default=20, metadata=bounds(2, 81))
+    threshold: float = field(default=5.0, metadata=bounds(0.0, 1e6))
+    harris_k: float = field(default=0.04, metadata=bounds(0.0, 0.25))
+    localize: bool = True
+
+
+@dataclass(frozen=True)
+class LuvHarrisConfig(Config):
+    """luvHarris (Glover et al. 2021): threshold-ordinal surface + OpenCV cornerHarris.
+
+    Attributes:
+        tos_kernel_size: side of the TOS update window (ours).
+        tos_depth: a pixel survives about ``tos_kernel_size * tos_depth`` newer events around
+            it before it is cleared (the authors' event-driven library: 2).
+        block_size: cv2.cornerHarris block size (ours, with the aperture: the same 9 x 9
+            support as eHarris).
+        aperture_size: cv2.cornerHarris Sobel aperture (ours).
+        harris_k: k of det - k tr^2 (0.04, as eHarris).
+        threshold: an event is a corner when the Harris score at its pixel, of the TOS scaled to
+            [0, 1], exceeds this (ours, tuned on the synthetic polygons).
+        refresh_period_us: the score map is recomputed from the TOS every this much event time;
+            luvHarris recomputes it "as fast as possible" in a thread, we use a fixed event-time
+            cadence so results do not depend on the machine (ours).
+    """
+
+    tos_kernel_size: int = field(default=7, metadata=bounds(3, 15))
+    tos_depth: int = field(default=2, metadata=bounds(1, 16))
+    block_size: int = field(default=5, metadata=bounds(2, 9))
+    aperture_size: int = field(default=5, metadata=choices(3, 5, 7))
+    harris_k: float = field(default=0.04, metadata=bounds(0.0, 0.25))
+    threshold: float = field(default=1.0, metadata=bounds(0.0, 1e6))
+    refresh_period_us: int = field(default=10_000, metadata=bounds(100, 1_000_000))
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.tos_kernel_size % 2 == 0:
+            raise ConfigError(f"LuvHarrisConfig.tos_kernel_size={self.tos_kernel_size} must be odd")
+        if self.tos_kernel_size * self.tos_depth >= 255:
+            raise ConfigError(
+                "LuvHarrisConfig.tos_kernel_size * tos_depth must be below 255, got "
+                f"{self.tos_kernel_size * self.tos_depth}"
+            )
+
+
+@dataclass(frozen=True)
+class DetectorConfig(Config):
+    """Which corner detector runs on the SAE, and the settings of each.
+
+    Attributes:
+        name: ``"eharris"`` (the paper's) or ``"luvharris"`` (faster, ours from the literature).
+        eharris: settings of eHarris.
+        luvharris: settings of luvHarris.
+    """
+
+    name: str = field(default="eharris", metadata=choices("eharris", "luvharris"))
+    eharris: EHarrisConfig = field(default_factory=EHarrisConfig)
+    luvharris: LuvHarrisConfig = field(default_factory=LuvHarrisConfig)
+
+
+@dataclass(frozen=True)
+class HeatMapConfig(Config):
+    """SACE: the corner heat-map (paper Eqs. 6-7, DESIGN.md table).
+
+    Attributes:
+        alpha: weight of one corner event's Gaussian splat (paper/impl 0.15).
+        sigma_sq_px2: variance of the splat (impl 10 px^2).
+        window_radius_px: the splat covers +-this many pixels (impl 15).
+        decay_rate_per_s: H <- exp(-r dt) H (impl ``time_decay_factor`` 0.6).
+        rescale_max: when the map's maximum exceeds this, the map is scaled so that its maximum
+            equals it (impl 2.8).
+        peak_window_px: side of the dilation kernel that finds local maxima (paper 10).
+        peak_threshold: peaks must reach this (paper 0.7; impl 0.65).
+        subpixel: refine each peak by a quadratic fit of its 3 x 3 neighbourhood (ours; the
+            paper uses the integer pixel).
+    """
+
+    alpha: float = field(default=0.15, metadata=bounds(1e-6, 100.0))
+    sigma_sq_px2: float = field(default=10.0, metadata=bounds(0.1, 1000.0))
+    window_radius_px: int = field(default=15, metadata=bounds(1, 64))
+    decay_rate_per_s: float = field(default=0.6, metadata=bounds(0.0, 1000.0))
+    rescale_max: float = field(default=2.8, metadata=bounds(1e-3, 1e6))
+    peak_window_px: int = field(default=10, metadata=bounds(3, 64))
+    peak_threshold: float = field(default=0.7, metadata=bounds(1e-6, 1e6))
+    subpixel: bool = True
+
+
+@dataclass(frozen=True)
+class TrackingConfig(Config):
+    """Corner tracking by moving average and its periodic re-check (paper Eq. 11, Sec. II-C).
+
+    Attributes:
+        enabled: switch to tracking at all (False: heat-map detection only; ours).
+        update_weight: p <- (1 - w) p + w p_hc for the nearest corner (paper w = 0.1).
+        gate_px: corner events farther than this from every tracked corner update none (ours;
+            impl gates by a Gaussian likelihood).
+        min_corners: heat-map peaks needed to start tracking (ours: a polygon has three).
+        start_contiguity: tracking starts once the contiguity count reaches this (ours: 20
+            updates, 0.2 s of a steady centroid: while the heat-map builds up, corners with fewer
+            events than the others cross the peak threshold later, and a corner missed at the
+            start costs a reversion; impl waits a fixed 2-6 s in detection instead).
+        recheck_period_us: tracking is checked against fresh heat-map peaks this often
+            (paper 0.3 s).
+        recheck_threshold_px: a check fails when the tracked and detected corner sets differ by
+            more than this: a tracked corner with no peak this near, or a strong peak (see
+            ``recheck_peak_fraction``) with no tracked corner this near (DESIGN 15 px, impl
+            10-30).
+        recheck_peak_fraction: a peak that no tracked corner is near fails the check only when
+            it reaches this fraction of the strongest peak (ours: near the pivot of a rotating
+            edge, where its two halves fire opposite polarities, eHarris sees line ends and
+            makes weaker spurious peaks; a corner coming into view grows as strong as the
+            others).
+        recheck_speed_gain_s: the threshold grows by image speed times this (ours: the lags of
+            the peaks and of the moving average grow with speed when no hint removes them).
+        min_check_corner_events: a check with fewer corner events since the previous one is
+            skipped, neither passed nor failed (ours).
+        min_corner_updates: a check also fails when a tracked corner was moved by fewer corner
+            events than this since the previous one while the check had enough evidence (ours:
+            a corner that no longer fires events is lost, or was never one).
+        max_failed_checks: this many failed checks in a row revert to detection: one N_switch
+            (DESIGN 3).
+    """
+
+    enabled: bool = True
+    update_weight: float = field(default=0.1, metadata=bounds(1e-6, 1.0))
+    gate_px: float = field(default=7.0, metadata=bounds(0.1, 1000.0))
+    min_corners: int = field(default=3, metadata=bounds(1, 64))
+    start_contiguity: int = field(default=20, metadata=bounds(0, 100_000))
+    recheck_period_us: int = field(default=300_000, metadata=bounds(1_000, 100_000_000))
+    recheck_threshold_px: float = field(default=15.0, metadata=bounds(0.1, 1000.0))
+    recheck_peak_fraction: float = field(default=0.5, metadata=bounds(0.0, 1.0))
+    recheck_speed_gain_s: float = field(default=0.1, metadata=bounds(0.0, 10.0))
+    min_check_corner_events: int = field(default=20, metadata=bounds(0, 1_000_000))
+    min_corner_updates: int = field(default=3, metadata=bounds(0, 1_000_000))
+    max_failed_checks: int = field(default=3, metadata=bounds(1, 1000))
+
+
+@dataclass(frozen=True)
+class SaveConfig(Config):
+    """SAVE: virtual events of the centroid and the desired point; the contiguity count.
+
+    Attributes:
+        update_period_us: the centroid is re-evaluated (a virtual event, the contiguity count,
+            the tracking check and the heat-map's motion shift) every this much event time
+            (DESIGN: 10 ms, ours).
+        contiguity_radius_px: an update is contiguous when p_voc moved at most this far since
+            the previous one (DESIGN 2 px), after the image motion of a hint is removed.
+        contiguity_threshold: C_th: the centroid is valid from this count on (paper 3).
+        trail_us: the SAVE image shows the centroid's virtual events of this long (ours).
+    """
+
+    update_period_us: int = field(default=10_000, metadata=bounds(100, 1_000_000))
+    contiguity_radius_px: float = field(default=2.0, metadata=bounds(0.0, 1000.0))
+    contiguity_threshold: int = field(default=3, metadata=bounds(0, 10_000))
+    trail_us: int = field(default=300_000, metadata=bounds(0, 100_000_000))
+
+
+@dataclass(frozen=True)
+class PerceptionConfig(Config):
+    """All perception settings, one section per stage of the data path."""
+
+    filter: FilterConfig = field(default_factory=FilterConfig)
+    sae: SaeConfig = field(default_factory=SaeConfig)
+    detector: DetectorConfig = field(default_factory=DetectorConfig)
+    heatmap: HeatMapConfig = field(default_factory=HeatMapConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    save: SaveConfig = field(default_factory=SaveConfig)

@@ -1,0 +1,432 @@
+"""The perception layers end to end: noise filter → SAE + corner detector → SACE → SAVE.
+
+:class:`EventPipeline` is incremental and chunk-invariant: it keeps its own event-time clock and
+does everything that is not per event (the centroid update, the contiguity count, the tracking
+re-check, the heat-map's motion shift) at fixed instants of that clock, every
+``save.update_period_us`` (10 ms), so one call with a whole stream or a thousand calls with its
+pieces give the same corners, centroid, N_switch and surfaces. Between those instants, reading
+``corners``, ``centroid`` or ``surfaces()`` looks at the state as of the pipeline time without
+changing it.
+
+Modes (perception owns the switch): in *detection* the corners are the heat-map's peaks; once
+the centroid has been contiguous for ``tracking.start_contiguity`` updates with at least
+``tracking.min_corners`` peaks, the pipeline starts *tracking* those corners by moving
+average; three failed re-checks in a row revert to detection, each reversion one N_switch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from ebvs_gym.events import EVENT_DTYPE, empty_events
+from ebvs_gym.perception.config import PerceptionConfig
+from ebvs_gym.perception.eharris import EHarrisDetector
+from ebvs_gym.perception.filters import NoiseFilter
+from ebvs_gym.perception.heatmap import CornerHeatMap
+from ebvs_gym.perception.luvharris import LuvHarrisDetector
+from ebvs_gym.perception.motion import ImageMotion, compose_affine
+from ebvs_gym.perception.sae import SurfaceOfActiveEvents
+from ebvs_gym.perception.save import Contiguity, SaveSurface
+from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker
+
+__all__ = ["EventPipeline", "PerceptionFeatures"]
+
+
+@dataclass(frozen=True)
+class PerceptionFeatures:
+    """What perception extracted, at ``time_us``.
+
+    Attributes:
+        time_us: pipeline time (None before any input).
+        centroid: p_voc (2,) px, the mean of the corners, or None without corners.
+        centroid_valid: a centroid exists and its contiguity count reached C_th.
+        corner_age_s: seconds since the latest corner event (inf if none yet).
+        corners: (K, 2) object corners (x, y) px.
+        tracking: corner tracking (True) or heat-map detection (False).
+        contiguity: the contiguity count.
+        n_switch: reversions from tracking to detection so far.
+        n_corner_events: corner events so far.
+        n_events: events given to the pipeline so far.
+        n_filtered_events: events removed by the noise filter so far.
+        desired_point: p_cc (2,) px, or None when not set.
+    """
+
+    time_us: int | None
+    centroid: np.ndarray | None
+    centroid_valid: bool
+    corner_age_s: float
+    corners: np.ndarray
+    tracking: bool
+    contiguity: int
+    n_switch: int
+    n_corner_events: int
+    n_events: int
+    n_filtered_events: int
+    desired_point: np.ndarray | None = field(default=None)
+
+
+@dataclass
+class _Segment:
+    """The image motion over event time [start_us, stop_us] (None: no hint)."""
+
+    motion: ImageMotion | None
+    start_us: int
+    stop_us: int
+
+
+def _flow(motion: ImageMotion | None, dt_us: int) -> np.ndarray | None:
+    if motion is None or motion.is_zero or dt_us <= 0:
+        return None
+    return motion.flow(dt_us * 1e-6)
+
+
+class EventPipeline:
+    """The paper's three layers over a sensor of ``width`` x ``height`` pixels.
+
+    Read ``corners``, ``centroid``, ``tracking``, ``contiguity``, ``time_us``, ``features()``
+    and ``surfaces()``; the counters ``n_switch``, ``n_events``, ``n_filtered_events`` and
+    ``n_corner_events`` run from the last reset; ``corner_events`` holds the corner events of
+    the last ``process`` call and ``recheck_log`` the (time, outcome) of every tracking check.
+    The stages are attributes too (``noise_filter``, ``sae``, ``detector``, ``heatmap``,
+    ``tracker``, ``contiguity_counter``, ``save_surface``), for inspection.
+
+    Args:
+        config: perception settings (defaults: the paper's).
+        width, height: sensor size in pixels.
+
+    Raises:
+        TypeError: when ``config`` is not a PerceptionConfig.
+        ValueError: on a sensor smaller than the eHarris patch (9 x 9).
+    """
+
+    def __init__(self, config: PerceptionConfig | None = None, width: int = 240,
+                 height: int = 180) -> None:
+        self.config = config if config is not None else PerceptionConfig()
+        if not isinstance(self.config, PerceptionConfig):
+            raise TypeError(f"config must be a PerceptionConfig, got {type(config).__name__}")
+        if int(width) != width or int(height) != height or width < 9 or height < 9:
+            raise ValueError(f"sensor size must be integers of at least 9, got {width} x {height}")
+        self.width, self.height = int(width), int(height)
+        cfg = self.config
+        self.noise_filter = NoiseFilter(cfg.filter, self.width, self.height)
+        self.sae = SurfaceOfActiveEvents(self.width, self.height)
+        if cfg.detector.name == "eharris":
+            self.detector: EHarrisDetector | LuvHarrisDetector = EHarrisDetector(
+                cfg.detector.eharris, self.width, self.height)
+        else:
+            self.detector = LuvHarrisDetector(cfg.detector.luvharris, self.width, self.height)
+        self.heatmap = CornerHeatMap(cfg.heatmap, self.width, self.height)
+        self.tracker = CornerTracker(cfg.tracking)
+        self.contiguity_counter = Contiguity(cfg.save.contiguity_radius_px)
+        self.save_surface = SaveSurface(self.width, self.height, cfg.save.trail_us,
+                                        cfg.save.update_period_us)
+        self._desired: np.ndarray | None = None
+        self._surfaces = np.zeros((3, self.height, self.width), dtype=np.uint8)
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------------
+    def reset(self, start_us: int | None = None) -> None:
+        """Forget everything; the clock starts at ``start_us`` or at the first input.
+
+        The desired point is kept (the env sets it every step).
+        """
+        for part in (self.noise_filter, self.sae, self.detector, self.heatmap,
+                     self.contiguity_counter, self.save_surface):
+            part.reset()
+        self.tracker.stop()
+        self._time_us: int | None = None
+        self._next_update_us = 0
+        self._frame_us = 0  # the stored map and tracked corners are as of this time
+        self._segments: list[_Segment] = []
+        self.n_switch = 0
+        self.n_events = 0
+        self.n_filtered_events = 0
+        self.n_corner_events = 0
+        self._last_corner_us: int | None = None
+        self.corner_events = empty_events()
+        self.recheck_log: list[tuple[int, CheckOutcome]] = []
+        self._cache: dict[str, object] = {}
+        if start_us is not None:
+            self._start(int(start_us))
+
+    def _start(self, t_us: int) -> None:
+        period = self.config.save.update_period_us
+        self._time_us = t_us
+        self._frame_us = t_us
+        self._next_update_us = (t_us // period + 1) * period
+
+    def set_desired_point(self, point: tuple[float, float] | np.ndarray | None) -> None:
+        """p_cc in pixels, drawn in SAVE (None clears it).
+
+        Raises:
+            ValueError: when the point is not two finite numbers.
+        """
+        if point is None:
+            self._desired = None
+            return
+        p = np.asarray(point, dtype=np.float64)
+        if p.shape != (2,) or not np.all(np.isfinite(p)):
+            raise ValueError(f"desired point must be two finite numbers, got {point!r}")
+        self._desired = p
+
+    @property
+    def time_us(self) -> int | None:
+        """Current pipeline time (µs), None before any input."""
+        return self._time_us
+
+    @property
+    def tracking(self) -> bool:
+        """True while tracking corners, False while detecting them on the heat-map."""
+        return self.tracker.active
+
+    @property
+    def contiguity(self) -> int:
+        """The contiguity count of the centroid."""
+        return self.contiguity_counter.count
+
+    @property
+    def corners(self) -> np.ndarray:
+        """(K, 2) float64 object corners (x, y) px at the pipeline time; K may be 0."""
+        if "corners" not in self._cache:
+            if self._time_us is None:
+                corners = np.empty((0, 2))
+            elif self.tracker.active:
+                corners = self.tracker.corners.copy()
+                pending = self._pending_affine(self._time_us)
+                if pending is not None:
+                    corners = corners @ pending[:, :2].T + pending[:, 2]
+            else:
+                corners = self.heatmap.peaks(self._time_us, self._pending_affine(self._time_us))[0]
+            self._cache["corners"] = corners
+        return self._cache["corners"].copy()
+
+    @property
+    def centroid(self) -> np.ndarray | None:
+        """(2,) mean of the corners (paper Eq. 8), or None without corners."""
+        corners = self.corners
+        return corners.mean(axis=0) if len(corners) else None
+
+    def features(self) -> PerceptionFeatures:
+        """What perception extracted, at the pipeline time."""
+        centroid = self.centroid
+        if self._last_corner_us is None or self._time_us is None:
+            age = float("inf")
+        else:
+            age = (self._time_us - self._last_corner_us) * 1e-6
+        return PerceptionFeatures(
+            time_us=self._time_us,
+            centroid=centroid,
+            centroid_valid=centroid is not None
+            and self.contiguity >= self.config.save.contiguity_threshold,
+            corner_age_s=age,
+            corners=self.corners,
+            tracking=self.tracking,
+            contiguity=self.contiguity,
+            n_switch=self.n_switch,
+            n_corner_events=self.n_corner_events,
+            n_events=self.n_events,
+            n_filtered_events=self.n_filtered_events,
+            desired_point=None if self._desired is None else self._desired.copy(),
+        )
+
+    def surfaces(self) -> np.ndarray:
+        """(3, H, W) uint8: SAE time surface, SACE heat-map (0..cap → 0..255), SAVE image."""
+        out = self._surfaces
+        if self._time_us is None:
+            out[:] = 0
+            return out.copy()
+        t = self._time_us
+        self.sae.time_surface_u8(t, self.config.sae.time_surface_tau_us, out=out[0])
+        heat = self.heatmap.image_buffer(t, self._pending_affine(t))
+        cv2.convertScaleAbs(heat, dst=out[1], alpha=255.0 / self.config.heatmap.rescale_max)
+        out[2] = self.save_surface.image(t, self._desired, self.corners)
+        return out.copy()
+
+    # -- processing ------------------------------------------------------------------------------
+    def process(self, events: np.ndarray, until_us: int | None = None,
+                motion: ImageMotion | None = None) -> None:
+        """Feed time-sorted events; advance the clock to ``until_us`` (or the last event).
+
+        Args:
+            events: structured array with fields t (µs), x, y, p (EVENT_DTYPE or castable),
+                sorted by t, none before the pipeline time, inside the sensor.
+            until_us: the time the stream is complete up to: advances the clock when a still
+                camera sends nothing; at or after the last event.
+            motion: the image flow over the time this call covers (None: unknown).
+
+        Raises:
+            TypeError: when events is not a structured array with t, x, y, p fields, or the
+                motion is not an ImageMotion.
+            ValueError: on events out of time order, before the pipeline time, outside the
+                sensor, with a polarity other than 0/1, or an ``until_us`` before them.
+        """
+        events = self._validate(events, until_us)
+        if motion is not None and not isinstance(motion, ImageMotion):
+            raise TypeError(f"motion must be an ImageMotion or None, got {type(motion).__name__}")
+        if self._time_us is None:
+            if events.size == 0 and until_us is None:
+                return
+            self._start(int(events["t"][0]) if events.size else int(until_us))
+        assert self._time_us is not None
+        end = int(until_us) if until_us is not None else (
+            int(events["t"][-1]) if events.size else self._time_us)
+        self._add_segment(motion, self._time_us, end)
+        self._cache.clear()
+        self.n_events += events.size
+        # Filter, SAE and detector do not depend on the update instants: one pass each.
+        corners, positions = self._corner_events(events)
+        ts = corners["t"]
+        start = 0
+        period = self.config.save.update_period_us
+        while self._next_update_us <= end:
+            # Events before an update instant belong to it; those at or after it to the next.
+            stop = int(np.searchsorted(ts, self._next_update_us, side="left"))
+            self._use_corners(corners[start:stop], positions[start:stop], motion)
+            start = stop
+            self._update(self._next_update_us)
+            self._next_update_us += period
+        self._use_corners(corners[start:], positions[start:], motion)
+        self._time_us = end
+        self.corner_events = corners
+
+    def _validate(self, events: np.ndarray, until_us: int | None) -> np.ndarray:
+        if not isinstance(events, np.ndarray) or events.dtype.names is None:
+            raise TypeError("events must be a structured numpy array of EVENT_DTYPE "
+                            f"(fields t, x, y, p), got {type(events).__name__}")
+        missing = [f for f in ("t", "x", "y", "p") if f not in events.dtype.names]
+        if missing:
+            raise TypeError(f"events lack the field(s) {', '.join(missing)}; need t, x, y, p")
+        floats = [f for f in ("t", "x", "y", "p") if events.dtype[f].kind not in "iub"]
+        if floats:
+            raise TypeError(f"event field(s) {', '.join(floats)} must be integers (t in µs), "
+                            f"got {', '.join(str(events.dtype[f]) for f in floats)}")
+        if events.ndim != 1:
+            raise ValueError(f"events must be 1-D, got shape {events.shape}")
+        if events.size:
+            for name, size in (("x", self.width), ("y", self.height)):
+                col = events[name]
+                lo, hi = int(col.min()), int(col.max())
+                if lo < 0 or hi >= size:
+                    bad = int(np.flatnonzero((col < 0) | (col >= size))[0])
+                    raise ValueError(
+                        f"event {bad} has {name}={int(col[bad])} outside the "
+                        f"{self.width} x {self.height} sensor (0 <= {name} < {size})"
+                    )
+            p = events["p"]
+            if not np.all((p == 0) | (p == 1)):
+                bad = int(np.flatnonzero((p != 0) & (p != 1))[0])
+                raise ValueError(f"event {bad} has polarity {int(p[bad])}; must be 1 (ON) or 0")
+            if events.dtype != EVENT_DTYPE:
+                events = events.astype(EVENT_DTYPE)
+            t = events["t"]
+            if events.size > 1:
+                back = np.flatnonzero(np.diff(t) < 0)
+                if back.size:
+                    i = int(back[0]) + 1
+                    raise ValueError(
+                        f"events out of time order: event {i} at t={int(t[i])} us comes after "
+                        f"t={int(t[i - 1])} us; sort them by t"
+                    )
+            if self._time_us is not None and int(t[0]) < self._time_us:
+                raise ValueError(
+                    f"events out of time order: the first is at t={int(t[0])} us, before the "
+                    f"pipeline time {self._time_us} us"
+                )
+            if until_us is not None and int(until_us) < int(t[-1]):
+                raise ValueError(f"until_us={until_us} is before the last event at t={int(t[-1])}")
+        else:
+            events = empty_events()
+        if until_us is not None and self._time_us is not None and int(until_us) < self._time_us:
+            raise ValueError(f"until_us={until_us} is before the pipeline time {self._time_us} us")
+        return events
+
+    def _corner_events(self, events: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Noise filter, SAE and corner detector: the corner events and their positions."""
+        if events.size == 0:
+            return events, np.empty((0, 2))
+        kept = events[self.noise_filter.apply(events)]
+        self.n_filtered_events += events.size - kept.size
+        self.sae.update(kept)
+        is_corner, positions = self.detector.detect(kept)
+        return kept[is_corner], positions
+
+    def _use_corners(self, corners: np.ndarray, positions: np.ndarray,
+                     motion: ImageMotion | None) -> None:
+        """Heat-map and tracking for the corner events between two update instants."""
+        if corners.size == 0:
+            return
+        xs, ys = positions[:, 0], positions[:, 1]
+        if motion is not None and not motion.is_zero:
+            # Back to the frame of the last shift (first order; at most one period of flow).
+            dt = (corners["t"] - self._frame_us) * 1e-6
+            vel = motion.velocity(positions)
+            xs = xs - dt * vel[:, 0]
+            ys = ys - dt * vel[:, 1]
+        self.heatmap.add(xs, ys, corners["t"])
+        self.tracker.update(xs, ys)
+        self.n_corner_events += corners.size
+        self._last_corner_us = int(corners["t"][-1])
+
+    # -- motion ----------------------------------------------------------------------------------
+    def _add_segment(self, motion: ImageMotion | None, start_us: int, stop_us: int) -> None:
+        last = self._segments[-1] if self._segments else None
+        if last is not None and last.motion == motion and last.stop_us == start_us:
+            last.stop_us = stop_us  # one flow over the whole span: invariant to chunking
+        elif stop_us > start_us or not self._segments:
+            self._segments.append(_Segment(motion, start_us, stop_us))
+
+    def _pending_affine(self, t_us: int) -> np.ndarray | None:
+        """The flow from the stored frame to ``t_us`` (None when there is none)."""
+        total = None
+        for seg in self._segments:
+            step = _flow(seg.motion, min(seg.stop_us, t_us) - max(seg.start_us, self._frame_us))
+            if step is not None:
+                total = step if total is None else compose_affine(step, total)
+        return total
+
+    def _hint_speed(self, points: np.ndarray) -> float | None:
+        """Largest image speed at ``points`` from the hint of the latest segment, if any."""
+        motion = self._segments[-1].motion if self._segments else None
+        if motion is None or len(points) == 0:
+            return None
+        return float(np.max(np.hypot(*motion.velocity(points).T)))
+
+    # -- the fixed-cadence update ------------------------------------------------------------------
+    def _update(self, t_us: int) -> None:
+        """The centroid update at instant ``t_us``: shift, re-check, contiguity, SAVE, switch."""
+        affine = self._pending_affine(t_us)
+        if affine is not None:
+            self.heatmap.shift(t_us, affine)
+            self.tracker.transform(affine)
+        self._frame_us = t_us
+        self._segments = [s for s in self._segments if s.stop_us > t_us]
+        for seg in self._segments:
+            seg.start_us = max(seg.start_us, t_us)
+        cfg = self.config
+        tracker = self.tracker
+        if tracker.active and t_us >= tracker.next_check_us:
+            tracker.next_check_us += cfg.tracking.recheck_period_us
+            peaks, values = self.heatmap.peaks(t_us)
+            outcome = tracker.check(peaks, values, self._hint_speed(tracker.corners))
+            self.recheck_log.append((t_us, outcome))
+            if tracker.lost:
+                tracker.stop()
+                self.n_switch += 1
+                self.contiguity_counter.reset()
+        peaks = None
+        if tracker.active:
+            corners = tracker.corners
+        else:
+            peaks = self.heatmap.peaks(t_us)[0]
+            corners = peaks
+        centroid = corners.mean(axis=0) if len(corners) else None
+        count = self.contiguity_counter.update(centroid, affine)
+        if centroid is not None:
+            self.save_surface.add(t_us, centroid)
+        if (peaks is not None and cfg.tracking.enabled
+                and count >= cfg.tracking.start_contiguity
+                and len(peaks) >= cfg.tracking.min_corners):
+            tracker.start(peaks, t_us)

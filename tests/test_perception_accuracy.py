@@ -1,0 +1,160 @@
+"""Perception on synthetic polygon streams with known vertices: accuracy, speed, noise."""
+
+import numpy as np
+import pytest
+from synthetic import (
+    BALANCED_DIRECTIONS_DEG,
+    SHAPES,
+    Trajectory,
+    add_noise,
+    chunks,
+    image_motion,
+    polygon_case,
+    polygon_events,
+    regular_polygon,
+)
+
+from ebvs_gym.events import empty_events
+from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
+from ebvs_gym.perception.eharris import EHarrisDetector
+
+HOT_PIXELS = np.array([[60, 50], [150, 120], [110, 95], [121, 91]])
+
+
+def run_and_score(pipe, events, template, traj, duration_s, t_eval_s, hint=True):
+    """Feed 20 ms chunks; from ``t_eval_s`` on compare the corners with the true vertices.
+
+    Returns the nearest-corner distance of every vertex at every step, the centroid errors,
+    and the fraction of reported corners within 2 px of a vertex (precision).
+    """
+    vertex_err, centroid_err, good, reported = [], [], 0, 0
+    for chunk, t in chunks(events, 20_000, int(duration_s * 1e6)):
+        motion = image_motion(traj, (t - 20_000) * 1e-6) if hint else None
+        pipe.process(chunk, until_us=t, motion=motion)
+        if t < t_eval_s * 1e6:
+            continue
+        truth, corners = traj.vertices(template, t * 1e-6), pipe.corners
+        assert len(corners), f"no corners at t={t} us"
+        d = np.hypot(*(corners[:, None, :] - truth[None]).transpose(2, 0, 1))
+        vertex_err.extend(d.min(axis=0))
+        good += int((d.min(axis=1) <= 2.0).sum())
+        reported += len(corners)
+        centroid_err.append(np.hypot(*(corners.mean(axis=0) - truth.mean(axis=0))))
+    return np.array(vertex_err), np.array(centroid_err), good / reported
+
+
+@pytest.mark.parametrize("motion", ["translation", "rotation"])
+@pytest.mark.parametrize("shape", list(SHAPES))
+def test_corners_and_centroid_at_50_px_per_s(shape, motion):
+    template, traj, duration = polygon_case(shape, motion, speed_px_per_s=50.0)
+    events = polygon_events(template, traj, duration)
+    pipe = EventPipeline()
+    # Rotation is judged after its first 0.75 s: eHarris needs the SAE swept once around.
+    t_eval = 0.5 if motion == "translation" else 1.25
+    vertex_err, centroid_err, precision = run_and_score(pipe, events, template, traj, duration,
+                                                        t_eval)
+    assert np.percentile(vertex_err, 95) <= 2.0 and vertex_err.max() <= 3.0
+    assert centroid_err.max() <= 1.5
+    assert precision >= 0.95
+    assert pipe.n_switch == 0 and pipe.tracking
+
+
+def test_without_a_hint_one_peak_per_corner_at_50_px_per_s():
+    cfg = PerceptionConfig().merged({"tracking": {"enabled": False}})
+    for shape in SHAPES:
+        template, traj, duration = polygon_case(shape, "translation", speed_px_per_s=50.0)
+        events = polygon_events(template, traj, duration)
+        pipe = EventPipeline(cfg)
+        for chunk, t in chunks(events, 20_000, int(duration * 1e6)):
+            pipe.process(chunk, until_us=t)
+            if t < 500_000:
+                continue
+            truth = traj.vertices(template, t * 1e-6)
+            d = np.hypot(*(pipe.corners[:, None, :] - truth[None]).transpose(2, 0, 1))
+            assert d.shape == (len(truth), len(truth)), (shape, t)  # as many peaks as corners
+            assert (d.min(axis=0) < 4.0).all() and (d.min(axis=1) < 4.0).all(), (shape, t)
+
+
+@pytest.mark.parametrize("shape", list(SHAPES))
+def test_motion_hint_at_200_px_per_s(shape):
+    template = regular_polygon(SHAPES[shape], 25, 0.3)
+    a = np.deg2rad(BALANCED_DIRECTIONS_DEG[shape])
+    v = (200 * np.cos(a), 200 * np.sin(a))
+    traj = Trajectory((120 - 0.2 * v[0], 90 - 0.2 * v[1]), v)
+    events = polygon_events(template, traj, 0.4)
+    cfg = PerceptionConfig().merged({"tracking": {"enabled": False}})
+    errors = {}
+    for hint in (True, False):
+        pipe = EventPipeline(cfg)
+        errs = []
+        for chunk, t in chunks(events, 10_000, 400_000):
+            pipe.process(chunk, until_us=t, motion=ImageMotion(v) if hint else None)
+            if t < 150_000:
+                continue
+            truth = traj.vertices(template, t * 1e-6)
+            d = np.hypot(*(pipe.corners[:, None, :] - truth[None]).transpose(2, 0, 1))
+            if hint:  # exactly one peak per corner, close to it
+                assert d.shape == (len(truth), len(truth)), t
+                assert (d.min(axis=1) < 2.0).all(), t
+            errs.append(d.min(axis=0).mean() if d.size else np.inf)
+        errors[hint] = np.mean(errs)
+    assert errors[True] <= 1.2
+    assert errors[False] > errors[True] + 0.8  # without it the peaks trail the corners
+
+
+def _corner_events_per_vertex(template, angle_deg, speed=50.0, duration=1.0):
+    d = np.deg2rad(angle_deg)
+    v = (speed * np.cos(d), speed * np.sin(d))
+    traj = Trajectory((120 - 0.5 * duration * v[0], 90 - 0.5 * duration * v[1]), v)
+    events = polygon_events(template, traj, duration)
+    is_corner, pos = EHarrisDetector(PerceptionConfig().detector.eharris, 240, 180).detect(events)
+    truth = np.array([traj.vertices(template, t * 1e-6) for t in events["t"][is_corner]])
+    d = np.hypot(*(pos[:, None, :] - truth).transpose(2, 0, 1))
+    near = d.min(axis=1) < 3.0
+    # Events on the middle of the edge from vertex 0 to vertex 1.
+    ends = np.array([traj.vertices(template, t * 1e-6)[:2] for t in events["t"]])
+    mid, along = ends.mean(axis=1), ends[:, 1] - ends[:, 0]
+    rel = np.stack([events["x"], events["y"]], axis=1) - mid
+    unit = along / np.linalg.norm(along, axis=1)[:, None]
+    across = unit[:, 0] * rel[:, 1] - unit[:, 1] * rel[:, 0]
+    on_edge = (np.abs(across) <= 1.5) & (np.abs((unit * rel).sum(axis=1)) <= 10)
+    return np.bincount(d.argmin(axis=1)[near], minlength=len(template)), int(on_edge.sum())
+
+
+def test_an_edge_parallel_to_the_motion_fires_no_events_and_its_corners_fewer():
+    template = regular_polygon(5, 30, np.deg2rad(54.0))  # the edge 0-1 is horizontal
+    assert template[0, 1] == pytest.approx(template[1, 1])
+    parallel, edge_parallel = _corner_events_per_vertex(template, 0.0)
+    across, edge_across = _corner_events_per_vertex(template, 90.0)
+    assert edge_parallel == 0 and edge_across > 1000
+    # Its corners are left as the line ends of their other edges: fewer corner events.
+    assert parallel[:2].sum() < 0.92 * across[:2].sum()
+
+
+def test_noise_and_hot_pixels_are_filtered():
+    rng = np.random.default_rng(7)
+    for shape, motion in (("square", "translation"), ("pentagon", "rotation")):
+        template, traj, duration = polygon_case(shape, motion)
+        clean = polygon_events(template, traj, duration)
+        events = add_noise(clean, rng, shot_rate_hz=5.0, hot_pixels=HOT_PIXELS,
+                           t_range_us=(0, int(duration * 1e6)))
+        pipe = EventPipeline()
+        t_eval = 0.5 if motion == "translation" else 1.25
+        vertex_err, centroid_err, precision = run_and_score(pipe, events, template, traj,
+                                                            duration, t_eval)
+        assert np.percentile(vertex_err, 95) <= 2.0 and centroid_err.max() <= 1.5, shape
+        assert precision >= 0.95 and pipe.n_switch == 0, shape
+        assert pipe.n_filtered_events > 0.9 * (events.size - clean.size)
+
+
+def test_without_the_filter_noise_alone_makes_corners():
+    rng = np.random.default_rng(8)
+    noise = add_noise(empty_events(), rng, shot_rate_hz=5.0, hot_pixels=HOT_PIXELS,
+                      t_range_us=(0, 2_500_000))
+    peaks = {}
+    for enabled in (True, False):
+        pipe = EventPipeline(PerceptionConfig().merged({"filter": {"enabled": enabled}}))
+        pipe.process(noise, until_us=2_500_000)
+        peaks[enabled] = (len(pipe.corners), pipe.n_corner_events)
+    assert peaks[True] == (0, 0)
+    assert peaks[False][0] >= 20 and peaks[False][1] > 1000

@@ -1,0 +1,233 @@
+"""EventPipeline end to end: chunk invariance, the clock, the tracking switch, bad input."""
+
+import numpy as np
+import pytest
+from synthetic import (
+    Trajectory,
+    add_noise,
+    chunks,
+    image_motion,
+    polygon_case,
+    polygon_events,
+    regular_polygon,
+)
+
+from ebvs_gym.events import EVENT_DTYPE, empty_events
+from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
+
+
+@pytest.fixture(scope="module")
+def square_stream():
+    """A square crossing the image at 50 px/s with a little shot noise and a hot pixel."""
+    template, traj, _ = polygon_case("square", "translation")
+    clean = polygon_events(template, traj, 0.6)
+    rng = np.random.default_rng(5)
+    return add_noise(clean, rng, shot_rate_hz=1.0, hot_pixels=np.array([[30, 30]]),
+                     t_range_us=(0, 600_000)), traj
+
+
+def state(pipe):
+    return (pipe.corners, pipe.centroid, pipe.n_switch, pipe.tracking, pipe.contiguity,
+            pipe.n_corner_events, pipe.time_us, pipe.surfaces(), list(pipe.recheck_log))
+
+
+def assert_same_state(a, b):
+    for x, y in zip(a, b, strict=True):
+        if isinstance(x, np.ndarray):
+            np.testing.assert_array_equal(x, y)
+        else:
+            assert x == y
+
+
+@pytest.mark.parametrize(("detector", "hint"),
+                         [("eharris", False), ("eharris", True), ("luvharris", False)])
+def test_any_chunking_gives_the_same_result(square_stream, detector, hint):
+    events, traj = square_stream
+    motion = image_motion(traj, 0.0) if hint else None  # constant along the translation
+    cfg = PerceptionConfig().merged({"detector": {"name": detector}})
+    one = EventPipeline(cfg)
+    one.process(events, until_us=600_000, motion=motion)
+    rng = np.random.default_rng(6)
+    many = EventPipeline(cfg)
+    cuts = np.sort(rng.integers(0, events.size, 300))
+    start = 0
+    for cut in [*cuts, events.size]:
+        chunk = events[start:cut]
+        # Some calls end at the last event, some advance the clock a little past it.
+        until = None if rng.random() < 0.5 or cut == events.size else int(
+            events["t"][min(cut, events.size - 1)]) - 1
+        if until is not None and chunk.size and until < chunk["t"][-1]:
+            until = None
+        many.process(chunk, until_us=until, motion=motion)
+        start = cut
+    many.process(empty_events(), until_us=600_000, motion=motion)
+    assert len(one.corners) == 4 and one.n_corner_events > 500
+    assert_same_state(state(one), state(many))
+
+
+def test_until_us_advances_time_without_events(square_stream):
+    events, _ = square_stream
+    pipe = EventPipeline()
+    pipe.process(events, until_us=600_000)
+    heat = pipe.surfaces()[1].astype(int)
+    age = pipe.features().corner_age_s
+    contiguity = pipe.contiguity
+    pipe.process(empty_events(), until_us=1_100_000)
+    assert pipe.time_us == 1_100_000
+    assert pipe.features().corner_age_s == pytest.approx(age + 0.5)
+    later = pipe.surfaces()[1].astype(int)
+    assert later.max() < heat.max()  # the heat-map decayed: exp(-0.6 x 0.5) = 0.74
+    assert later.max() == pytest.approx(heat.max() * np.exp(-0.3), abs=2)
+    assert pipe.contiguity == contiguity + 50  # 50 centroid updates, all still
+    assert pipe.surfaces()[0].max() == 0  # no event for 0.5 s: the time surface faded
+
+
+def test_empty_and_single_event_input():
+    pipe = EventPipeline()
+    pipe.process(empty_events())
+    assert pipe.time_us is None and len(pipe.corners) == 0 and pipe.centroid is None
+    feats = pipe.features()
+    assert feats.corner_age_s == float("inf") and not feats.centroid_valid
+    assert pipe.surfaces().shape == (3, 180, 240) and not pipe.surfaces().any()
+    one = np.zeros(1, dtype=EVENT_DTYPE)
+    one[0] = (1234, 100, 50, 1)
+    pipe.process(one)
+    assert pipe.time_us == 1234 and pipe.n_events == 1 and pipe.n_corner_events == 0
+    assert pipe.corner_events.size == 0
+
+
+def test_bad_input_is_rejected_with_a_clear_error():
+    pipe = EventPipeline(width=64, height=48)
+    ev = np.zeros(3, dtype=EVENT_DTYPE)
+    ev["t"] = [10, 30, 20]
+    with pytest.raises(ValueError, match=r"out of time order.*event 2"):
+        pipe.process(ev)
+    ev["t"] = [10, 20, 30]
+    ev["x"][1] = 64
+    with pytest.raises(ValueError, match="x=64 outside the 64 x 48"):
+        pipe.process(ev)
+    ev["x"][1] = 0
+    ev["p"][2] = 2
+    with pytest.raises(ValueError, match="polarity 2"):
+        pipe.process(ev)
+    ev["p"][2] = 1
+    with pytest.raises(ValueError, match="until_us"):
+        pipe.process(ev, until_us=25)
+    pipe.process(ev, until_us=40)
+    with pytest.raises(ValueError, match="before the pipeline time"):
+        pipe.process(ev)
+    with pytest.raises(TypeError, match="lack the field"):
+        pipe.process(np.zeros(2, dtype=[("t", "i8"), ("x", "u2"), ("y", "u2")]))
+    with pytest.raises(TypeError, match="structured"):
+        pipe.process(np.zeros((2, 4)))
+    with pytest.raises(TypeError, match="must be integers"):
+        pipe.process(np.zeros(2, dtype=[("t", "f8"), ("x", "u2"), ("y", "u2"), ("p", "i1")]))
+    with pytest.raises(TypeError, match="ImageMotion"):
+        pipe.process(empty_events(), until_us=50, motion=(1.0, 2.0))
+    with pytest.raises(ValueError, match="y=-1"):
+        pipe.process(np.array([(60, 1, -1, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"),
+                                                       ("p", "i4")]))
+    # Castable structured arrays of other integer types are accepted.
+    pipe.process(np.array([(60, 1, 2, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"),
+                                                  ("p", "i4")]))
+    assert pipe.time_us == 60
+    with pytest.raises(ValueError, match="desired point"):
+        pipe.set_desired_point((1.0, np.nan))
+
+
+def _occluded_square():
+    """A square at 30 px/s whose trailing vertex is hidden from 0.9 s on (a 25 px disc)."""
+    template = regular_polygon(4, 25, 0.3)
+    a = np.deg2rad(66.0)
+    traj = Trajectory((100.0, 45.0), (30 * np.cos(a), 30 * np.sin(a)))
+    events = polygon_events(template, traj, 3.0)
+    vertices = traj.vertices(template, 0.9)
+    trailing = int(np.argmin((vertices - vertices.mean(axis=0)) @ traj.velocity_px_per_s))
+    where = np.array([traj.vertices(template, t * 1e-6)[trailing] for t in events["t"]])
+    hidden = (events["t"] >= 900_000) & (
+        np.hypot(events["x"] - where[:, 0], events["y"] - where[:, 1]) < 25)
+    return events[~hidden], traj
+
+
+def test_tracking_reverts_after_three_failed_checks_when_a_corner_is_occluded():
+    events, traj = _occluded_square()
+    pipe = EventPipeline()
+    switched_at = None
+    for chunk, t in chunks(events, 20_000, 3_000_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, (t - 20_000) * 1e-6))
+        if t == 900_000:
+            assert pipe.tracking and pipe.n_switch == 0 and len(pipe.corners) == 4
+        if pipe.n_switch and switched_at is None:
+            switched_at = t
+    assert pipe.n_switch == 1 and switched_at is not None
+    log = pipe.recheck_log
+    before = [o for t, o in log if t <= switched_at]
+    assert before[-3:] == ["fail", "fail", "fail"] and "fail" not in before[:-3]
+    assert all(t >= 900_000 for t, o in log if o == "fail")
+    assert pipe.tracking  # re-detected and tracking again
+
+
+def test_rechecks_are_skipped_while_the_camera_is_still():
+    template = regular_polygon(4, 25, 0.3)
+    a = np.deg2rad(66.0)
+    v = (40 * np.cos(a), 40 * np.sin(a))
+    traj = Trajectory((100.0, 60.0), v, phases=((0.8, (0.0, 0.0), 0.0), (2.6, v, 0.0)))
+    events = polygon_events(template, traj, 3.4)
+    pipe = EventPipeline()
+    for chunk, t in chunks(events, 20_000, 3_400_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, (t - 20_000) * 1e-6))
+        if t == 2_600_000:
+            assert pipe.tracking and pipe.features().corner_age_s > 1.7
+            # Still since 0.8 s: no rescaling, only the decay from the cap, 2.8 exp(-0.6 x 1.8).
+            assert pipe.heatmap.max_value(t) < 2.8 * np.exp(-0.6 * 1.7)
+    still = [o for t, o in pipe.recheck_log if 1_150_000 < t <= 2_600_000]
+    assert still and set(still) == {"skip"}
+    moving = [o for t, o in pipe.recheck_log if t > 2_900_000]
+    assert "pass" in moving and pipe.n_switch == 0 and pipe.tracking
+
+
+def test_contiguity_counts_every_update_of_a_steady_centroid(square_stream):
+    events, traj = square_stream
+    pipe = EventPipeline()
+    counts = []
+    for chunk, t in chunks(events, 10_000, 600_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, 0.0))
+        counts.append(pipe.contiguity)
+    steady = np.diff(counts[30:])  # tracking from about 0.3 s on
+    assert (steady == 1).all()
+    assert pipe.features().centroid_valid
+
+
+def test_surfaces_and_features_at_another_resolution():
+    template = regular_polygon(3, 20, 0.2)
+    traj = Trajectory((40.0, 40.0), (40.0, 15.0))
+    events = polygon_events(template, traj, 0.8, width=128, height=96)
+    pipe = EventPipeline(PerceptionConfig(), width=128, height=96)
+    pipe.set_desired_point((64.0, 48.0))
+    pipe.process(events, until_us=800_000)
+    surf = pipe.surfaces()
+    assert surf.shape == (3, 96, 128) and surf.dtype == np.uint8
+    np.testing.assert_array_equal(surf[0], pipe.sae.time_surface_u8(800_000, 30_000))
+    assert surf[2][48, 64] == 96 and surf[1].max() > 200
+    feats = pipe.features()
+    assert feats.tracking and len(feats.corners) == 3 and feats.centroid_valid
+    np.testing.assert_allclose(feats.centroid, feats.corners.mean(axis=0))
+    truth = traj.vertices(template, 0.8)
+    assert np.hypot(*(feats.centroid - truth.mean(axis=0))) < 2.5  # no hint: some lag
+    assert feats.n_events == events.size and feats.n_corner_events == pipe.n_corner_events
+    assert feats.desired_point.tolist() == [64.0, 48.0]
+
+
+def test_motion_hint_moves_heatmap_peaks_between_updates():
+    pipe = EventPipeline(PerceptionConfig().merged({"tracking": {"enabled": False}}))
+    template, traj, _ = polygon_case("triangle", "translation")
+    events = polygon_events(template, traj, 0.4)
+    hint = image_motion(traj, 0.0)
+    pipe.process(events, until_us=400_000, motion=hint)
+    before = pipe.corners
+    pipe.process(empty_events(), until_us=405_000, motion=hint)  # half an update period
+    np.testing.assert_allclose(pipe.corners - before,
+                               np.tile(np.array(hint.translation_px_per_s) * 0.005, (3, 1)),
+                               atol=0.05)
+    pipe.process(empty_events(), until_us=420_000, motion=ImageMotion((0.0, 0.0)))
+    assert len(pipe.corners) == 3

@@ -1,0 +1,303 @@
+"""Each perception stage alone, on hand-made inputs with known answers."""
+
+import numpy as np
+import pytest
+
+from ebvs_gym.events import EVENT_DTYPE
+from ebvs_gym.perception import (
+    EHarrisConfig,
+    FilterConfig,
+    HeatMapConfig,
+    LuvHarrisConfig,
+    TrackingConfig,
+)
+from ebvs_gym.perception.eharris import EHarrisDetector, binary_patch_score
+from ebvs_gym.perception.filters import NoiseFilter
+from ebvs_gym.perception.heatmap import CornerHeatMap
+from ebvs_gym.perception.luvharris import LuvHarrisDetector
+from ebvs_gym.perception.sae import SurfaceOfActiveEvents
+from ebvs_gym.perception.save import (
+    CENTROID_LEVEL,
+    CORNER_LEVEL,
+    DESIRED_LEVEL,
+    Contiguity,
+    SaveSurface,
+)
+from ebvs_gym.perception.tracking import CornerTracker, directed_distance
+
+W, H = 64, 48
+
+
+def events(rows):
+    """EVENT_DTYPE array from (t, x, y, p) rows."""
+    out = np.zeros(len(rows), dtype=EVENT_DTYPE)
+    for i, (t, x, y, p) in enumerate(rows):
+        out[i] = (t, x, y, p)
+    return out
+
+
+# -- noise filter -------------------------------------------------------------------------------
+def test_filter_needs_same_polarity_support_within_the_window():
+    f = NoiseFilter(FilterConfig(support_window_us=1000, min_support=3), W, H)
+    ev = events([
+        (100, 10, 10, 1),   # alone: 0 supporting pixels
+        (200, 11, 10, 1),   # 1 (10,10)
+        (300, 10, 11, 0),   # the other polarity: 0
+        (400, 10, 11, 1),   # (10,10), (11,10): 2
+        (500, 10, 11, 1),   # itself too: 3 -> passes
+        (1450, 11, 10, 1),  # (10,10) fired 1350 us ago: (11,10), (10,11): 2
+        (1460, 11, 11, 1),  # (11,10), (10,11): 2 ... and itself never: fails
+        (1470, 11, 11, 1),  # 3 -> passes
+    ])
+    np.testing.assert_array_equal(f.apply(ev), [0, 0, 0, 0, 1, 0, 0, 1])
+
+
+def test_filter_masks_configured_and_fast_pixels():
+    cfg = FilterConfig(hot_pixels=((5, 5),), hot_pixel_rate_hz=50.0,
+                       hot_pixel_window_us=1_000_000, min_support=1)
+    f = NoiseFilter(cfg, W, H)
+    # A pixel firing at 1 kHz, supported by a busy neighbour: passes until its rate is hot.
+    t = np.arange(1, 2001) * 1000
+    busy = events([(ti, 20 + (i % 2), 20, 1) for i, ti in enumerate(t)])
+    keep = f.apply(busy)
+    assert keep[1:40].all() and not keep[-100:].any()  # the first has no support yet
+    assert f.hot_mask[20, 20] and f.hot_mask[20, 21] and f.hot_mask[5, 5]
+    assert not f.apply(events([(3_000_000, 5, 5, 1), (3_000_001, 5, 5, 1)])).any()
+    with pytest.raises(ValueError, match="outside"):
+        NoiseFilter(FilterConfig(hot_pixels=((W, 0),)), W, H)
+
+
+def test_filter_off_passes_everything():
+    f = NoiseFilter(FilterConfig(enabled=False), W, H)
+    assert f.apply(events([(1, 3, 3, 0), (2, 40, 30, 1)])).all()
+
+
+# -- SAE ----------------------------------------------------------------------------------------
+def test_time_surface_is_exponential_in_the_age():
+    sae = SurfaceOfActiveEvents(W, H)
+    sae.update(events([(1000, 2, 3, 1), (4000, 5, 6, 0), (7000, 2, 3, 0)]))
+    ts = sae.time_surface(10_000, tau_us=3000.0)
+    np.testing.assert_allclose(ts[3, 2], np.exp(-1.0), rtol=1e-6)
+    np.testing.assert_allclose(ts[6, 5], np.exp(-2.0), rtol=1e-6)
+    assert ts[0, 0] < 1e-37 and np.count_nonzero(ts > 1e-37) == 2  # never fired
+    assert sae.per_polarity[1, 3, 2] == 1000 and sae.latest[3, 2] == 7000
+    u8 = sae.time_surface_u8(10_000, 3000.0)
+    assert u8[3, 2] == round(255 * np.exp(-1.0)) and u8.dtype == np.uint8 and u8[0, 0] == 0
+
+
+# -- eHarris ------------------------------------------------------------------------------------
+def _reference_score(patch, k=0.04):
+    """Direct 5 x 5 Sobel correlation, Gaussian window, det - k tr^2, as the paper writes it."""
+    s, d = np.array([1, 4, 6, 4, 1.0]), np.array([-1, -2, 0, 2, 1.0])
+    gx = np.outer(s, d) / 12.0
+    p = patch.astype(float)
+    ix = np.array([[(p[i:i + 5, j:j + 5] * gx).sum() for j in range(5)] for i in range(5)])
+    iy = np.array([[(p[i:i + 5, j:j + 5] * gx.T).sum() for j in range(5)] for i in range(5)])
+    g = np.exp(-0.5 * (np.arange(5) - 2.0) ** 2)
+    w = np.outer(g, g) / np.outer(g, g).sum()
+    a, b, c = (w * ix * ix).sum(), (w * ix * iy).sum(), (w * iy * iy).sum()
+    return a * c - b * b - k * (a + c) ** 2
+
+
+def test_patch_score_matches_the_direct_formula_and_classifies():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        patch = rng.random((9, 9)) < 0.3
+        assert binary_patch_score(patch)[0] == pytest.approx(_reference_score(patch), rel=1e-9)
+    band = np.zeros((9, 9), bool)
+    band[:, 4:6] = True
+    ell = np.zeros((9, 9), bool)
+    ell[4:6, 4:] = ell[4:, 4:6] = True
+    assert binary_patch_score(band)[0] < 0 < 5.0 < binary_patch_score(ell)[0]
+    quadrant = np.zeros((9, 9), bool)
+    quadrant[6:, 6:] = True  # its corner at the pixel boundary 1.5 px right of and below centre
+    np.testing.assert_allclose(binary_patch_score(quadrant)[1], [1.5, 1.5], atol=0.05)
+    with pytest.raises(ValueError, match="9 x 9"):
+        binary_patch_score(np.zeros((5, 5)))
+
+
+def test_eharris_scores_the_newest_n_pixels_of_the_polarity():
+    rng = np.random.default_rng(1)
+    cfg = EHarrisConfig(queue_size=20, threshold=2.0, localize=False)
+    outcomes = set()
+    for trial in range(60):
+        det = EHarrisDetector(cfg, W, H)
+        # Older events everywhere in the patch, then newer ones, then the other polarity's.
+        pix = rng.choice(81, size=50)
+        rows = [(i + 1, 20 + q % 9 - 4, 20 + q // 9 - 4, 1) for i, q in enumerate(pix)]
+        rows += [(100 + i, 20 + q % 9 - 4, 20 + q // 9 - 4, 0) for i, q in enumerate(pix[:30])]
+        rows.append((200, 20, 20, 1))
+        is_corner, _ = det.detect(events(rows))
+        # The reference: the 20 distinct pixels whose latest ON event is newest.
+        latest = {}
+        for t, x, y, p in rows:
+            if p == 1:
+                latest[(x, y)] = t
+        newest = sorted(latest, key=latest.get)[-20:]
+        patch = np.zeros((9, 9), bool)
+        for x, y in newest:
+            patch[y - 16, x - 16] = True
+        expected = len(latest) >= 20 and _reference_score(patch) > 2.0
+        assert is_corner[-1] == expected, trial
+        outcomes.add(bool(expected))
+    assert outcomes == {True, False}  # both branches exercised
+
+
+def test_eharris_skips_the_border_and_unfilled_patches():
+    ell = [(0, 0), (1, 0), (2, 0), (3, 0), (0, 1), (1, 1), (2, 1), (3, 1), (0, 2), (1, 2),
+           (0, 3), (1, 3)]  # a thick L with its corner at the patch centre
+    cfg = EHarrisConfig(queue_size=len(ell), threshold=5.0)
+    patch = np.zeros((9, 9), bool)
+    for dx, dy in ell:
+        patch[4 + dy, 4 + dx] = True
+    assert binary_patch_score(patch)[0] > 5.0
+    for origin, expected in (((20, 20), True), ((3, 20), False), ((20, 44), False)):
+        det = EHarrisDetector(cfg, W, H)
+        rows = [(i + 1, origin[0] + dx, origin[1] + dy, 1) for i, (dx, dy) in enumerate(ell)]
+        rows.append((100, origin[0], origin[1], 1))
+        is_corner, _ = det.detect(events(rows))
+        assert is_corner[-1] == expected, origin
+        assert not is_corner[: len(ell) - 1].any()  # unfilled patches are never scored
+
+
+def test_luvharris_tos_update_rule():
+    """The TOS against a direct transcription of luvHarris's update, on random events."""
+    cfg = LuvHarrisConfig(tos_kernel_size=5, tos_depth=2)
+    det = LuvHarrisDetector(cfg, W, H)
+    rng = np.random.default_rng(3)
+    n = 3000
+    ev = np.zeros(n, dtype=EVENT_DTYPE)
+    ev["t"] = np.arange(n)
+    ev["x"] = rng.integers(0, 12, n)
+    ev["y"] = rng.integers(0, 10, n)
+    det.detect(ev)
+    ref = np.zeros((H, W), dtype=np.int64)
+    floor = 255 - 5 * 2
+    for x, y in zip(ev["x"].astype(int), ev["y"].astype(int), strict=True):
+        centre = ref[y, x] if ref[y, x] >= floor else 0
+        win = ref[max(y - 2, 0):y + 3, max(x - 2, 0):x + 3]
+        win[win < floor] = 0
+        win[win > centre] -= 1
+        ref[y, x] = 255
+    np.testing.assert_array_equal(det.tos, ref)
+    assert len(np.unique(ref[ref > 0])) > 5  # ranks were exercised, not just 255s
+
+
+# -- heat-map -----------------------------------------------------------------------------------
+def test_heatmap_splat_and_exact_decay():
+    hm = CornerHeatMap(HeatMapConfig(), W, H)
+    hm.add([30.0], [20.0], [1_000])
+    img = hm.image(1_000)
+    assert img[20, 30] == pytest.approx(0.15, rel=1e-6)
+    assert img[20, 31] == pytest.approx(0.15 * np.exp(-0.5 / 10.0), rel=1e-6)
+    assert img[20, 45] > 0 and img[20, 46] == 0  # the +-15 px window
+    later = hm.image(1_000 + 250_000)
+    assert later[20, 30] == pytest.approx(0.15 * np.exp(-0.6 * 0.25), rel=1e-6)
+    assert hm.max_value(251_000) == pytest.approx(0.15 * np.exp(-0.15), rel=1e-6)
+
+
+def test_heatmap_lazy_decay_and_cap_match_the_direct_update():
+    cfg = HeatMapConfig(decay_rate_per_s=2.0)
+    hm = CornerHeatMap(cfg, W, H)
+    rng = np.random.default_rng(2)
+    xs = rng.integers(20, 30, 400).astype(float)
+    ys = rng.integers(20, 28, 400).astype(float)
+    ts = np.sort(rng.integers(0, 1_000_000, 400))
+    hm.add(xs, ys, ts)
+    # The impl's algorithm, full-map: decay to the event, splat, rescale when above the cap.
+    ref, t_prev = np.zeros((H, W)), 0
+    yy, xx = np.mgrid[0:H, 0:W]
+    for x, y, t in zip(xs, ys, ts, strict=True):
+        ref *= np.exp(-2.0 * (t - t_prev) * 1e-6)
+        t_prev = t
+        inside = (np.abs(xx - x) <= 15) & (np.abs(yy - y) <= 15)
+        ref += inside * 0.15 * np.exp(-0.5 * ((xx - x) ** 2 + (yy - y) ** 2) / 10.0)
+        if ref.max() > 2.8:
+            ref *= 2.8 / ref.max()
+    assert ref.max() == pytest.approx(2.8)  # the cap was reached
+    np.testing.assert_allclose(hm.image(int(ts[-1])), ref, rtol=1e-4, atol=1e-6)
+
+
+def test_heatmap_peaks_threshold_plateaus_and_subpixel():
+    hm = CornerHeatMap(HeatMapConfig(), W, H)
+    hm.add([10.0] * 7 + [45.0] * 6 + [10.0] * 4, [10.0] * 13 + [40.0] * 4, [0] * 17)
+    pts, vals = hm.peaks(0)
+    np.testing.assert_allclose(pts, [[10, 10], [45, 10]], atol=1e-9)  # 4 splats: below 0.7
+    np.testing.assert_allclose(vals, [1.05, 0.9], rtol=1e-5)
+    tied = CornerHeatMap(HeatMapConfig(), W, H)
+    tied.add([30.0] * 5 + [31.0] * 5, [20.0] * 10, [0] * 10)
+    pts, _ = tied.peaks(0)
+    np.testing.assert_allclose(pts, [[30.5, 20.0]], atol=1e-6)  # one peak for the tie
+
+
+def test_heatmap_shift_moves_the_map():
+    hm = CornerHeatMap(HeatMapConfig(), W, H)
+    hm.add([20.0] * 6, [15.0] * 6, [0] * 6)
+    hm.shift(10_000, np.array([[1.0, 0.0, 3.0], [0.0, 1.0, -2.0]]))
+    pts, vals = hm.peaks(10_000)
+    np.testing.assert_allclose(pts, [[23.0, 13.0]], atol=1e-6)
+    assert vals[0] == pytest.approx(0.9 * np.exp(-0.006), rel=1e-5)
+
+
+# -- tracking -----------------------------------------------------------------------------------
+def test_tracker_moving_average_and_gate():
+    tr = CornerTracker(TrackingConfig(gate_px=5.0))
+    tr.start(np.array([[10.0, 10.0], [30.0, 10.0]]), 0)
+    used = tr.update(np.array([12.0, 31.0, 50.0]), np.array([10.0, 14.0, 10.0]))
+    assert used == 2
+    np.testing.assert_allclose(tr.corners, [[10.2, 10.0], [30.1, 10.4]])
+    np.testing.assert_array_equal(tr.update_counts, [1, 1])
+
+
+def test_tracker_check_outcomes():
+    cfg = TrackingConfig(min_check_corner_events=4, min_corner_updates=1,
+                         recheck_speed_gain_s=0.1)
+    tr = CornerTracker(cfg)
+    corners = np.array([[10.0, 10.0], [40.0, 10.0]])
+    tr.start(corners, 0)
+    assert tr.check(corners, np.ones(2), None) == "skip"  # no corner events yet
+    tr.update(np.array([10.0, 10.0, 40.0, 40.0]), np.array([10.0, 10.0, 10.0, 10.0]))
+    assert tr.check(corners + 14.0 / np.sqrt(2), np.ones(2), None) == "pass"  # 14 px < 15
+    tr.update(np.array([10.0, 10.0, 40.0, 40.0]), np.array([10.0, 10.0, 10.0, 10.0]))
+    far = corners + np.array([16.0, 0.0])
+    assert tr.check(far, np.ones(2), None) == "fail" and tr.failed_checks == 1
+    tr.update(np.array([10.0, 10.0, 40.0, 40.0]), np.array([10.0, 10.0, 10.0, 10.0]))
+    assert tr.check(far, np.ones(2), 20.0) == "pass"  # 15 + 0.1 s x 20 px/s = 17 px
+    tr.update(np.array([10.0, 10.0, 40.0, 40.0]), np.array([10.0, 10.0, 10.0, 10.0]))
+    extra = np.vstack([tr.corners, [[80.0, 40.0]]])
+    assert tr.check(extra, np.array([1.0, 1.0, 0.4]), None) == "pass"  # weak extra peak
+    tr.update(np.array([10.0, 10.0, 40.0, 40.0]), np.array([10.0, 10.0, 10.0, 10.0]))
+    assert tr.check(extra, np.array([1.0, 1.0, 0.6]), None) == "fail"  # strong extra peak
+    tr.update(np.array([10.0] * 4), np.array([10.0] * 4))  # the second corner gets none
+    assert tr.check(tr.corners, np.ones(2), None) == "fail"
+    tr.update(np.array([10.0] * 4), np.array([10.0] * 4))
+    assert tr.check(tr.corners, np.ones(2), None) == "fail" and tr.lost
+
+
+def test_directed_distance():
+    a = np.array([[0.0, 0.0], [10.0, 0.0]])
+    assert directed_distance(a, np.array([[0.0, 3.0]])) == pytest.approx(np.hypot(10, 3))
+    assert directed_distance(np.empty((0, 2)), a) == 0.0
+    assert directed_distance(a, np.empty((0, 2))) == float("inf")
+
+
+# -- SAVE ---------------------------------------------------------------------------------------
+def test_contiguity_counts_steps_within_the_radius():
+    c = Contiguity(2.0)
+    steps = [(10, 10), (11, 10), (12.5, 10), (12.5, 12.0), (16, 12), (17, 12), None, (17, 12)]
+    counts = [c.update(None if p is None else np.array(p, float)) for p in steps]
+    assert counts == [0, 1, 2, 3, 0, 1, 0, 0]
+    shift = np.array([[1.0, 0.0, 5.0], [0.0, 1.0, 0.0]])
+    moving = [c.update(np.array([17.0 + 5 * k, 12.0]), shift) for k in range(1, 4)]
+    assert moving == [1, 2, 3]  # 5 px per update, as the flow predicts
+
+
+def test_save_image_levels_and_trail():
+    s = SaveSurface(W, H, trail_us=100_000, period_us=10_000)
+    for k in range(20):
+        s.add(k * 10_000, np.array([5.0 + k, 40.0]))
+    img = s.image(190_000, np.array([32.0, 24.0]), np.array([[50.0, 10.0]]))
+    assert img[24, 32] == DESIRED_LEVEL and img[24, 36] == DESIRED_LEVEL
+    assert (img[9:12, 49:52] == CORNER_LEVEL).all()
+    assert img[40, 24] == CENTROID_LEVEL and 0 < img[40, 15] < CENTROID_LEVEL
+    assert img[40, 14] == 0 and len(s.events(190_000)) == 10  # older than the trail
