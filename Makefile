@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: setup eval demo test lint bench clean
+.PHONY: setup eval test clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -13,15 +13,15 @@ $(BIN)/activate:
 setup: $(BIN)/activate
 	$(BIN)/pip install -q -c constraints.txt -e '.[train,dev]'
 
+# The main job: the scripted EBVS controller on the default task, the paper's Table II.
+EPISODES ?= 5
 eval: setup
-	$(BIN)/ebvs-demo --out out/demo.mp4
+	$(BIN)/ebvs-eval --policy ebvs --episodes $(EPISODES) --shape all --seed 0 \
+		--out out/eval --video out/eval/episode.mp4 --plot out/eval/path.png
 
 test: setup
 	$(BIN)/ruff check .
 	$(BIN)/pytest -n 2 -m "not expensive"
-
-bench: setup
-	$(BIN)/python bench/run_all.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache

@@ -51,14 +51,18 @@ def ibvs_twist(
     """
     c = np.asarray(center_px, dtype=np.float64)
     x, y = (np.asarray(point_px, dtype=np.float64) - c) / focal_px
-    error = (np.asarray(point_px, dtype=np.float64) - np.asarray(desired_px, dtype=np.float64)) / focal_px
+    error = (
+        np.asarray(point_px, dtype=np.float64) - np.asarray(desired_px, dtype=np.float64)
+    ) / focal_px
     jac = interaction_matrix(x, y, depth_m)[:, list(axes)]
     twist = np.zeros(6)
     twist[list(axes)] = -gain * np.linalg.pinv(jac) @ error
     return twist
 
 
-def desired_point_px(offset_m: np.ndarray, depth_m: float, focal_px: float, center_px: np.ndarray) -> np.ndarray:
+def desired_point_px(
+    offset_m: np.ndarray, depth_m: float, focal_px: float, center_px: np.ndarray
+) -> np.ndarray:
     """p_cc = c + f·d/Z: where a point at lateral offset d (camera frame) projects at depth Z."""
     return np.asarray(center_px, dtype=np.float64) + focal_px * np.asarray(offset_m[:2]) / depth_m
 

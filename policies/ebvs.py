@@ -48,10 +48,11 @@ class EBVSPolicyConfig(Config):
     evidence_age_s: float = field(default=0.1, metadata=bounds(0.0, 10.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contiguity_threshold: int = field(default=3, metadata=bounds(1, 100))  # C_th, paper
-    # Reach: V = -λ L⁺ e (paper), saturated; centred within 3 px (impl) for a few steps.
+    # Reach: V = -λ L⁺ e (paper), saturated; centred within 1.5 px (impl: 3 px, which is
+    # 5 mm at the working height) for a few steps.
     gain_per_s: float = field(default=2.0, metadata=bounds(0.0, 100.0))
     reach_speed_m_s: float = field(default=0.10, metadata=bounds(0.0, 1.0))
-    centred_px: float = field(default=3.0, metadata=bounds(0.1, 100.0))
+    centred_px: float = field(default=1.5, metadata=bounds(0.1, 100.0))
     centred_steps: int = field(default=5, metadata=bounds(1, 1000))
     lost_after_s: float = field(default=0.4, metadata=bounds(0.0, 10.0))
     # Align: rotate about the cups' axis at constant ω until within tolerance (paper).
@@ -59,7 +60,9 @@ class EBVSPolicyConfig(Config):
     align_tolerance_deg: float = field(default=1.0, metadata=bounds(0.01, 45.0))
     farthest_corner_ratio: float = field(default=0.85, metadata=bounds(0.0, 1.0))
     # Descend along the optical axis open-loop to contact, suction on, lift (paper).
-    descend_speed_m_s: float = field(default=0.08, metadata=bounds(0.0, 1.0))
+    descend_speed_m_s: float = field(default=0.10, metadata=bounds(0.0, 1.0))
+    approach_height_m: float = field(default=0.04, metadata=bounds(0.0, 1.0))  # above nominal top
+    approach_speed_m_s: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contact_speed_m_s: float = field(default=0.01, metadata=bounds(0.0, 1.0))
     lift_speed_m_s: float = field(default=0.08, metadata=bounds(0.0, 1.0))
     seed: int = 0
@@ -96,7 +99,9 @@ class EBVSPolicy:
     ):
         if isinstance(observation_space, spaces.Dict):
             if "features" not in observation_space.spaces:
-                raise ValueError("EBVSPolicy needs the 'features' observation (obs_mode 'features' or 'dict')")
+                raise ValueError(
+                    "EBVSPolicy needs the 'features' observation (obs_mode 'features' or 'dict')"
+                )
             feature_space = observation_space["features"]
         elif isinstance(observation_space, spaces.Box) and observation_space.dtype == np.float32:
             feature_space = observation_space
@@ -111,7 +116,9 @@ class EBVSPolicy:
         n_corners = (feature_space.shape[0] - FeatureLayout(0).size) // 3
         self.layout = FeatureLayout(n_corners)
         if self.layout.size != feature_space.shape[0]:
-            raise ValueError(f"features of size {feature_space.shape[0]} do not match any FeatureLayout")
+            raise ValueError(
+                f"features of size {feature_space.shape[0]} do not match any FeatureLayout"
+            )
         if action_space.shape != (len(self.geometry.free_axes) + 1,):
             raise ValueError(
                 f"action space {action_space.shape} does not match the free axes "
@@ -254,5 +261,14 @@ class EBVSPolicy:
             st.phase = Phase.LIFT
             return np.array([0, 0, -cfg.lift_speed_m_s, 0, 0, 0.0]), True
         touching = obs["cup1_contact"] > 0.5 or obs["cup2_contact"] > 0.5
-        speed = cfg.contact_speed_m_s if touching else cfg.descend_speed_m_s
+        geo = self.geometry
+        cups_height = (obs["gripper_z"] + 1.0) * geo.working_height_m
+        near = cups_height < geo.nominal_object_height_m + cfg.approach_height_m
+        speed = (
+            cfg.contact_speed_m_s
+            if touching
+            else cfg.approach_speed_m_s
+            if near
+            else cfg.descend_speed_m_s
+        )
         return np.array([0, 0, speed, 0, 0, 0.0]), touching

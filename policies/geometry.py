@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ebvs_gym.envs.config import AXES, EnvConfig
+from policies.control_law import wrap_to_period
 
 __all__ = ["ServoGeometry"]
 
@@ -40,18 +41,22 @@ class ServoGeometry:
         config = config or EnvConfig()
         scene = Scene(config.scene)
         f, cx, cy = scene.intrinsics
-        axis = scene.cup_axis_in_camera()
-        low, high = (np.asarray(b, dtype=np.float64) for b in scene.workspace)
-        sample_low, sample_high = (np.asarray(b, dtype=np.float64) for b in scene.sampling_region)
+        rotation, centre = scene.camera_pose()
+        # The cup axis in the image: a world heading α appears at the image angle yaw - α.
+        axis_angle = wrap_to_period(scene.camera_yaw() - scene.cup_axis_yaw(), np.pi)
+        work, region = scene.workspace, scene.sampling_region
         return cls(
             focal_px=float(f),
             center_px=np.array([cx, cy], dtype=np.float64),
             sensor_size=(config.scene.camera.width, config.scene.camera.height),
-            cups_offset_m=np.asarray(scene.cups_offset_in_camera(), dtype=np.float64),
-            cup_axis_image_angle=float(np.arctan2(axis[1], axis[0])),
-            workspace_low=low,
-            workspace_high=high,
-            explore_region=(sample_low, sample_high),
+            cups_offset_m=rotation.T @ (scene.cups_center() - centre),
+            cup_axis_image_angle=float(axis_angle),
+            workspace_low=np.array([work.x_min, work.y_min]),
+            workspace_high=np.array([work.x_max, work.y_max]),
+            explore_region=(
+                np.array([region.x_min, region.y_min]),
+                np.array([region.x_max, region.y_max]),
+            ),
             working_height_m=config.scene.working_height_m,
             nominal_object_height_m=float(np.mean(config.task.height_range_m)),
             free_axes=config.action.free_axes,

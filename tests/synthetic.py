@@ -247,8 +247,9 @@ def polygon_events(
         l_next = np.log(img[y0:y1, x0:x1].astype(np.float64) + log_eps)
         l_prev = l_frame[y0:y1, x0:x1]
         ref = l_ref[y0:y1, x0:x1]
-        pix, pol, frac, new_ref = _crossings(l_prev.ravel(), l_next.ravel(), ref.ravel(),
-                                             contrast_threshold)
+        pix, pol, frac, new_ref = _crossings(
+            l_prev.ravel(), l_next.ravel(), ref.ravel(), contrast_threshold
+        )
         l_ref[y0:y1, x0:x1] = new_ref.reshape(ref.shape)
         l_frame[y0:y1, x0:x1] = l_next
         if pix.size:
@@ -325,13 +326,23 @@ def polygon_case(
     direction = np.array([np.cos(a), np.sin(a)])
     if motion == "translation":
         duration, v = 1.5, speed_px_per_s * direction
-        return template, Trajectory(tuple(np.array([120.0, 90.0]) - 0.5 * duration * v),
-                                    tuple(v)), duration
+        return (
+            template,
+            Trajectory(tuple(np.array([120.0, 90.0]) - 0.5 * duration * v), tuple(v)),
+            duration,
+        )
     if motion == "rotation":
         v = 40.0 * direction
         omega = speed_px_per_s / radius_px
-        return template, Trajectory(tuple(np.array([120.0, 90.0]) - 0.5 * v), tuple(v),
-                                    phases=((0.5, (0.0, 0.0), omega),)), 2.0
+        return (
+            template,
+            Trajectory(
+                tuple(np.array([120.0, 90.0]) - 0.5 * v),
+                tuple(v),
+                phases=((0.5, (0.0, 0.0), omega),),
+            ),
+            2.0,
+        )
     raise ValueError(f"motion must be translation or rotation, got {motion!r}")
 
 

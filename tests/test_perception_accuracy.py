@@ -51,8 +51,9 @@ def test_corners_and_centroid_at_50_px_per_s(shape, motion):
     pipe = EventPipeline()
     # Rotation is judged after its first 0.75 s: eHarris needs the SAE swept once around.
     t_eval = 0.5 if motion == "translation" else 1.25
-    vertex_err, centroid_err, precision = run_and_score(pipe, events, template, traj, duration,
-                                                        t_eval)
+    vertex_err, centroid_err, precision = run_and_score(
+        pipe, events, template, traj, duration, t_eval
+    )
     assert np.percentile(vertex_err, 95) <= 2.0 and vertex_err.max() <= 3.0
     assert centroid_err.max() <= 1.5
     assert precision >= 0.95
@@ -136,12 +137,14 @@ def test_noise_and_hot_pixels_are_filtered():
     for shape, motion in (("square", "translation"), ("pentagon", "rotation")):
         template, traj, duration = polygon_case(shape, motion)
         clean = polygon_events(template, traj, duration)
-        events = add_noise(clean, rng, shot_rate_hz=5.0, hot_pixels=HOT_PIXELS,
-                           t_range_us=(0, int(duration * 1e6)))
+        events = add_noise(
+            clean, rng, shot_rate_hz=5.0, hot_pixels=HOT_PIXELS, t_range_us=(0, int(duration * 1e6))
+        )
         pipe = EventPipeline()
         t_eval = 0.5 if motion == "translation" else 1.25
-        vertex_err, centroid_err, precision = run_and_score(pipe, events, template, traj,
-                                                            duration, t_eval)
+        vertex_err, centroid_err, precision = run_and_score(
+            pipe, events, template, traj, duration, t_eval
+        )
         assert np.percentile(vertex_err, 95) <= 2.0 and centroid_err.max() <= 1.5, shape
         assert precision >= 0.95 and pipe.n_switch == 0, shape
         assert pipe.n_filtered_events > 0.9 * (events.size - clean.size)
@@ -149,8 +152,9 @@ def test_noise_and_hot_pixels_are_filtered():
 
 def test_without_the_filter_noise_alone_makes_corners():
     rng = np.random.default_rng(8)
-    noise = add_noise(empty_events(), rng, shot_rate_hz=5.0, hot_pixels=HOT_PIXELS,
-                      t_range_us=(0, 2_500_000))
+    noise = add_noise(
+        empty_events(), rng, shot_rate_hz=5.0, hot_pixels=HOT_PIXELS, t_range_us=(0, 2_500_000)
+    )
     peaks = {}
     for enabled in (True, False):
         pipe = EventPipeline(PerceptionConfig().merged({"filter": {"enabled": enabled}}))

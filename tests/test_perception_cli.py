@@ -10,8 +10,7 @@ from ebvs_gym.perception.cli import main
 
 @pytest.fixture(scope="module")
 def stream():
-    return polygon_events(regular_polygon(4, 25, 0.3), Trajectory((80.0, 70.0), (50.0, 20.0)),
-                          0.35)
+    return polygon_events(regular_polygon(4, 25, 0.3), Trajectory((80.0, 70.0), (50.0, 20.0)), 0.35)
 
 
 def read_video(path):

@@ -27,7 +27,10 @@ def test_defaults_are_the_design_table():
     assert tr.max_failed_checks == 3
     sv = cfg.save
     assert (sv.update_period_us, sv.contiguity_radius_px, sv.contiguity_threshold) == (
-        10_000, 2.0, 3)
+        10_000,
+        2.0,
+        3,
+    )
 
 
 def test_unknown_key_names_the_key():
@@ -101,6 +104,7 @@ def test_perception_does_not_import_the_simulator():
     root = Path(__file__).resolve().parents[1]
     code = "import sys, ebvs_gym.perception; print('mujoco' in sys.modules)"
     env = {**os.environ, "PYTHONPATH": f"{root}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
-                         check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    )
     assert out.stdout.strip() == "False"

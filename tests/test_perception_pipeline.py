@@ -22,13 +22,23 @@ def square_stream():
     template, traj, _ = polygon_case("square", "translation")
     clean = polygon_events(template, traj, 0.6)
     rng = np.random.default_rng(5)
-    return add_noise(clean, rng, shot_rate_hz=1.0, hot_pixels=np.array([[30, 30]]),
-                     t_range_us=(0, 600_000)), traj
+    return add_noise(
+        clean, rng, shot_rate_hz=1.0, hot_pixels=np.array([[30, 30]]), t_range_us=(0, 600_000)
+    ), traj
 
 
 def state(pipe):
-    return (pipe.corners, pipe.centroid, pipe.n_switch, pipe.tracking, pipe.contiguity,
-            pipe.n_corner_events, pipe.time_us, pipe.surfaces(), list(pipe.recheck_log))
+    return (
+        pipe.corners,
+        pipe.centroid,
+        pipe.n_switch,
+        pipe.tracking,
+        pipe.contiguity,
+        pipe.n_corner_events,
+        pipe.time_us,
+        pipe.surfaces(),
+        list(pipe.recheck_log),
+    )
 
 
 def assert_same_state(a, b):
@@ -39,8 +49,9 @@ def assert_same_state(a, b):
             assert x == y
 
 
-@pytest.mark.parametrize(("detector", "hint"),
-                         [("eharris", False), ("eharris", True), ("luvharris", False)])
+@pytest.mark.parametrize(
+    ("detector", "hint"), [("eharris", False), ("eharris", True), ("luvharris", False)]
+)
 def test_any_chunking_gives_the_same_result(square_stream, detector, hint):
     events, traj = square_stream
     motion = image_motion(traj, 0.0) if hint else None  # constant along the translation
@@ -54,8 +65,11 @@ def test_any_chunking_gives_the_same_result(square_stream, detector, hint):
     for cut in [*cuts, events.size]:
         chunk = events[start:cut]
         # Some calls end at the last event, some advance the clock a little past it.
-        until = None if rng.random() < 0.5 or cut == events.size else int(
-            events["t"][min(cut, events.size - 1)]) - 1
+        until = (
+            None
+            if rng.random() < 0.5 or cut == events.size
+            else int(events["t"][min(cut, events.size - 1)]) - 1
+        )
         if until is not None and chunk.size and until < chunk["t"][-1]:
             until = None
         many.process(chunk, until_us=until, motion=motion)
@@ -125,11 +139,13 @@ def test_bad_input_is_rejected_with_a_clear_error():
     with pytest.raises(TypeError, match="ImageMotion"):
         pipe.process(empty_events(), until_us=50, motion=(1.0, 2.0))
     with pytest.raises(ValueError, match="y=-1"):
-        pipe.process(np.array([(60, 1, -1, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"),
-                                                       ("p", "i4")]))
+        pipe.process(
+            np.array([(60, 1, -1, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"), ("p", "i4")])
+        )
     # Castable structured arrays of other integer types are accepted.
-    pipe.process(np.array([(60, 1, 2, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"),
-                                                  ("p", "i4")]))
+    pipe.process(
+        np.array([(60, 1, 2, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"), ("p", "i4")])
+    )
     assert pipe.time_us == 60
     with pytest.raises(ValueError, match="desired point"):
         pipe.set_desired_point((1.0, np.nan))
@@ -145,7 +161,8 @@ def _occluded_square():
     trailing = int(np.argmin((vertices - vertices.mean(axis=0)) @ traj.velocity_px_per_s))
     where = np.array([traj.vertices(template, t * 1e-6)[trailing] for t in events["t"]])
     hidden = (events["t"] >= 900_000) & (
-        np.hypot(events["x"] - where[:, 0], events["y"] - where[:, 1]) < 25)
+        np.hypot(events["x"] - where[:, 0], events["y"] - where[:, 1]) < 25
+    )
     return events[~hidden], traj
 
 
@@ -226,8 +243,10 @@ def test_motion_hint_moves_heatmap_peaks_between_updates():
     pipe.process(events, until_us=400_000, motion=hint)
     before = pipe.corners
     pipe.process(empty_events(), until_us=405_000, motion=hint)  # half an update period
-    np.testing.assert_allclose(pipe.corners - before,
-                               np.tile(np.array(hint.translation_px_per_s) * 0.005, (3, 1)),
-                               atol=0.05)
+    np.testing.assert_allclose(
+        pipe.corners - before,
+        np.tile(np.array(hint.translation_px_per_s) * 0.005, (3, 1)),
+        atol=0.05,
+    )
     pipe.process(empty_events(), until_us=420_000, motion=ImageMotion((0.0, 0.0)))
     assert len(pipe.corners) == 3

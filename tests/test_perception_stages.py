@@ -39,22 +39,25 @@ def events(rows):
 # -- noise filter -------------------------------------------------------------------------------
 def test_filter_needs_same_polarity_support_within_the_window():
     f = NoiseFilter(FilterConfig(support_window_us=1000, min_support=3), W, H)
-    ev = events([
-        (100, 10, 10, 1),   # alone: 0 supporting pixels
-        (200, 11, 10, 1),   # 1 (10,10)
-        (300, 10, 11, 0),   # the other polarity: 0
-        (400, 10, 11, 1),   # (10,10), (11,10): 2
-        (500, 10, 11, 1),   # itself too: 3 -> passes
-        (1450, 11, 10, 1),  # (10,10) fired 1350 us ago: (11,10), (10,11): 2
-        (1460, 11, 11, 1),  # (11,10), (10,11): 2 ... and itself never: fails
-        (1470, 11, 11, 1),  # 3 -> passes
-    ])
+    ev = events(
+        [
+            (100, 10, 10, 1),  # alone: 0 supporting pixels
+            (200, 11, 10, 1),  # 1 (10,10)
+            (300, 10, 11, 0),  # the other polarity: 0
+            (400, 10, 11, 1),  # (10,10), (11,10): 2
+            (500, 10, 11, 1),  # itself too: 3 -> passes
+            (1450, 11, 10, 1),  # (10,10) fired 1350 us ago: (11,10), (10,11): 2
+            (1460, 11, 11, 1),  # (11,10), (10,11): 2 ... and itself never: fails
+            (1470, 11, 11, 1),  # 3 -> passes
+        ]
+    )
     np.testing.assert_array_equal(f.apply(ev), [0, 0, 0, 0, 1, 0, 0, 1])
 
 
 def test_filter_masks_configured_and_fast_pixels():
-    cfg = FilterConfig(hot_pixels=((5, 5),), hot_pixel_rate_hz=50.0,
-                       hot_pixel_window_us=1_000_000, min_support=1)
+    cfg = FilterConfig(
+        hot_pixels=((5, 5),), hot_pixel_rate_hz=50.0, hot_pixel_window_us=1_000_000, min_support=1
+    )
     f = NoiseFilter(cfg, W, H)
     # A pixel firing at 1 kHz, supported by a busy neighbour: passes until its rate is hot.
     t = np.arange(1, 2001) * 1000
@@ -91,8 +94,8 @@ def _reference_score(patch, k=0.04):
     s, d = np.array([1, 4, 6, 4, 1.0]), np.array([-1, -2, 0, 2, 1.0])
     gx = np.outer(s, d) / 12.0
     p = patch.astype(float)
-    ix = np.array([[(p[i:i + 5, j:j + 5] * gx).sum() for j in range(5)] for i in range(5)])
-    iy = np.array([[(p[i:i + 5, j:j + 5] * gx.T).sum() for j in range(5)] for i in range(5)])
+    ix = np.array([[(p[i : i + 5, j : j + 5] * gx).sum() for j in range(5)] for i in range(5)])
+    iy = np.array([[(p[i : i + 5, j : j + 5] * gx.T).sum() for j in range(5)] for i in range(5)])
     g = np.exp(-0.5 * (np.arange(5) - 2.0) ** 2)
     w = np.outer(g, g) / np.outer(g, g).sum()
     a, b, c = (w * ix * ix).sum(), (w * ix * iy).sum(), (w * iy * iy).sum()
@@ -144,8 +147,20 @@ def test_eharris_scores_the_newest_n_pixels_of_the_polarity():
 
 
 def test_eharris_skips_the_border_and_unfilled_patches():
-    ell = [(0, 0), (1, 0), (2, 0), (3, 0), (0, 1), (1, 1), (2, 1), (3, 1), (0, 2), (1, 2),
-           (0, 3), (1, 3)]  # a thick L with its corner at the patch centre
+    ell = [
+        (0, 0),
+        (1, 0),
+        (2, 0),
+        (3, 0),
+        (0, 1),
+        (1, 1),
+        (2, 1),
+        (3, 1),
+        (0, 2),
+        (1, 2),
+        (0, 3),
+        (1, 3),
+    ]  # a thick L with its corner at the patch centre
     cfg = EHarrisConfig(queue_size=len(ell), threshold=5.0)
     patch = np.zeros((9, 9), bool)
     for dx, dy in ell:
@@ -175,7 +190,7 @@ def test_luvharris_tos_update_rule():
     floor = 255 - 5 * 2
     for x, y in zip(ev["x"].astype(int), ev["y"].astype(int), strict=True):
         centre = ref[y, x] if ref[y, x] >= floor else 0
-        win = ref[max(y - 2, 0):y + 3, max(x - 2, 0):x + 3]
+        win = ref[max(y - 2, 0) : y + 3, max(x - 2, 0) : x + 3]
         win[win < floor] = 0
         win[win > centre] -= 1
         ref[y, x] = 255
@@ -250,8 +265,7 @@ def test_tracker_moving_average_and_gate():
 
 
 def test_tracker_check_outcomes():
-    cfg = TrackingConfig(min_check_corner_events=4, min_corner_updates=1,
-                         recheck_speed_gain_s=0.1)
+    cfg = TrackingConfig(min_check_corner_events=4, min_corner_updates=1, recheck_speed_gain_s=0.1)
     tr = CornerTracker(cfg)
     corners = np.array([[10.0, 10.0], [40.0, 10.0]])
     tr.start(corners, 0)

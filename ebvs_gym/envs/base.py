@@ -6,8 +6,9 @@ in their docstrings; everything they share lives here.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar, Mapping
+from typing import Any, ClassVar
 
 import cv2
 import gymnasium as gym
@@ -23,12 +24,39 @@ from ebvs_gym.envs.task import SHAPE_CHOICES, Task, signed_alignment_rad
 from ebvs_gym.perception import EventPipeline, ImageMotion
 from ebvs_gym.sim import SHAPES, Scene
 
-__all__ = ["OBS_MODES", "REWARD_MODES", "EBVSEnv"]
+__all__ = ["OBS_MODES", "REWARD_MODES", "STATE_NAMES", "EBVSEnv", "make_observation_space"]
 
 OBS_MODES = ("surfaces", "features", "dict", "state")
 REWARD_MODES = ("dense", "sparse")
 SENSOR_STREAM = 0x5E4507  # spawn key of the sensor's random stream (the task uses np_random)
+STATE_BOUND = 5.0  # the privileged state is in metres and unit-free ratios, clipped here
 SETTLE_S = 0.1  # the object settles on the table before the episode's clock starts
+
+
+STATE_NAMES = (
+    "object_dx", "object_dy", "object_dz", "alignment_sin", "alignment_cos", "object_radius",
+    "is_triangle", "is_rectangle", "is_pentagon",
+    "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
+    "suction", "cup1_contact", "cup2_contact", "attached",
+)  # fmt: skip
+
+
+def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
+    """The observation space of an env of this config and obs mode (no env is built)."""
+    if obs_mode not in OBS_MODES:
+        raise ValueError(f"obs_mode={obs_mode!r} is not one of {', '.join(OBS_MODES)}")
+    camera = config.scene.camera
+    w, h = config.observation.surface_size or (camera.width, camera.height)
+    surfaces = spaces.Box(0, 255, (3, h, w), np.uint8)
+    n_features = FeatureLayout(config.observation.max_corners).size
+    features = spaces.Box(-1.0, 1.0, (n_features,), np.float32)
+    if obs_mode == "surfaces":
+        return surfaces
+    if obs_mode == "features":
+        return features
+    if obs_mode == "dict":
+        return spaces.Dict({"surfaces": surfaces, "features": features})
+    return spaces.Box(-STATE_BOUND, STATE_BOUND, (len(STATE_NAMES),), np.float32)
 
 
 class EBVSEnv(gym.Env, EzPickle):
@@ -75,7 +103,7 @@ class EBVSEnv(gym.Env, EzPickle):
 
         n = len(cfg.action.free_axes) + 1
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        self.observation_space = self._make_observation_space(width, height)
+        self.observation_space = make_observation_space(cfg, obs_mode)
         self._last_events = None
         self._twist = np.zeros(6)
 
@@ -120,8 +148,14 @@ class EBVSEnv(gym.Env, EzPickle):
         if self._scene_view is None:
             from ebvs_gym.camera import FrameRenderer
 
+            scene = self.scene
             self._scene_view = FrameRenderer(
-                self.scene.model, self.scene.data, "scene_view", self.sensor.width, self.sensor.height
+                scene.model,
+                scene.data,
+                "scene_view",
+                self.sensor.width,
+                self.sensor.height,
+                mesh_versions=lambda: scene.mesh_versions,
             )
         return composite_view(
             scene_rgb=self._scene_view.render_rgb(),
@@ -162,38 +196,28 @@ class EBVSEnv(gym.Env, EzPickle):
 
     def _simulate(self, twist: np.ndarray) -> np.ndarray:
         """Physics substeps of one control step, with frames rendered where they are needed."""
-        n = self.config.substeps
-        chunks = self.sensor.schedule(n, twist)
-        if not chunks:
-            self.scene.step(n)
-            self.sensor.advance()
+        chunks, rest = self.sensor.plan(self.config.substeps, twist)
         for k in chunks:
             self.scene.step(k)
             self.sensor.capture()
+        if rest:
+            self.scene.step(rest)
+        if not chunks and self.sensor.still:
+            self.sensor.advance()  # a still scene: the clock (and noise) still moves
         self._twist = twist
         self._last_events = self.sensor.collect()
         return self._last_events
 
     def _perceive(self, events: np.ndarray, twist: np.ndarray) -> None:
         f, cx, cy = self.scene.intrinsics
-        motion = ImageMotion.from_twist(twist, depth_m=self._depth_m(), focal_px=f, center_px=(cx, cy))
+        motion = ImageMotion.from_twist(
+            twist, depth_m=self._depth_m(), focal_px=f, center_px=(cx, cy)
+        )
         self.perception.set_desired_point(self._desired_point())
-        self.perception.process(events, until_us=self._time_us(), motion=motion)
+        # Events are known up to the sensor's last frame (at most a pixel of motion ago).
+        self.perception.process(events, until_us=self.sensor.time_us, motion=motion)
 
     # -- observations --------------------------------------------------------------------------
-    def _make_observation_space(self, width: int, height: int) -> spaces.Space:
-        size = self.config.observation.surface_size
-        w, h = size if size is not None else (width, height)
-        surfaces = spaces.Box(0, 255, (3, h, w), np.uint8)
-        features = spaces.Box(-np.inf, np.inf, (self.layout.size,), np.float32)
-        if self.obs_mode == "surfaces":
-            return surfaces
-        if self.obs_mode == "features":
-            return features
-        if self.obs_mode == "dict":
-            return spaces.Dict({"surfaces": surfaces, "features": features})
-        return spaces.Box(-np.inf, np.inf, (len(STATE_NAMES),), np.float32)
-
     def _observation(self):
         if self.obs_mode == "surfaces":
             return self._surfaces()
@@ -209,7 +233,9 @@ class EBVSEnv(gym.Env, EzPickle):
         if size is None:
             return surfaces
         # Area averaging (DESIGN.md): every sensor pixel contributes, no aliasing of events.
-        resized = cv2.resize(np.ascontiguousarray(surfaces.transpose(1, 2, 0)), size, interpolation=cv2.INTER_AREA)
+        resized = cv2.resize(
+            np.ascontiguousarray(surfaces.transpose(1, 2, 0)), size, interpolation=cv2.INTER_AREA
+        )
         return np.ascontiguousarray(resized.transpose(2, 0, 1))
 
     def _features(self) -> np.ndarray:
@@ -240,32 +266,35 @@ class EBVSEnv(gym.Env, EzPickle):
         vec[tail + 1] = float(np.clip(feats.contiguity / c_th, 0.0, 2.0)) - 1.0
         vec[tail + 2] = np.tanh(feats.n_switch / 3.0)
         vec[tail + 3 :] = self._proprioception()
-        return vec.astype(np.float32)
+        # p_cc leaves the sensor close to contact and the gripper may leave the workspace:
+        # both saturate at the edge of [-1, 1].
+        return np.clip(vec, -1.0, 1.0).astype(np.float32)
 
     def _proprioception(self) -> np.ndarray:
         scene = self.scene
-        low, high = (np.asarray(b, dtype=np.float64) for b in scene.workspace)
         cups = scene.cups_center()
-        xy = (cups[:2] - (low + high) / 2.0) / ((high - low) / 2.0)
-        z = (cups[2] - scene.table_height_m) / scene.config.working_height_m - 1.0
-        x_axis = scene.camera_pose()[0][:, 0]
-        yaw = np.arctan2(x_axis[1], x_axis[0])
+        xy = (cups[:2] - scene.workspace.center) / (scene.workspace.size / 2.0)
+        z = cups[2] / scene.config.working_height_m - 1.0  # the table top is z = 0
+        yaw = scene.camera_yaw()
         contacts = scene.cup_contacts()
         return np.array([
             xy[0], xy[1], z, np.sin(yaw), np.cos(yaw),
-            float(scene.suction_on), float(contacts[0]), float(contacts[1]), float(scene.attached()),
+            float(scene.suction), float(contacts[0]), float(contacts[1]), float(scene.attached()),
         ])  # fmt: skip
 
     def _state(self) -> np.ndarray:
         """Privileged state: true object pose relative to the cups (upper-bound baselines)."""
         scene, task = self.scene, self.task
         top = scene.object_top_center()
-        rel = (top - scene.cups_center()) / 0.1
+        rel = top - scene.cups_center()
         vertices = scene.object_vertices_xy()
         angle = signed_alignment_rad(scene.cup_axis_yaw(), top[:2], vertices)
         shape = np.array([task.current_shape == s for s in SHAPES], dtype=np.float64)
         radius = np.max(np.linalg.norm(vertices - top[:2], axis=1)) / 0.1
-        return np.concatenate([rel, [np.sin(angle), np.cos(angle), radius], shape, self._proprioception()]).astype(np.float32)
+        state = np.concatenate(
+            [rel, [np.sin(angle), np.cos(angle), radius], shape, self._proprioception()]
+        )
+        return np.clip(state, -STATE_BOUND, STATE_BOUND).astype(np.float32)
 
     # -- geometry the observations need (calibration, not ground truth) -------------------
     def _depth_m(self) -> float:
@@ -276,8 +305,11 @@ class EBVSEnv(gym.Env, EzPickle):
     def _desired_point(self) -> np.ndarray:
         """p_cc = c + f·d/Z: where the cups' centre projects at the current depth."""
         f, cx, cy = self.scene.intrinsics
-        offset = self.scene.cups_offset_in_camera()
-        return np.array([cx, cy]) + f * offset[:2] / self._depth_m()
+        offset = self.config.observation.calibrated_cups_offset_m
+        if offset is None:
+            rotation, centre = self.scene.camera_pose()
+            offset = rotation.T @ (self.scene.cups_center() - centre)
+        return np.array([cx, cy]) + f * np.asarray(offset[:2]) / self._depth_m()
 
     def _time_us(self) -> int:
         return round(self.scene.time_s * 1e6)
@@ -285,9 +317,8 @@ class EBVSEnv(gym.Env, EzPickle):
     def _info(
         self, n_events: int, terms: dict[str, float], success: bool, failure: str | None
     ) -> dict[str, Any]:
-        return {
+        info = {
             "is_success": success,
-            "grasp_error_mm": self.task.grasp_error_mm,
             "n_switch": int(self.perception.n_switch),
             "shape": self.task.current_shape,
             "n_events": int(n_events),
@@ -295,12 +326,8 @@ class EBVSEnv(gym.Env, EzPickle):
             "frames_rendered": int(self.sensor.frames_rendered),
             **terms,
         }
-
-
-STATE_NAMES = (
-    "object_dx", "object_dy", "object_dz", "alignment_sin", "alignment_cos", "object_radius",
-    "is_triangle", "is_rectangle", "is_pentagon",
-    "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
-    "suction", "cup1_contact", "cup2_contact", "attached",
-)  # fmt: skip
-
+        # Present only once the cups have attached: a NaN placeholder would make two equal
+        # infos compare unequal (Gymnasium's determinism check uses ==).
+        if np.isfinite(self.task.grasp_error_mm):
+            info["grasp_error_mm"] = self.task.grasp_error_mm
+        return info

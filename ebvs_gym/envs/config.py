@@ -7,10 +7,11 @@ paper's setting; the YAML files under ``configs/env/`` are overlays of it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from ebvs_gym.camera import DVSConfig, SamplingConfig
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
@@ -78,6 +79,12 @@ class ObservationConfig(Config):
     # resolution. SB3's NatureCNN needs at least 36 x 36.
     surface_size: tuple[int, int] | None = field(default=None, metadata=bounds(36, 4096))
     max_corners: int = field(default=8, metadata=bounds(1, 16))  # K in DESIGN.md
+    # Where the robot believes the cups' centre sits in the camera frame (m): the desired
+    # point p_cc is computed from it. None: the true mount (a perfectly calibrated robot);
+    # set it to the nominal mount when the scene's camera is misaligned on purpose.
+    calibrated_cups_offset_m: tuple[float, float, float] | None = field(
+        default=None, metadata=bounds(-0.5, 0.5)
+    )
 
 
 @dataclass(frozen=True)
@@ -85,7 +92,9 @@ class TaskConfig(Config):
     """Object sampling, success, failure and reward shaping (ours unless noted)."""
 
     # Prism size: circumradius of the top face and height (m), drawn uniformly per reset.
-    circumradius_range_m: tuple[float, float] = field(default=(0.05, 0.07), metadata=bounds(0.02, 0.2))
+    circumradius_range_m: tuple[float, float] = field(
+        default=(0.05, 0.07), metadata=bounds(0.02, 0.2)
+    )
     height_range_m: tuple[float, float] = field(default=(0.04, 0.06), metadata=bounds(0.01, 0.2))
     # Pick success: held by both cups and lifted this high (issue 4).
     lift_height_m: float = field(default=0.10, metadata=bounds(0.01, 0.5))

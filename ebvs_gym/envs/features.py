@@ -35,7 +35,14 @@ import numpy as np
 
 __all__ = ["FeatureLayout"]
 
-PERCEPTION_HEAD = ("centroid_x", "centroid_y", "centroid_valid", "corner_age", "desired_x", "desired_y")
+PERCEPTION_HEAD = (
+    "centroid_x",
+    "centroid_y",
+    "centroid_valid",
+    "corner_age",
+    "desired_x",
+    "desired_y",
+)
 PERCEPTION_TAIL = ("tracking", "contiguity", "n_switch")
 PROPRIOCEPTION = (
     "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
@@ -79,7 +86,9 @@ class FeatureLayout:
         vector = np.asarray(vector, dtype=np.float64)
         if vector.shape != (self.size,):
             raise ValueError(f"features vector has shape {vector.shape}, expected ({self.size},)")
-        named = {n: float(vector[i]) for i, n in enumerate(self.names) if not n.startswith("corner")}
+        named = {
+            n: float(vector[i]) for i, n in enumerate(self.names) if not n.startswith("corner")
+        }
         named["corner_age"] = float(vector[self.index("corner_age")])
         named["corners"] = vector[self.corners_slice()].reshape(self.max_corners, 2)
         named["corner_mask"] = vector[self.mask_slice()] > 0.5

@@ -83,7 +83,8 @@ class EBVSPickEnv(EBVSEnv):
     ## Info
 
     `is_success`, `grasp_error_mm` (the paper's e_grasp: cups' centre to the object's
-    centroid in the table plane when the cups first attach; NaN before), `n_switch` (tracking
+    centroid in the table plane when the cups first attach; the key appears then, so read it
+    with `info.get("grasp_error_mm", nan)`), `n_switch` (tracking
     losses), `shape`, `n_events` (this step), `frames_rendered` (cumulative), `failure`, the
     reward terms; `events` (the step's raw events) with `return_events=True`.
 

@@ -1,4 +1,4 @@
-"""The composite picture `render()` returns: what the scene looks like and what the controller sees."""
+"""The composite picture `render()` returns: the scene, and what the controller sees."""
 
 from __future__ import annotations
 
@@ -23,7 +23,8 @@ def event_frame(events: np.ndarray | None, sensor_size: tuple[int, int]) -> np.n
 
 
 def _label(image: np.ndarray, text: str) -> np.ndarray:
-    cv2.putText(image, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    colour = (0, 0, 0) if image[:20, :100].mean() > 100 else (255, 255, 255)
+    cv2.putText(image, text, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv2.LINE_AA)
     return image
 
 

@@ -1,9 +1,9 @@
 """The event sensor on the arm: renders frames at an adaptive rate and turns them into events.
 
 It joins three pieces of :mod:`ebvs_gym.camera` for one scene: the frame renderer, the event
-simulator and the adaptive sampling rule, and tells the env how to cut a control step into
+simulator and the adaptive sampling bound, and tells the env how to cut a control step into
 physics chunks with a frame at the end of each, so a still scene costs (almost) nothing and a
-moving one gets a frame whenever an edge could have moved a pixel.
+moving one gets a frame just before any edge could have moved more than a pixel.
 """
 
 from __future__ import annotations
@@ -15,13 +15,16 @@ from ebvs_gym.camera import (
     EventSimulator,
     FrameRenderer,
     SamplingConfig,
-    frames_for_interval,
     image_motion_bound_px_per_s,
 )
 from ebvs_gym.events import empty_events
 from ebvs_gym.sim import Scene
 
 __all__ = ["EventSensor"]
+
+# Image motion per control step below this fraction of the per-frame limit counts as still:
+# servo jitter must not accumulate into frames forever.
+STILL_FRACTION = 0.01
 
 
 class EventSensor:
@@ -32,48 +35,80 @@ class EventSensor:
         self.sampling = sampling
         cam = scene.config.camera
         self.width, self.height = cam.width, cam.height
-        self.renderer = FrameRenderer(scene.model, scene.data, "event_camera", self.width, self.height)
+        self.renderer = FrameRenderer(
+            scene.model,
+            scene.data,
+            "event_camera",
+            self.width,
+            self.height,
+            mesh_versions=lambda: scene.mesh_versions,
+        )
         self.simulator = EventSimulator(dvs, self.width, self.height)
         self.frames_rendered = 0
         self._chunks: list[np.ndarray] = []
         self._frame: np.ndarray | None = None
+        self._motion_px = 0.0  # image motion since the last frame (px), carried across steps
+        self._time_us = 0
 
     def reset(self, seed: int) -> None:
         """Start the sensor on the current scene at the current time (one frame)."""
+        self.frames_rendered = 0
         self._frame = self._render()
-        self.simulator.reset(self._frame, self._time_us(), seed=seed)
+        self._time_us = self._now_us()
+        self.simulator.reset(self._frame, self._time_us, seed=seed)
         self._chunks = []
+        self._motion_px = 0.0
 
-    def schedule(self, n_substeps: int, commanded_twist: np.ndarray) -> list[int]:
-        """Cut ``n_substeps`` physics steps into chunks, each ending with a frame.
+    def plan(self, n_substeps: int, commanded_twist: np.ndarray) -> tuple[list[int], int]:
+        """Cut ``n_substeps`` physics steps into chunks that each end with a frame.
 
-        Returns an empty list when nothing in view moves: no frame is needed.
+        The image motion since the last frame is carried across control steps, and a frame is
+        taken at the last substep before it would exceed ``max_pixel_motion_per_frame``. A
+        scene that has stopped gets one closing frame, then none: a still scene costs nothing.
+        Returns the chunk lengths and the substeps left after the last frame.
         """
         scene = self.scene
-        f, _, _ = scene.intrinsics
+        f, cx, cy = scene.intrinsics
         twist = np.maximum(np.abs(commanded_twist), np.abs(scene.camera_twist()))
         speed = image_motion_bound_px_per_s(
-            twist,
-            depth_m=max(scene.camera_height_m() - scene.object_top_center()[2], 0.05),
+            twist[:3],
+            twist[3:],
+            min_depth_m=max(scene.camera_height_m() - scene.object_top_center()[2], 0.05),
             focal_px=f,
-            sensor_size=(self.width, self.height),
-            object_velocity=scene.object_velocity(),
+            width=self.width,
+            height=self.height,
+            principal_point_px=(cx, cy),
+            object_velocity_m_s=scene.camera_pose()[0].T @ scene.object_velocity()[:3],
         )
-        dt = n_substeps * scene.model.opt.timestep
-        n_frames = min(frames_for_interval(speed, dt, self.sampling), n_substeps)
-        if n_frames == 0:
-            return []
-        edges = np.linspace(0, n_substeps, n_frames + 1).round().astype(int)
-        return [int(k) for k in np.diff(edges) if k > 0]
+        per_substep = speed * scene.model.opt.timestep
+        limit = self.sampling.max_pixel_motion_per_frame
+        if per_substep * n_substeps < STILL_FRACTION * limit:
+            if self._motion_px > 0.0:  # it has just stopped: close the motion with a frame
+                self._motion_px = 0.0
+                return [n_substeps], 0
+            return [], n_substeps
+        chunks, since_frame = [], 0
+        for _ in range(n_substeps):
+            if self._motion_px + per_substep > limit and since_frame > 0:
+                chunks.append(since_frame)
+                self._motion_px, since_frame = 0.0, 0
+            self._motion_px += per_substep
+            since_frame += 1
+        if self._motion_px + per_substep > limit:  # the next substep would exceed: frame now
+            chunks.append(since_frame)
+            self._motion_px, since_frame = 0.0, 0
+        return chunks, since_frame
 
     def capture(self) -> None:
         """Render a frame now and keep the events since the previous one."""
         self._frame = self._render()
-        self._chunks.append(self.simulator.step(self._frame, self._time_us()))
+        self._time_us = self._now_us()
+        self._chunks.append(self.simulator.step(self._frame, self._time_us))
 
     def advance(self) -> None:
         """Move the sensor's clock to now without a new frame (noise still fires)."""
-        self._chunks.append(self.simulator.step(self._frame, self._time_us()))
+        self._time_us = self._now_us()
+        self._chunks.append(self.simulator.step(self._frame, self._time_us))
 
     def collect(self) -> np.ndarray:
         """The events captured since the last call, sorted by time."""
@@ -86,6 +121,16 @@ class EventSensor:
     def last_frame(self) -> np.ndarray | None:
         return self._frame
 
+    @property
+    def time_us(self) -> int:
+        """The sensor's clock: the last frame's time, or the end of the last still step."""
+        return self._time_us
+
+    @property
+    def still(self) -> bool:
+        """No image motion is pending since the last frame."""
+        return self._motion_px == 0.0
+
     def close(self) -> None:
         self.renderer.close()
 
@@ -93,5 +138,5 @@ class EventSensor:
         self.frames_rendered += 1
         return self.renderer.render()
 
-    def _time_us(self) -> int:
+    def _now_us(self) -> int:
         return round(self.scene.time_s * 1e6)

@@ -72,8 +72,7 @@ class Task:
         """Place a new object: shape, size, position anywhere reachable, yaw."""
         cfg, rng = self.config, self.np_random
         self.current_shape = self.shape if self.shape != "random" else str(rng.choice(SHAPES))
-        low, high = self.scene.sampling_region
-        xy = rng.uniform(low, high)
+        xy = self.scene.sampling_region.sample(rng)
         self.scene.set_object(
             self.current_shape,
             circumradius_m=float(rng.uniform(*cfg.circumradius_range_m)),
@@ -87,7 +86,9 @@ class Task:
     # -- geometry shared by both tasks ----------------------------------------------------
     def cups_to_top_xy_m(self) -> float:
         """Distance in the table plane from the cups' centre to the top-face centre."""
-        return float(np.linalg.norm(self.scene.cups_center()[:2] - self.scene.object_top_center()[:2]))
+        return float(
+            np.linalg.norm(self.scene.cups_center()[:2] - self.scene.object_top_center()[:2])
+        )
 
     def alignment_error_rad(self) -> float:
         top = self.scene.object_top_center()[:2]
@@ -117,10 +118,7 @@ class Task:
             terms["success"] = cfg.success_bonus
         if failure is not None:
             terms["failure"] = -cfg.failure_penalty
-        if self.reward_mode == "sparse":
-            reward = float(success)
-        else:
-            reward = float(sum(terms.values()))
+        reward = float(success) if self.reward_mode == "sparse" else float(sum(terms.values()))
         return TaskStatus(success, failure, reward, {f"reward_{k}": v for k, v in terms.items()})
 
 
@@ -156,7 +154,10 @@ class ReachTask(Task):
         cfg = self.config
         distance = self.cups_to_top_xy_m()
         angle = self.alignment_error_rad()
-        inside = distance <= cfg.reach_position_tolerance_m and np.degrees(angle) <= cfg.reach_angle_tolerance_deg
+        inside = (
+            distance <= cfg.reach_position_tolerance_m
+            and np.degrees(angle) <= cfg.reach_angle_tolerance_deg
+        )
         self._held_s = self._held_s + dt_s if inside else 0.0
         terms = {
             "distance": -cfg.distance_weight * distance / 0.1,

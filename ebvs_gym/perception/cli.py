@@ -49,8 +49,10 @@ def composite_frame(pipe: EventPipeline, window: np.ndarray, scale: int = 2) -> 
     surfaces = pipe.surfaces()
     heat = cv2.applyColorMap(surfaces[1], cv2.COLORMAP_INFERNO)
     save = cv2.cvtColor(surfaces[2], cv2.COLOR_GRAY2BGR)
-    panels = [cv2.resize(p, (w * scale, h * scale), interpolation=cv2.INTER_NEAREST)
-              for p in (events, heat, save)]
+    panels = [
+        cv2.resize(p, (w * scale, h * scale), interpolation=cv2.INTER_NEAREST)
+        for p in (events, heat, save)
+    ]
     corners, centroid = pipe.corners, pipe.centroid
     for x, y in corners * scale:
         for panel in panels[1:]:
@@ -61,8 +63,16 @@ def composite_frame(pipe: EventPipeline, window: np.ndarray, scale: int = 2) -> 
             cv2.drawMarker(panel, centre, _CENTROID, cv2.MARKER_CROSS, 6 * scale, 1)
     mode = "tracking" if pipe.tracking else "detection"
     text = f"t={(pipe.time_us or 0) * 1e-6:7.3f}s  {mode}  N_switch={pipe.n_switch}"
-    cv2.putText(panels[2], text, (4, 12 * scale // 2 + 4), cv2.FONT_HERSHEY_SIMPLEX,
-                0.35 * scale, (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(
+        panels[2],
+        text,
+        (4, 12 * scale // 2 + 4),
+        cv2.FONT_HERSHEY_SIMPLEX,
+        0.35 * scale,
+        (255, 255, 255),
+        1,
+        cv2.LINE_AA,
+    )
     return np.concatenate(panels, axis=1)
 
 
@@ -70,15 +80,25 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ebvs-perceive",
         description="Run the perception layers (SAE, SACE, SAVE) over an event recording and "
-                    "write an MP4 of the event frame, heat-map, corners and centroid.",
+        "write an MP4 of the event frame, heat-map, corners and centroid.",
     )
-    parser.add_argument("recording", type=Path, help=".npz, .txt (Event Camera Dataset) or "
-                                                     ".aedat4 event file")
+    parser.add_argument(
+        "recording", type=Path, help=".npz, .txt (Event Camera Dataset) or .aedat4 event file"
+    )
     parser.add_argument("--out", type=Path, required=True, help="the MP4 to write")
-    parser.add_argument("--sensor-size", type=int, nargs=2, metavar=("W", "H"),
-                        help="sensor size when the file does not give it")
-    parser.add_argument("--window-ms", type=float, default=30.0,
-                        help="events per video frame, in ms (default 30, the paper's)")
+    parser.add_argument(
+        "--sensor-size",
+        type=int,
+        nargs=2,
+        metavar=("W", "H"),
+        help="sensor size when the file does not give it",
+    )
+    parser.add_argument(
+        "--window-ms",
+        type=float,
+        default=30.0,
+        help="events per video frame, in ms (default 30, the paper's)",
+    )
     parser.add_argument("--config", type=Path, help="YAML overlay of PerceptionConfig")
     parser.add_argument("--scale", type=int, default=2, help="panel magnification (default 2)")
     parser.add_argument("--fps", type=float, help="video frame rate (default: real time)")
@@ -93,9 +113,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         events, (width, height) = load_events(
-            args.recording, tuple(args.sensor_size) if args.sensor_size else None)
-        config = (PerceptionConfig.from_yaml(args.config) if args.config
-                  else PerceptionConfig())
+            args.recording, tuple(args.sensor_size) if args.sensor_size else None
+        )
+        config = PerceptionConfig.from_yaml(args.config) if args.config else PerceptionConfig()
     except (EventFileError, ConfigError) as exc:
         print(f"ebvs-perceive: {exc}", file=sys.stderr)
         return 2
@@ -116,16 +136,19 @@ def main(argv: list[str] | None = None) -> int:
     pipe.reset(start_us=t0)
     start = 0
     try:
-        for stop, end in tqdm(zip(cuts, ends, strict=True), total=len(ends), unit="frame",
-                              desc=args.recording.name):
+        for stop, end in tqdm(
+            zip(cuts, ends, strict=True), total=len(ends), unit="frame", desc=args.recording.name
+        ):
             window = events[start:stop]
             pipe.process(window, until_us=int(end))
             writer.write(composite_frame(pipe, window, args.scale))
             start = stop
     finally:
         writer.release()
-    print(f"{args.out}: {len(ends)} frames, {events.size} events, "
-          f"{pipe.n_corner_events} corner events, N_switch={pipe.n_switch}")
+    print(
+        f"{args.out}: {len(ends)} frames, {events.size} events, "
+        f"{pipe.n_corner_events} corner events, N_switch={pipe.n_switch}"
+    )
     return 0
 
 

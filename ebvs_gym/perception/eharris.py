@@ -50,7 +50,7 @@ _SOBEL_MAX = 12.0  # largest |coefficient| of outer(_SMOOTH, _DERIV)
 def _row_tables() -> tuple[np.ndarray, np.ndarray]:
     """Row filter outputs (512, 5) of every 9-pixel binary row: derivative, smoothing."""
     bits = (np.arange(512)[:, None] >> np.arange(PATCH)[None, :]) & 1
-    windows = np.stack([bits[:, j:j + 5] for j in range(5)], axis=1)  # (512, 5 outputs, 5 taps)
+    windows = np.stack([bits[:, j : j + 5] for j in range(5)], axis=1)  # (512, 5 outputs, 5 taps)
     return (windows @ _DERIV).astype(np.int16), (windows @ _SMOOTH).astype(np.int16)
 
 
@@ -184,8 +184,23 @@ def _gather(patch, lower, vals):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _eharris_kernel(xs, ys, ps, seq, bound, counter, n_queue, threshold, k, tab_d, tab_s, window,
-                    localize, is_corner, offsets):  # pragma: no cover - compiled
+def _eharris_kernel(
+    xs,
+    ys,
+    ps,
+    seq,
+    bound,
+    counter,
+    n_queue,
+    threshold,
+    k,
+    tab_d,
+    tab_s,
+    window,
+    localize,
+    is_corner,
+    offsets,
+):  # pragma: no cover - compiled
     """eHarris over events; ``seq`` holds arrival numbers, ``bound`` the cached lower bounds."""
     height = seq.shape[1]
     width = seq.shape[2]
@@ -298,9 +313,21 @@ class EHarrisDetector:
         if events.size:
             cfg = self.config
             self._counter = _eharris_kernel(
-                events["x"], events["y"], events["p"], self._seq, self._bound,
-                np.int64(self._counter), cfg.queue_size, cfg.threshold, cfg.harris_k,
-                _TAB_D, _TAB_S, _WINDOW, cfg.localize, is_corner, offsets,
+                events["x"],
+                events["y"],
+                events["p"],
+                self._seq,
+                self._bound,
+                np.int64(self._counter),
+                cfg.queue_size,
+                cfg.threshold,
+                cfg.harris_k,
+                _TAB_D,
+                _TAB_S,
+                _WINDOW,
+                cfg.localize,
+                is_corner,
+                offsets,
             )
         positions = np.stack([events["x"][is_corner], events["y"][is_corner]], axis=1)
         return is_corner, positions.astype(np.float64) + offsets[is_corner]

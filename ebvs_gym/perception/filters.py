@@ -32,8 +32,21 @@ _NEVER = np.int64(-(2**62))
 
 
 @njit(cache=True, nogil=True)
-def _filter_kernel(ts, xs, ys, ps, last_t, counts, window, static_mask, support_us, min_support,
-                   hot_count, hot_window_us, keep):  # pragma: no cover - compiled
+def _filter_kernel(
+    ts,
+    xs,
+    ys,
+    ps,
+    last_t,
+    counts,
+    window,
+    static_mask,
+    support_us,
+    min_support,
+    hot_count,
+    hot_window_us,
+    keep,
+):  # pragma: no cover - compiled
     """counts[:, :, 0/1]: events in the previous/current hot-pixel window, ``window`` its index."""
     n_hot = 0
     for i in range(ts.size):
@@ -115,8 +128,18 @@ class NoiseFilter:
             return keep
         cfg = self.config
         self.n_hot_events += _filter_kernel(
-            events["t"], events["x"], events["y"], events["p"], self._last_t, self._counts,
-            self._window, self._static, np.int64(cfg.support_window_us), cfg.min_support,
-            self._hot_count, np.int64(cfg.hot_pixel_window_us), keep,
+            events["t"],
+            events["x"],
+            events["y"],
+            events["p"],
+            self._last_t,
+            self._counts,
+            self._window,
+            self._static,
+            np.int64(cfg.support_window_us),
+            cfg.min_support,
+            self._hot_count,
+            np.int64(cfg.hot_pixel_window_us),
+            keep,
         )
         return keep

@@ -47,8 +47,9 @@ def _kernel_table(sigma_sq: float, radius: int) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def _splat_kernel(g, xs, ys, ts, alpha, table, radius, scale, t_ref, decay_per_us,
-                  cap):  # pragma: no cover - compiled
+def _splat_kernel(
+    g, xs, ys, ts, alpha, table, radius, scale, t_ref, decay_per_us, cap
+):  # pragma: no cover - compiled
     """Splat corner events into G; ``scale`` = [s_ref, max G], ``t_ref`` = [t_ref]."""
     height, width = g.shape
     half = _SUBSTEPS // 2
@@ -75,14 +76,14 @@ def _splat_kernel(g, xs, ys, ts, alpha, table, radius, scale, t_ref, decay_per_u
         r1 = min(cy + radius, height - 1)
         c0 = max(cx - radius, 0)
         c1 = min(cx + radius, width - 1)
-        kx = table[qx, c0 - cx + radius:c1 - cx + radius + 1]
+        kx = table[qx, c0 - cx + radius : c1 - cx + radius + 1]
         best = np.int32(0)
         for r in range(r0, r1 + 1):
             wy = inc * table[qy, r - cy + radius]
-            row = g[r, c0:c1 + 1]
+            row = g[r, c0 : c1 + 1]
             for c in range(row.size):
                 row[c] += wy * kx[c]
-            row_bits = bits[r, c0:c1 + 1]
+            row_bits = bits[r, c0 : c1 + 1]
             for c in range(row.size):
                 v = row_bits[c]
                 best = v if v > best else best
@@ -176,9 +177,17 @@ class CornerHeatMap:
         if len(xs):
             cfg = self.config
             _splat_kernel(
-                self._g, np.asarray(xs, dtype=np.float64), np.asarray(ys, dtype=np.float64),
-                np.asarray(ts, dtype=np.int64), cfg.alpha, self._table, cfg.window_radius_px,
-                self._scale, self._t_ref, cfg.decay_rate_per_s * 1e-6, cfg.rescale_max,
+                self._g,
+                np.asarray(xs, dtype=np.float64),
+                np.asarray(ys, dtype=np.float64),
+                np.asarray(ts, dtype=np.int64),
+                cfg.alpha,
+                self._table,
+                cfg.window_radius_px,
+                self._scale,
+                self._t_ref,
+                cfg.decay_rate_per_s * 1e-6,
+                cfg.rescale_max,
             )
 
     def scale_at(self, t_us: int) -> float:
@@ -194,8 +203,14 @@ class CornerHeatMap:
         """As :meth:`image`, in a work buffer that the next call overwrites (copy to keep)."""
         h = np.multiply(self._g, np.float32(self.scale_at(t_us)), out=self._work)
         if affine is not None:
-            h = cv2.warpAffine(h, affine, (self.width, self.height), flags=cv2.INTER_LINEAR,
-                               borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
+            h = cv2.warpAffine(
+                h,
+                affine,
+                (self.width, self.height),
+                flags=cv2.INTER_LINEAR,
+                borderMode=cv2.BORDER_CONSTANT,
+                borderValue=0.0,
+            )
         return h
 
     def max_value(self, t_us: int) -> float:
@@ -222,8 +237,10 @@ class CornerHeatMap:
         if affine is None and self.max_value(t_us) < cfg.peak_threshold:
             return none  # the running maximum is exact between shifts
         h = self.image_buffer(t_us, affine)
-        is_peak = cv2.bitwise_and(cv2.compare(h, cv2.dilate(h, self._dilate), cv2.CMP_EQ),
-                                  cv2.compare(h, float(cfg.peak_threshold), cv2.CMP_GE))
+        is_peak = cv2.bitwise_and(
+            cv2.compare(h, cv2.dilate(h, self._dilate), cv2.CMP_EQ),
+            cv2.compare(h, float(cfg.peak_threshold), cv2.CMP_GE),
+        )
         found = cv2.findNonZero(is_peak)
         if found is None:
             return none

@@ -34,8 +34,9 @@ __all__ = ["LuvHarrisDetector"]
 
 
 @njit(cache=True, nogil=True)
-def _tos_kernel(xs, ys, tos, score, threshold, half, floor, border, dirty,
-                is_corner):  # pragma: no cover - compiled
+def _tos_kernel(
+    xs, ys, tos, score, threshold, half, floor, border, dirty, is_corner
+):  # pragma: no cover - compiled
     """Update the TOS with events, look each up in the score map; dirty = [x0, y0, x1, y1]."""
     height, width = tos.shape
     for i in range(xs.size):
@@ -116,9 +117,18 @@ class LuvHarrisDetector:
 
     def _update(self, events: np.ndarray, out: np.ndarray) -> None:
         cfg = self.config
-        _tos_kernel(events["x"], events["y"], self.tos, self.score, cfg.threshold,
-                    cfg.tos_kernel_size // 2, 255 - cfg.tos_kernel_size * cfg.tos_depth,
-                    self.support, self._dirty, out)
+        _tos_kernel(
+            events["x"],
+            events["y"],
+            self.tos,
+            self.score,
+            cfg.threshold,
+            cfg.tos_kernel_size // 2,
+            255 - cfg.tos_kernel_size * cfg.tos_depth,
+            self.support,
+            self._dirty,
+            out,
+        )
 
     def refresh_all(self) -> None:
         """Recompute the whole score map (for benchmarks and after loading a TOS)."""
@@ -138,8 +148,9 @@ class LuvHarrisDetector:
         ix1, iy1 = min(ox1 + m, self.width), min(oy1 + m, self.height)
         cfg = self.config
         # On 8-bit input OpenCV scales the derivatives by 1/255: the score of the TOS in [0, 1].
-        harris = cv2.cornerHarris(self.tos[iy0:iy1, ix0:ix1], cfg.block_size, cfg.aperture_size,
-                                  cfg.harris_k)
-        self.score[oy0:oy1, ox0:ox1] = harris[oy0 - iy0:oy1 - iy0, ox0 - ix0:ox1 - ix0]
+        harris = cv2.cornerHarris(
+            self.tos[iy0:iy1, ix0:ix1], cfg.block_size, cfg.aperture_size, cfg.harris_k
+        )
+        self.score[oy0:oy1, ox0:ox1] = harris[oy0 - iy0 : oy1 - iy0, ox0 - ix0 : ox1 - ix0]
         self._dirty[:] = (self.width, self.height, 0, 0)
         self.n_refreshes += 1

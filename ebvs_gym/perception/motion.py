@@ -56,8 +56,11 @@ class ImageMotion:
         t = np.asarray(self.translation_px_per_s, dtype=np.float64)
         a = np.asarray(self.matrix_per_s, dtype=np.float64)
         c = np.asarray(self.center_px, dtype=np.float64)
-        for name, arr, shape in (("translation_px_per_s", t, (2,)), ("matrix_per_s", a, (2, 2)),
-                                 ("center_px", c, (2,))):
+        for name, arr, shape in (
+            ("translation_px_per_s", t, (2,)),
+            ("matrix_per_s", a, (2, 2)),
+            ("center_px", c, (2,)),
+        ):
             if arr.shape != shape:
                 raise ValueError(f"ImageMotion.{name} must have shape {shape}, got {arr.shape}")
             if not np.all(np.isfinite(arr)):

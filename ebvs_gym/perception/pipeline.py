@@ -102,8 +102,9 @@ class EventPipeline:
         ValueError: on a sensor smaller than the eHarris patch (9 x 9).
     """
 
-    def __init__(self, config: PerceptionConfig | None = None, width: int = 240,
-                 height: int = 180) -> None:
+    def __init__(
+        self, config: PerceptionConfig | None = None, width: int = 240, height: int = 180
+    ) -> None:
         self.config = config if config is not None else PerceptionConfig()
         if not isinstance(self.config, PerceptionConfig):
             raise TypeError(f"config must be a PerceptionConfig, got {type(config).__name__}")
@@ -115,14 +116,16 @@ class EventPipeline:
         self.sae = SurfaceOfActiveEvents(self.width, self.height)
         if cfg.detector.name == "eharris":
             self.detector: EHarrisDetector | LuvHarrisDetector = EHarrisDetector(
-                cfg.detector.eharris, self.width, self.height)
+                cfg.detector.eharris, self.width, self.height
+            )
         else:
             self.detector = LuvHarrisDetector(cfg.detector.luvharris, self.width, self.height)
         self.heatmap = CornerHeatMap(cfg.heatmap, self.width, self.height)
         self.tracker = CornerTracker(cfg.tracking)
         self.contiguity_counter = Contiguity(cfg.save.contiguity_radius_px)
-        self.save_surface = SaveSurface(self.width, self.height, cfg.save.trail_us,
-                                        cfg.save.update_period_us)
+        self.save_surface = SaveSurface(
+            self.width, self.height, cfg.save.trail_us, cfg.save.update_period_us
+        )
         self._desired: np.ndarray | None = None
         self._surfaces = np.zeros((3, self.height, self.width), dtype=np.uint8)
         self.reset()
@@ -133,8 +136,14 @@ class EventPipeline:
 
         The desired point is kept (the env sets it every step).
         """
-        for part in (self.noise_filter, self.sae, self.detector, self.heatmap,
-                     self.contiguity_counter, self.save_surface):
+        for part in (
+            self.noise_filter,
+            self.sae,
+            self.detector,
+            self.heatmap,
+            self.contiguity_counter,
+            self.save_surface,
+        ):
             part.reset()
         self.tracker.stop()
         self._time_us: int | None = None
@@ -246,8 +255,9 @@ class EventPipeline:
         return out.copy()
 
     # -- processing ------------------------------------------------------------------------------
-    def process(self, events: np.ndarray, until_us: int | None = None,
-                motion: ImageMotion | None = None) -> None:
+    def process(
+        self, events: np.ndarray, until_us: int | None = None, motion: ImageMotion | None = None
+    ) -> None:
         """Feed time-sorted events; advance the clock to ``until_us`` (or the last event).
 
         Args:
@@ -271,8 +281,11 @@ class EventPipeline:
                 return
             self._start(int(events["t"][0]) if events.size else int(until_us))
         assert self._time_us is not None
-        end = int(until_us) if until_us is not None else (
-            int(events["t"][-1]) if events.size else self._time_us)
+        end = (
+            int(until_us)
+            if until_us is not None
+            else (int(events["t"][-1]) if events.size else self._time_us)
+        )
         self._add_segment(motion, self._time_us, end)
         self._cache.clear()
         self.n_events += events.size
@@ -294,15 +307,19 @@ class EventPipeline:
 
     def _validate(self, events: np.ndarray, until_us: int | None) -> np.ndarray:
         if not isinstance(events, np.ndarray) or events.dtype.names is None:
-            raise TypeError("events must be a structured numpy array of EVENT_DTYPE "
-                            f"(fields t, x, y, p), got {type(events).__name__}")
+            raise TypeError(
+                "events must be a structured numpy array of EVENT_DTYPE "
+                f"(fields t, x, y, p), got {type(events).__name__}"
+            )
         missing = [f for f in ("t", "x", "y", "p") if f not in events.dtype.names]
         if missing:
             raise TypeError(f"events lack the field(s) {', '.join(missing)}; need t, x, y, p")
         floats = [f for f in ("t", "x", "y", "p") if events.dtype[f].kind not in "iub"]
         if floats:
-            raise TypeError(f"event field(s) {', '.join(floats)} must be integers (t in µs), "
-                            f"got {', '.join(str(events.dtype[f]) for f in floats)}")
+            raise TypeError(
+                f"event field(s) {', '.join(floats)} must be integers (t in µs), "
+                f"got {', '.join(str(events.dtype[f]) for f in floats)}"
+            )
         if events.ndim != 1:
             raise ValueError(f"events must be 1-D, got shape {events.shape}")
         if events.size:
@@ -353,8 +370,9 @@ class EventPipeline:
         is_corner, positions = self.detector.detect(kept)
         return kept[is_corner], positions
 
-    def _use_corners(self, corners: np.ndarray, positions: np.ndarray,
-                     motion: ImageMotion | None) -> None:
+    def _use_corners(
+        self, corners: np.ndarray, positions: np.ndarray, motion: ImageMotion | None
+    ) -> None:
         """Heat-map and tracking for the corner events between two update instants."""
         if corners.size == 0:
             return
@@ -426,7 +444,10 @@ class EventPipeline:
         count = self.contiguity_counter.update(centroid, affine)
         if centroid is not None:
             self.save_surface.add(t_us, centroid)
-        if (peaks is not None and cfg.tracking.enabled
-                and count >= cfg.tracking.start_contiguity
-                and len(peaks) >= cfg.tracking.min_corners):
+        if (
+            peaks is not None
+            and cfg.tracking.enabled
+            and count >= cfg.tracking.start_contiguity
+            and len(peaks) >= cfg.tracking.min_corners
+        ):
             tracker.start(peaks, t_us)

@@ -44,15 +44,17 @@ class SurfaceOfActiveEvents:
     def update(self, events: np.ndarray) -> None:
         """Stamp the pixels of time-sorted, validated events."""
         if events.size:
-            _sae_kernel(events["t"], events["x"], events["y"], events["p"], self.per_polarity,
-                        self.latest)
+            _sae_kernel(
+                events["t"], events["x"], events["y"], events["p"], self.per_polarity, self.latest
+            )
 
     def time_surface(self, t_us: int, tau_us: float) -> np.ndarray:
         """exp(-(t - SAE) / tau) as float32 (H, W) in [0, 1]."""
         return self._time_surface(t_us, tau_us).copy()
 
-    def time_surface_u8(self, t_us: int, tau_us: float, out: np.ndarray | None = None
-                        ) -> np.ndarray:
+    def time_surface_u8(
+        self, t_us: int, tau_us: float, out: np.ndarray | None = None
+    ) -> np.ndarray:
         """The time surface scaled to uint8 0..255 (H, W), written to ``out`` if given."""
         return cv2.convertScaleAbs(self._time_surface(t_us, tau_us), dst=out, alpha=255.0)
 

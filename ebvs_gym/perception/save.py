@@ -108,9 +108,7 @@ class SaveSurface:
         ring = self._events[np.arange(start, self._count) % self._capacity]
         return ring[ring[:, 0] > t_us - self.trail_us]
 
-    def image(
-        self, t_us: int, desired: np.ndarray | None, corners: np.ndarray
-    ) -> np.ndarray:
+    def image(self, t_us: int, desired: np.ndarray | None, corners: np.ndarray) -> np.ndarray:
         """The SAVE image (H, W) uint8.
 
         The desired point is a cross (level 96), the corners 3 x 3 squares (160), the
@@ -121,6 +119,11 @@ class SaveSurface:
             # Clipped: p_cc leaves the sensor close to contact, OpenCV wants int coordinates.
             centre = tuple(int(v) for v in np.clip(np.rint(desired), -10_000, 10_000))
             cv2.drawMarker(img, centre, DESIRED_LEVEL, cv2.MARKER_CROSS, 9, 1)
-        _draw(img, np.asarray(corners, dtype=np.float64).reshape(-1, 2), self.events(t_us),
-              float(t_us), self.trail_us)
+        _draw(
+            img,
+            np.asarray(corners, dtype=np.float64).reshape(-1, 2),
+            self.events(t_us),
+            float(t_us),
+            self.trail_us,
+        )
         return img

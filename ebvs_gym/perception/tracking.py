@@ -102,17 +102,25 @@ class CornerTracker:
         if not self.active or len(xs) == 0 or len(self.corners) == 0:
             return 0
         cfg = self.config
-        return int(_track_kernel(self.corners, np.asarray(xs, np.float64),
-                                 np.asarray(ys, np.float64), cfg.update_weight,
-                                 cfg.gate_px * cfg.gate_px, self.update_counts))
+        return int(
+            _track_kernel(
+                self.corners,
+                np.asarray(xs, np.float64),
+                np.asarray(ys, np.float64),
+                cfg.update_weight,
+                cfg.gate_px * cfg.gate_px,
+                self.update_counts,
+            )
+        )
 
     def transform(self, affine: np.ndarray) -> None:
         """Move the tracked corners (and the check's reference) by a (2, 3) affine map."""
         self.corners = self.corners @ affine[:, :2].T + affine[:, 2]
         self._at_last_check = self._at_last_check @ affine[:, :2].T + affine[:, 2]
 
-    def check(self, peaks: np.ndarray, values: np.ndarray,
-              hint_speed_px_per_s: float | None) -> CheckOutcome:
+    def check(
+        self, peaks: np.ndarray, values: np.ndarray, hint_speed_px_per_s: float | None
+    ) -> CheckOutcome:
         """Compare the tracked corners with heat-map ``peaks`` (M, 2); counts failures.
 
         Args:
@@ -139,8 +147,9 @@ class CornerTracker:
             return "skip"
         limit = cfg.recheck_threshold_px + cfg.recheck_speed_gain_s * speed
         strong = peaks[values >= cfg.recheck_peak_fraction * values.max()] if len(peaks) else peaks
-        differ = max(directed_distance(self.corners, peaks),
-                     directed_distance(strong, self.corners))
+        differ = max(
+            directed_distance(self.corners, peaks), directed_distance(strong, self.corners)
+        )
         if differ > limit or (updates.size and updates.min() < cfg.min_corner_updates):
             self.failed_checks += 1
             return "fail"

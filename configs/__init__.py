@@ -1,0 +1,1 @@
+"""YAML overlays: env presets (configs/env/) and training runs (configs/train/)."""

@@ -1,0 +1,22 @@
+# SAC on EBVSPick-v0 from features. A 49-float observation costs 2 x 196 B per transition:
+# the 3 M-transition buffer takes about 1.3 GiB, well inside 24 GiB (checked before start).
+env_id: ebvs_gym/EBVSPick-v0
+obs_mode: features
+algo: sac
+policy: MlpPolicy
+algo_kwargs:
+  buffer_size: 3000000
+  learning_starts: 10000
+  batch_size: 256
+  learning_rate: 3.0e-4
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+policy_kwargs:
+  net_arch: [256, 256]
+n_envs: 2
+vec_env: subproc
+frame_stack: 4               # a short memory of the perception features
+total_steps: 2000000
+checkpoint_freq_steps: 50000
+eval: {freq_steps: 100000, episodes: 15, seed: 10000}

@@ -1,0 +1,156 @@
+"""The scripted controller's phase machine on scripted feature sequences."""
+
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from ebvs_gym.envs.features import FeatureLayout
+from policies import EBVSPolicy, EBVSPolicyConfig, Phase, ServoGeometry
+
+LAYOUT = FeatureLayout(8)
+GEOMETRY = ServoGeometry(
+    focal_px=243.0,
+    center_px=np.array([120.0, 90.0]),
+    sensor_size=(240, 180),
+    cups_offset_m=np.array([0.06, 0.0, 0.1]),
+    cup_axis_image_angle=0.0,
+    workspace_low=np.array([0.3, -0.6]),
+    workspace_high=np.array([1.3, 0.6]),
+    explore_region=(np.array([0.35, -0.55]), np.array([1.25, 0.55])),
+    working_height_m=0.4,
+    nominal_object_height_m=0.05,
+    free_axes=("vx", "vy", "vz", "wz"),
+    action_scales=np.array([0.15, 0.15, 0.1, 0.6]),
+)
+C_TH = 3
+
+
+def features(**values) -> np.ndarray:
+    """A features vector: defaults describe a camera at working height seeing nothing."""
+    vec = np.zeros(LAYOUT.size, dtype=np.float32)
+    defaults = {"corner_age": 1.0, "contiguity": -1.0, "camera_yaw_cos": 1.0, "suction": 0.0}
+    for name, value in {**defaults, **values}.items():
+        if name == "corners":
+            pts = np.asarray(value, dtype=np.float64)
+            norm = (pts - GEOMETRY.center_px) / np.array([120.0, 90.0])
+            sl = LAYOUT.corners_slice()
+            vec[sl.start : sl.start + 2 * len(pts)] = norm.ravel()
+            ms = LAYOUT.mask_slice()
+            vec[ms.start : ms.start + len(pts)] = 1.0
+        else:
+            vec[LAYOUT.index(name)] = value
+    return vec
+
+
+def seen(centroid_px, contiguity, desired_px=(120 + 243 * 0.06 / 0.35, 90.0), **more) -> np.ndarray:
+    norm = (np.asarray(centroid_px) - GEOMETRY.center_px) / np.array([120.0, 90.0])
+    dnorm = (np.asarray(desired_px) - GEOMETRY.center_px) / np.array([120.0, 90.0])
+    return features(
+        centroid_x=norm[0], centroid_y=norm[1], centroid_valid=1.0, corner_age=-1.0,
+        contiguity=min(contiguity / C_TH, 2.0) - 1.0, desired_x=dnorm[0], desired_y=dnorm[1],
+        **more,
+    )  # fmt: skip
+
+
+@pytest.fixture
+def policy():
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    action_space = spaces.Box(-1, 1, (5,), np.float32)
+    return EBVSPolicy(space, action_space, EBVSPolicyConfig(seed=1), GEOMETRY)
+
+
+def act(policy, vec):
+    action, _ = policy.predict(vec[None], episode_start=None)
+    return action[0]
+
+
+def test_explores_until_contiguity_reaches_threshold(policy):
+    act(policy, features())
+    assert policy.phase() == Phase.EXPLORE
+    target = policy.explore_target()
+    low, high = GEOMETRY.explore_region
+    assert np.all(target >= low) and np.all(target <= high)
+    fast = act(policy, features())
+    assert np.linalg.norm(fast[:2] * 0.15) == pytest.approx(0.15, rel=1e-3)
+    slow = act(policy, seen((60, 50), contiguity=2))  # corner evidence: slow down, keep exploring
+    assert policy.phase() == Phase.EXPLORE
+    assert np.linalg.norm(slow[:2] * 0.15) == pytest.approx(0.04, rel=1e-3)
+    act(policy, seen((60, 50), contiguity=3))
+    assert policy.phase() == Phase.REACH
+
+
+def test_reach_servos_toward_centroid_and_falls_back_when_lost(policy):
+    act(policy, seen((200, 150), contiguity=3))
+    assert policy.phase() == Phase.REACH
+    action = act(policy, seen((200, 150), contiguity=3))
+    # The object is right of and below the desired point: move the camera right (+x) and down (+y).
+    assert action[0] > 0 and action[1] > 0 and action[2] == 0 and action[3] == 0
+    assert action[4] < 0  # suction off
+    for _ in range(int(0.4 / 0.02) + 1):
+        act(policy, features())  # centroid lost
+    assert policy.phase() == Phase.EXPLORE
+
+
+def test_centred_then_align_then_descend(policy):
+    desired = (120 + 243 * 0.06 / 0.35, 90.0)
+    corners = [
+        (desired[0] + 30 * np.cos(a), desired[1] + 30 * np.sin(a))
+        for a in (0.3, 0.3 + 2.1, 0.3 + 4.2)
+    ]
+    for _ in range(1 + 5):
+        act(policy, seen(desired, contiguity=4, corners=corners))
+    assert policy.phase() == Phase.ALIGN
+    action = act(policy, seen(desired, contiguity=4, corners=corners))
+    # Farthest corners at 0.3 rad (mod 2π/3 and π): turn the camera by +0.3 rad about z, and
+    # translate to keep the cups' centre (0.06, 0, 0.1) still: v = -ω × r = (0, -ω·0.06, 0).
+    wz = action[3] * 0.6
+    assert wz == pytest.approx(0.4, rel=1e-3)
+    assert action[1] * 0.15 == pytest.approx(-wz * 0.06, rel=1e-3)
+    # The yaw reaches its goal (world yaw falls as the camera turns about its downward z).
+    yaw = -0.3
+    act(
+        policy,
+        seen(
+            desired,
+            contiguity=4,
+            corners=corners,
+            camera_yaw_sin=np.sin(yaw),
+            camera_yaw_cos=np.cos(yaw),
+        ),
+    )
+    assert policy.phase() == Phase.REACH
+    for _ in range(5):
+        act(
+            policy,
+            seen(desired, contiguity=4, camera_yaw_sin=np.sin(yaw), camera_yaw_cos=np.cos(yaw)),
+        )
+    assert policy.phase() == Phase.DESCEND
+
+
+def test_descend_contact_suction_lift(policy):
+    policy.predict(features()[None])
+    policy._states[0].phase = Phase.DESCEND
+    down = act(policy, features(centroid_valid=0.0))  # track loss ignored while descending
+    assert policy.phase() == Phase.DESCEND and down[2] > 0 and down[4] < 0
+    touch = act(policy, features(cup1_contact=1.0))
+    assert touch[4] > 0 and 0 < touch[2] < down[2]
+    lift = act(policy, features(cup1_contact=1.0, cup2_contact=1.0, attached=1.0, suction=1.0))
+    assert policy.phase() == Phase.LIFT and lift[2] < 0 and lift[4] > 0
+
+
+def test_batched_predict_keeps_state_per_env_and_resets_on_episode_start(policy):
+    batch = np.stack([features(), seen((60, 50), contiguity=3)])
+    actions, state = policy.predict(batch, episode_start=np.array([True, True]))
+    assert actions.shape == (2, 5) and state is None
+    assert [policy.phase(0), policy.phase(1)] == [Phase.EXPLORE, Phase.REACH]
+    policy.predict(batch, episode_start=np.array([False, True]))
+    assert [policy.phase(0), policy.phase(1)] == [Phase.EXPLORE, Phase.REACH]
+    policy.predict(np.stack([features(), features()]), episode_start=np.array([False, True]))
+    assert policy.phase(1) == Phase.EXPLORE
+
+
+def test_rejects_observations_without_features():
+    with pytest.raises(ValueError, match="features"):
+        EBVSPolicy(
+            spaces.Box(0, 255, (3, 36, 36), np.uint8), spaces.Box(-1, 1, (5,)), geometry=GEOMETRY
+        )

@@ -1,0 +1,105 @@
+"""Training: every shipped config trains, saves, reloads and evaluates; resume; bad configs."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ebvs_gym.config import ConfigError
+from train import train as train_module
+from train.agents import algorithm_class
+from train.config import load_train_config
+from train.train import check_config, latest_checkpoint, train
+
+CONFIGS = sorted(Path(__file__).parents[1].joinpath("configs", "train").glob("*.yaml"))
+FAST = ["total_steps=128", "max_episode_steps=24", "n_envs=1", "vec_env=dummy",
+        "checkpoint_freq_steps=64", "eval.freq_steps=64", "eval.episodes=1"]  # fmt: skip
+
+
+def fast_overrides(path: Path, tmp_path: Path) -> list[str]:
+    algo = load_train_config(path).algo
+    on_policy = ["algo_kwargs.n_steps=64", "algo_kwargs.batch_size=32", "algo_kwargs.n_epochs=1"]
+    off_policy = ["algo_kwargs.learning_starts=32", "algo_kwargs.buffer_size=1000"]
+    small = {"ppo": on_policy, "recurrentppo": on_policy, "sac": off_policy}[algo]
+    return [*FAST, *small, f"runs_dir={tmp_path}"]
+
+
+def test_every_config_is_shipped():
+    names = {p.stem for p in CONFIGS}
+    assert {"ppo_reach_features", "ppo_reach_surfaces", "recurrent_ppo_pick_features",
+            "sac_pick_features", "ppo_reach_state", "ppo_pick_state"} <= names  # fmt: skip
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.stem)
+def test_config_trains_saves_reloads_and_evaluates(path, tmp_path):
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    cfg = load_train_config(path, fast_overrides(path, tmp_path))
+    model = train(cfg, progress=False)
+    run = cfg.run_dir
+    for name in (
+        "config.yaml",
+        "final_model.zip",
+        "best_model.zip",
+        "summary.json",
+        "learning_curve.png",
+    ):
+        assert (run / name).exists(), name
+    assert model.num_timesteps >= cfg.total_steps
+    assert latest_checkpoint(run) is not None
+    if cfg.obs_mode == "surfaces":
+        assert model.observation_space.shape == (3, 48, 64)  # downsampled for the CNN
+    reloaded = algorithm_class(cfg.algo).load(run / "final_model.zip", device="cpu")
+    envs = train_module.make_envs(cfg, 1, seed=1, vec_env="dummy")
+    try:
+        rewards, lengths = evaluate_policy(
+            reloaded, envs, n_eval_episodes=1, return_episode_rewards=True
+        )
+    finally:
+        envs.close()
+    assert lengths == [24] or lengths[0] < 24
+    assert np.isfinite(rewards[0])
+
+
+def test_resume_reaches_the_same_step_count(tmp_path):
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_features")]
+    overrides = fast_overrides(path, tmp_path)
+    full = train(load_train_config(path, overrides), progress=False)
+    # Interrupt after the first checkpoint: drop what came after it, then resume.
+    cfg = load_train_config(path, [*overrides, "name=interrupted"])
+    train(cfg.replace(total_steps=64), progress=False)
+    assert latest_checkpoint(cfg.run_dir).name == "model_64_steps.zip"
+    resumed = train(cfg, resume=True, progress=False)
+    assert resumed.num_timesteps == full.num_timesteps == 128
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["algo=ppg"], "unknown algorithm 'ppg'"),
+        (["learning_rate=0.1"], "unknown key.*learning_rate"),
+        (["algo_kwargs.n_stepz=8"], r"\['n_stepz'\] are not arguments of PPO"),
+        (["policy=CnnPolicy"], "cannot take obs_mode='features'"),
+        (
+            [
+                "obs_mode=surfaces",
+                "policy=CnnPolicy",
+                "algo=sac",
+                "algo_kwargs={buffer_size: 100000000}",
+            ],
+            "replay buffer needs",
+        ),
+        (["env_config={task: {lift_heigth_m: 1}}"], "lift_heigth_m"),
+        (["total_steps"], "must be key=value"),
+    ],
+)
+def test_bad_configs_fail_before_any_env_is_built(overrides, message, monkeypatch):
+    def no_envs(*args, **kwargs):
+        raise AssertionError("an env was built")
+
+    monkeypatch.setattr(train_module, "make_envs", no_envs)
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_features")]
+    with pytest.raises(ConfigError, match=message):
+        cfg = load_train_config(path, overrides)
+        check_config(cfg)
+        train(cfg, progress=False)

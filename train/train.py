@@ -1,0 +1,320 @@
+"""``ebvs-train CONFIG.yaml [key=value ...]``: train an SB3 agent on an EBVS task.
+
+Reads top to bottom (CleanRL's habit): the configuration is checked before any env is built,
+then the vector envs, the algorithm, the callbacks (checkpoints, evaluation on fixed seeds),
+the loop, and the learning curve. Everything goes to ``runs/NAME/``::
+
+    runs/NAME/config.yaml        the resolved configuration
+    runs/NAME/tb/                TensorBoard logs
+    runs/NAME/checkpoints/       a checkpoint every checkpoint_freq_steps (and replay buffer)
+    runs/NAME/eval/              evaluations.npz (success rate, grasp error per evaluation)
+    runs/NAME/best_model.zip     the best evaluated model
+    runs/NAME/final_model.zip    the model at the end
+    runs/NAME/learning_curve.png
+    runs/NAME/summary.json       steps trained, wall time
+
+``--resume`` continues from the newest checkpoint: no more than one checkpoint interval of
+work is lost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+import os
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ebvs_gym.config import ConfigError
+from train.agents import algorithm_class
+from train.config import TrainConfig, load_train_config
+
+__all__ = ["build_model", "check_config", "main", "train"]
+
+ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
+MEMORY_FRACTION = 0.8  # a replay buffer may take this share of the machine's memory
+
+
+# -- 1. the configuration, checked before any env is built ---------------------------------------
+def resolve_policy_kwargs(policy_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """Turn names in YAML into the objects SB3 wants (no strings passed to eval)."""
+    import torch.nn as nn
+
+    kwargs = dict(policy_kwargs)
+    if "activation_fn" in kwargs:
+        name = kwargs["activation_fn"]
+        if name not in ACTIVATIONS:
+            raise ConfigError(
+                f"policy_kwargs.activation_fn={name!r} is not one of {', '.join(ACTIVATIONS)}"
+            )
+        classes = {
+            "tanh": nn.Tanh,
+            "relu": nn.ReLU,
+            "elu": nn.ELU,
+            "leaky_relu": nn.LeakyReLU,
+            "gelu": nn.GELU,
+            "silu": nn.SiLU,
+        }
+        kwargs["activation_fn"] = classes[name]
+    return kwargs
+
+
+def _replay_buffer_bytes(cfg: TrainConfig, algo: type) -> int:
+    from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+    from ebvs_gym.envs.base import make_observation_space
+    from ebvs_gym.envs.config import load_env_config
+
+    if not issubclass(algo, OffPolicyAlgorithm):
+        return 0
+    space = make_observation_space(load_env_config(cfg.env_config), cfg.obs_mode)
+    boxes = space.spaces.values() if hasattr(space, "spaces") else [space]
+    obs_bytes = sum(int(np.prod(b.shape)) * b.dtype.itemsize for b in boxes) * cfg.frame_stack
+    default = inspect.signature(algo.__init__).parameters["buffer_size"].default
+    size = int(cfg.algo_kwargs.get("buffer_size", default))
+    copies = 1 if cfg.algo_kwargs.get("optimize_memory_usage") else 2  # obs and next_obs
+    return size * (copies * obs_bytes + 64)
+
+
+def check_config(cfg: TrainConfig) -> type:
+    """Everything that can be checked without an env; returns the algorithm class.
+
+    Raises:
+        ConfigError: unknown algorithm or keyword, a policy that cannot take the obs mode, a
+            replay buffer that cannot fit in memory, a bad env config.
+    """
+    from ebvs_gym.envs.config import load_env_config
+
+    try:
+        algo = algorithm_class(cfg.algo)
+    except ValueError as exc:
+        raise ConfigError(f"algo: {exc}") from None
+    params = inspect.signature(algo.__init__).parameters
+    unknown = sorted(set(cfg.algo_kwargs) - set(params) - {"policy", "env"})
+    if unknown:
+        raise ConfigError(f"algo_kwargs {unknown} are not arguments of {algo.__name__}")
+    image = cfg.obs_mode == "surfaces"
+    needs = {"surfaces": "Cnn", "dict": "MultiInput", "features": "Mlp", "state": "Mlp"}[
+        cfg.obs_mode
+    ]
+    if not cfg.policy.startswith(needs) and not (image and cfg.policy.startswith("Cnn")):
+        raise ConfigError(
+            f"policy {cfg.policy!r} cannot take obs_mode={cfg.obs_mode!r}: use a {needs}... policy "
+            f"(e.g. {needs}Policy{', or MultiInputPolicy with obs_mode dict' if image else ''})"
+        )
+    load_env_config(cfg.env_config)
+    resolve_policy_kwargs(cfg.policy_kwargs)
+    needed = _replay_buffer_bytes(cfg, algo)
+    available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") * MEMORY_FRACTION
+    if needed > available:
+        raise ConfigError(
+            f"the replay buffer needs {needed / 2**30:.1f} GiB but {available / 2**30:.1f} GiB "
+            "may be used: lower algo_kwargs.buffer_size or downsample "
+            "env_config.observation.surface_size"
+        )
+    return algo
+
+
+# -- 2. the environments ----------------------------------------------------------------------
+def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str):
+    """SB3's make_vec_env with Monitor recording success and grasp error."""
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecFrameStack
+
+    env_kwargs = {
+        "shape": cfg.shape,
+        "obs_mode": cfg.obs_mode,
+        "reward_mode": cfg.reward_mode,
+        "config": cfg.env_config or None,
+    }
+    if cfg.max_episode_steps is not None:
+        env_kwargs["max_episode_steps"] = cfg.max_episode_steps
+    vec_cls = SubprocVecEnv if vec_env == "subproc" and n_envs > 1 else DummyVecEnv
+    # Workers start fresh (forkserver): "module:id" makes gym.make import the package there.
+    env_id = cfg.env_id if ":" in cfg.env_id else f"ebvs_gym:{cfg.env_id}"
+    envs = make_vec_env(
+        env_id,
+        n_envs=n_envs,
+        seed=seed,
+        vec_env_cls=vec_cls,
+        env_kwargs=env_kwargs,
+        monitor_kwargs={"info_keywords": ("is_success",)},
+    )
+    return VecFrameStack(envs, cfg.frame_stack) if cfg.frame_stack > 1 else envs
+
+
+# -- 3. the algorithm --------------------------------------------------------------------------
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    """The newest ``checkpoints/model_N_steps.zip`` of a run."""
+    found = [
+        (int(m.group(1)), p)
+        for p in (run_dir / "checkpoints").glob("model_*_steps.zip")
+        if (m := re.search(r"_(\d+)_steps", p.name))
+    ]
+    return max(found)[1] if found else None
+
+
+def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
+    """A new model, or the newest checkpoint's when resuming."""
+    run_dir = cfg.run_dir
+    if resume:
+        checkpoint = latest_checkpoint(run_dir)
+        if checkpoint is None:
+            raise FileNotFoundError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+        model = algo.load(checkpoint, env=envs, device="cpu", tensorboard_log=str(run_dir / "tb"))
+        buffer = checkpoint.with_name(
+            checkpoint.name.replace("model_", "model_replay_buffer_").replace(".zip", ".pkl")
+        )
+        if hasattr(model, "load_replay_buffer") and buffer.exists():
+            model.load_replay_buffer(buffer)
+        return model
+    return algo(
+        cfg.policy,
+        envs,
+        seed=cfg.seed,
+        device="cpu",
+        tensorboard_log=str(run_dir / "tb"),
+        policy_kwargs=resolve_policy_kwargs(cfg.policy_kwargs),
+        **cfg.algo_kwargs,
+    )
+
+
+# -- 4. the callbacks -------------------------------------------------------------------------
+def make_callbacks(cfg: TrainConfig, eval_envs):
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+
+    class SeededEvalCallback(EvalCallback):
+        """SB3's EvalCallback on the same scenes every time, logging the paper's grasp error."""
+
+        def _on_step(self) -> bool:
+            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+                self.eval_env.seed(cfg.eval.seed)
+                self._grasp_errors: list[float] = []
+            keep_going = super()._on_step()
+            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+                errors = [e for e in self._grasp_errors if np.isfinite(e)]
+                self.logger.record(
+                    "eval/grasp_error_mm", float(np.mean(errors)) if errors else float("nan")
+                )
+            return keep_going
+
+        def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
+            super()._log_success_callback(locals_, globals_)
+            if locals_["done"]:
+                self._grasp_errors.append(
+                    float(locals_["info"].get("grasp_error_mm", float("nan")))
+                )
+
+    per_env = max(cfg.n_envs, 1)
+    return CallbackList([
+        CheckpointCallback(
+            save_freq=max(cfg.checkpoint_freq_steps // per_env, 1),
+            save_path=str(cfg.run_dir / "checkpoints"),
+            name_prefix="model",
+            save_replay_buffer=True,
+        ),
+        SeededEvalCallback(
+            eval_envs,
+            n_eval_episodes=cfg.eval.episodes,
+            eval_freq=max(cfg.eval.freq_steps // per_env, 1),
+            best_model_save_path=str(cfg.run_dir),
+            log_path=str(cfg.run_dir / "eval"),
+            deterministic=True,
+        ),
+    ])  # fmt: skip
+
+
+# -- 5. the learning curve ----------------------------------------------------------------------
+def plot_learning_curve(run_dir: Path) -> Path | None:
+    """PNG of evaluation return and success rate against env steps."""
+    log = run_dir / "eval" / "evaluations.npz"
+    if not log.exists():
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = np.load(log)
+    steps, returns = data["timesteps"], data["results"].mean(axis=1)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(steps, returns, "o-", label="mean return")
+    ax.set(xlabel="env steps", ylabel="mean evaluation return", title=run_dir.name)
+    if "successes" in data:
+        twin = ax.twinx()
+        twin.plot(
+            steps, data["successes"].mean(axis=1), "s--", color="tab:green", label="success rate"
+        )
+        twin.set(ylabel="success rate", ylim=(-0.05, 1.05))
+    fig.tight_layout()
+    path = run_dir / "learning_curve.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+# -- the program -----------------------------------------------------------------------------------
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True):
+    """Train (or resume) one run; returns the model."""
+    algo = check_config(cfg)
+    run_dir = cfg.run_dir
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    envs = make_envs(cfg, cfg.n_envs, cfg.seed, cfg.vec_env)
+    eval_envs = make_envs(cfg, 1, cfg.eval.seed, "dummy")
+    try:
+        model = build_model(cfg, algo, envs, resume)
+        start, already = time.perf_counter(), model.num_timesteps
+        model.learn(
+            total_timesteps=max(cfg.total_steps - already, 0),
+            callback=make_callbacks(cfg, eval_envs),
+            progress_bar=progress,
+            reset_num_timesteps=not resume,
+            tb_log_name="tb",
+        )
+        model.save(run_dir / "final_model.zip")
+        summary = {
+            "env_steps": int(model.num_timesteps),
+            "wall_s": time.perf_counter() - start,
+            "resumed_from": already,
+        }
+        (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        plot_learning_curve(run_dir)
+    finally:
+        envs.close()
+        eval_envs.close()
+    return model
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="ebvs-train", description="Train an SB3 agent on an EBVS task."
+    )
+    parser.add_argument("config", help="a YAML file, e.g. configs/train/ppo_reach_features.yaml")
+    parser.add_argument(
+        "overrides",
+        nargs="*",
+        help="key=value overrides, e.g. total_steps=10000 algo_kwargs.n_steps=64",
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="continue from the run's newest checkpoint"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    try:
+        cfg = load_train_config(args.config, args.overrides)
+        train(cfg, resume=args.resume, progress=not args.no_progress)
+    except ConfigError as exc:
+        parser.error(str(exc))
+    print(f"run saved in {cfg.run_dir}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
