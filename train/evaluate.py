@@ -48,6 +48,12 @@ PAPER_TABLE_II = {
 }
 
 
+# The paper counts N_switch while servoing; in the descent the corners leave the view and
+# tracking is lost by design. Switches count while the cups stay above this share of their
+# starting height.
+SERVO_HEIGHT_FRACTION = 0.9
+
+
 @dataclass
 class EpisodeResult:
     """One episode's outcome, in the paper's terms."""
@@ -56,7 +62,8 @@ class EpisodeResult:
     seed: int
     success: bool
     grasp_error_mm: float
-    n_switch: int
+    n_switch: int  # tracking losses while servoing at the working height (the paper's N_switch)
+    n_switch_total: int  # including those of the descent, where corners leave the view
     steps: int
     time_s: float
     wall_s: float
@@ -76,6 +83,8 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
     steps, done = 0, False
     path: list[tuple[float, float, int]] = []
     scene = env.unwrapped.scene
+    servo_height = SERVO_HEIGHT_FRACTION * scene.cups_center()[2]
+    n_switch_servo = 0
     while not done:
         action, state = policy.predict(
             obs, state=state, episode_start=episode_start, deterministic=True
@@ -87,6 +96,8 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
         phase = int(policy.phase()) if isinstance(policy, EBVSPolicy) else -1
         cups = scene.cups_center()
         path.append((float(cups[0]), float(cups[1]), phase))
+        if cups[2] >= servo_height:
+            n_switch_servo = int(info["n_switch"])
         if frames is not None:
             frames.append(_annotated(env, policy, phase))
     dt = env.unwrapped.config.control_period_s
@@ -95,7 +106,8 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
         seed=seed,
         success=bool(info["is_success"]),
         grasp_error_mm=float(info.get("grasp_error_mm", np.nan)),
-        n_switch=int(info["n_switch"]),
+        n_switch=n_switch_servo,
+        n_switch_total=int(info["n_switch"]),
         steps=steps,
         time_s=steps * dt,
         wall_s=time.perf_counter() - start,
@@ -106,27 +118,21 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
 
 
 def _annotated(env: gym.Env, policy: Any, phase: int) -> np.ndarray:
+    """The env's composite with the phase and the explore target written on a white strip."""
     import cv2
 
     from policies import Phase
 
     frame = env.render()
-    label = Phase(phase).name.lower() if phase >= 0 else "agent"
-    cv2.putText(
-        frame,
-        f"phase: {label}",
-        (8, frame.shape[0] - 10),
-        cv2.FONT_HERSHEY_SIMPLEX,
-        0.6,
-        (0, 0, 0),
-        2,
-    )
+    lines = [f"phase: {Phase(phase).name.lower()}" if phase >= 0 else "trained agent"]
     target = getattr(policy, "explore_target", lambda: None)()
-    if target is not None and phase == 0:
-        text = f"explore target ({target[0]:+.2f}, {target[1]:+.2f}) m"
-        cv2.putText(
-            frame, text, (8, frame.shape[0] - 32), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1
-        )
+    if target is not None and phase == Phase.EXPLORE:
+        lines.append(f"explore target p_vr: ({target[0]:+.2f}, {target[1]:+.2f}) m")
+    height = 22 * len(lines) + 6
+    frame[-height:] = 255
+    for i, text in enumerate(lines):
+        y = frame.shape[0] - height + 20 + 22 * i
+        cv2.putText(frame, text, (8, y), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 1, cv2.LINE_AA)
     return frame
 
 
@@ -202,12 +208,13 @@ def plot_path(result: EpisodeResult, env: gym.Env, path: Path) -> None:
     from policies import Phase
 
     scene = env.unwrapped.scene
-    low, high = (np.asarray(b) for b in scene.workspace)
+    work = scene.workspace
     xy = np.array([(x, y) for x, y, _ in result.path])
     phases = np.array([p for _, _, p in result.path])
     fig, ax = plt.subplots(figsize=(6, 5))
+    corner = (work.x_min, work.y_min)
     ax.add_patch(
-        plt.Rectangle(low, *(high - low), fill=False, ls="--", color="grey", label="workspace")
+        plt.Rectangle(corner, *work.size, fill=False, ls="--", color="grey", label="workspace")
     )
     for phase in Phase:
         sel = phases == phase
