@@ -45,6 +45,8 @@ class FrameRenderer:
         mesh_versions: for a model whose mesh vertices change at run time (the scene's prisms
             are rescaled in place), a callable returning a version count per mesh id; meshes
             whose count changed are re-uploaded before the next render.
+        geom_groups: draw only the geoms of these groups (None: MuJoCo's default, 0 to 2);
+            skipping geoms the camera never sees is free speed on a CPU renderer.
 
     Raises:
         ValueError: no camera of that name, a size that is not positive, or an offscreen
@@ -66,6 +68,7 @@ class FrameRenderer:
         *,
         shadows: bool = False,
         mesh_versions: Callable[[], np.ndarray] | None = None,
+        geom_groups: tuple[int, ...] | None = None,
     ) -> None:
         if width <= 0 or height <= 0:
             raise ValueError(f"image size must be positive, got {width} x {height}")
@@ -99,6 +102,9 @@ class FrameRenderer:
         self._mesh_versions = mesh_versions
         self._uploaded_versions: np.ndarray | None = None
         self._option.sitegroup[:] = 0
+        if geom_groups is not None:
+            self._option.geomgroup[:] = 0
+            self._option.geomgroup[list(geom_groups)] = 1
 
     @property
     def has_context(self) -> bool:

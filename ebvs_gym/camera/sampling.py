@@ -120,15 +120,18 @@ def _max_abs_component(
     Linear in b and r, so their extremes are at the range ends; quadratic in a, so a's are
     at its ends or the vertex.
     """
-    b = np.array(b_range)[:, None, None]
-    r = np.array(r_range)[None, :, None]
-    a_ends = np.broadcast_to(np.array(a_range)[None, None, :], (2, 2, 2))
-    # d/da = r vz + b wa - 2 a wb = 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        vertex = np.where(wb != 0.0, (r * vz + b * wa) / (2.0 * wb), a_range[0])
-    a = np.concatenate([a_ends, np.clip(vertex, *a_range)], axis=2)
-    value = r * (-va + a * vz) + a * b * wa - (1.0 + a**2) * wb + b * wc
-    return float(np.abs(value).max())
+    # Scalar Python: twelve candidates cost less than one numpy broadcast (called 4x a step).
+    best = 0.0
+    for b in b_range:
+        for r in r_range:
+            # d/da = r vz + b wa - 2 a wb = 0 at the vertex of the parabola
+            candidates = list(a_range)
+            if wb != 0.0:
+                candidates.append(min(max((r * vz + b * wa) / (2.0 * wb), a_range[0]), a_range[1]))
+            for a in candidates:
+                value = r * (-va + a * vz) + a * b * wa - (1.0 + a * a) * wb + b * wc
+                best = max(best, abs(value))
+    return best
 
 
 def frames_for_interval(

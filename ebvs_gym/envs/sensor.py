@@ -19,6 +19,7 @@ from ebvs_gym.camera import (
 )
 from ebvs_gym.events import empty_events
 from ebvs_gym.sim import Scene
+from ebvs_gym.sim.model import EVENT_CAMERA_GEOM_GROUPS
 
 __all__ = ["EventSensor"]
 
@@ -42,6 +43,7 @@ class EventSensor:
             self.width,
             self.height,
             mesh_versions=lambda: scene.mesh_versions,
+            geom_groups=EVENT_CAMERA_GEOM_GROUPS,
         )
         self.simulator = EventSimulator(dvs, self.width, self.height)
         self.frames_rendered = 0

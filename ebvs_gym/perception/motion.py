@@ -8,6 +8,8 @@ speed it implies; without a hint, perception assumes no motion.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,9 +141,26 @@ class ImageMotion:
     def flow(self, dt_s: float) -> np.ndarray:
         """The (2, 3) affine map that moves a pixel along the flow for ``dt_s`` seconds.
 
-        Exact for the linear ODE: the exponential of the augmented 3 x 3 generator.
+        Exact for the linear ODE u' = A u + o: the exponential of the augmented generator. A
+        twist's flow has A = s I + w J (a zoom and a turn about the optical axis), whose
+        exponential is closed form; any other A goes through the series.
         """
-        gen = np.zeros((3, 3))
-        gen[:2, :2] = self.matrix
-        gen[:2, 2] = self.translation - self.matrix @ self.center
-        return _expm(gen * dt_s)[:2]
+        offset = self.translation - self.matrix @ self.center
+        (a, b), (c, d) = self.matrix
+        if a != d or b != -c:
+            gen = np.zeros((3, 3))
+            gen[:2, :2] = self.matrix
+            gen[:2, 2] = offset
+            return _expm(gen * dt_s)[:2]
+        s, w = a * dt_s, b * dt_s
+        grow, cos_w, sin_w = math.exp(s), math.cos(w), math.sin(w)
+        out = np.empty((2, 3))
+        out[:, :2] = grow * np.array([[cos_w, sin_w], [-sin_w, cos_w]])
+        r2 = s * s + w * w
+        if r2 < 1e-12:  # ∫_0^1 exp(G u) du = I + G/2 + O(G²)
+            integral = np.array([[1.0 + s / 2, w / 2], [-w / 2, 1.0 + s / 2]])
+        else:  # G⁻¹ (exp(G) - I), with G⁻¹ = (s I - w J) / (s² + w²)
+            inverse = np.array([[s, -w], [w, s]]) / r2
+            integral = inverse @ (out[:, :2] - np.eye(2))
+        out[:, 2] = dt_s * (integral @ offset)
+        return out

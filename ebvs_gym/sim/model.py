@@ -98,7 +98,12 @@ WORLD_CONTACT_BITS = (1, 1)
 """(contype, conaffinity) of the table, floor and active object geoms."""
 HIDDEN_GEOM_GROUP = 5
 """Geom group of the inactive object shapes: hidden by mjvOption's default (groups 0-2 shown)."""
-_ROBOT_GROUP = 1
+# Geom groups: 0 what the event camera looks at (table, object), 1 the cups (they may enter
+# its view near contact), 2 the scenery it never sees (floor, pedestal, arm links, housing),
+# which a renderer of the flange camera can skip: llvmpipe shades every hidden sample.
+_CUP_GROUP = 1
+SCENERY_GEOM_GROUP = 2
+EVENT_CAMERA_GEOM_GROUPS = (0, _CUP_GROUP)
 _SCENE_VIEW_EYE = (0.4, -2.6, 2.0)  # ours: an overview from the robot's right
 _MATERIALS = {  # ours; geoms take their material's colour (a geom rgba would override it)
     "floor": (0.45, 0.45, 0.45, 1.0),
@@ -294,6 +299,7 @@ def _world(spec: mujoco.MjSpec, config: SceneConfig) -> None:
         size=[4.0, 4.0, 0.1],
         pos=[0.0, 0.0, -thickness],
         material="floor",
+        group=SCENERY_GEOM_GROUP,
         contype=WORLD_CONTACT_BITS[0],
         conaffinity=WORLD_CONTACT_BITS[1],
     )
@@ -314,6 +320,7 @@ def _world(spec: mujoco.MjSpec, config: SceneConfig) -> None:
             size=[table.pedestal_radius_m, config.arm.base_height_m / 2, 0.0],
             pos=[0.0, 0.0, config.arm.base_height_m / 2],
             material="table",
+            group=SCENERY_GEOM_GROUP,
             contype=WORLD_CONTACT_BITS[0],
             conaffinity=WORLD_CONTACT_BITS[1],
         )
@@ -350,7 +357,7 @@ def _capsule(body, name: str, p0, p1, radius: float, mass: float, material: str)
         size=[radius, 0.0, 0.0],
         mass=mass,
         material=material,
-        group=_ROBOT_GROUP,
+        group=SCENERY_GEOM_GROUP,
         contype=_ROBOT_BITS[0],
         conaffinity=_ROBOT_BITS[1],
     )
@@ -373,7 +380,7 @@ def _arm(spec: mujoco.MjSpec, config: SceneConfig):
         size=[0.09, 0.04, 0.0],
         pos=[0.0, 0.0, 0.04],
         material="robot_dark",
-        group=_ROBOT_GROUP,
+        group=SCENERY_GEOM_GROUP,
         contype=0,
         conaffinity=0,  # static on the pedestal: nothing to collide with
     )
@@ -449,7 +456,7 @@ def _tool(spec: mujoco.MjSpec, config: SceneConfig, flange) -> None:
         pos=[(plate_x[0] + plate_x[1]) / 2, 0.0, 0.008],
         mass=grip.mass_kg,
         material="robot_dark",
-        group=_ROBOT_GROUP,
+        group=SCENERY_GEOM_GROUP,
         contype=_ROBOT_BITS[0],
         conaffinity=_ROBOT_BITS[1],
     )
@@ -462,7 +469,7 @@ def _tool(spec: mujoco.MjSpec, config: SceneConfig, flange) -> None:
             pos=[camera_pos[0], camera_pos[1], 0.016 + housing_depth / 2],
             mass=0.0,
             material="robot_dark",
-            group=_ROBOT_GROUP,
+            group=SCENERY_GEOM_GROUP,
             contype=_ROBOT_BITS[0],
             conaffinity=_ROBOT_BITS[1],
         )
@@ -485,7 +492,7 @@ def _tool(spec: mujoco.MjSpec, config: SceneConfig, flange) -> None:
             size=[0.006, 0.0, 0.0],
             mass=0.0,
             material="robot_grey",
-            group=_ROBOT_GROUP,
+            group=_CUP_GROUP,
             contype=_ROBOT_BITS[0],
             conaffinity=_ROBOT_BITS[1],
         )
@@ -498,7 +505,7 @@ def _tool(spec: mujoco.MjSpec, config: SceneConfig, flange) -> None:
             mass=0.0,
             density=0.0,
             material="robot_dark",
-            group=_ROBOT_GROUP,
+            group=_CUP_GROUP,
             contype=_ROBOT_BITS[0],
             conaffinity=_ROBOT_BITS[1],
         )
