@@ -9,7 +9,6 @@ speed it implies; without a hint, perception assumes no motion.
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 
 import numpy as np
