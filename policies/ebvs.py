@@ -55,6 +55,9 @@ class EBVSPolicyConfig(Config):
     centred_px: float = field(default=1.5, metadata=bounds(0.1, 100.0))
     centred_steps: int = field(default=5, metadata=bounds(1, 1000))
     lost_after_s: float = field(default=0.4, metadata=bounds(0.0, 10.0))
+    # A polygon has at least three corners; with fewer in view the object is cut off (ours).
+    min_corners: int = field(default=3, metadata=bounds(1, 16))
+    partial_view_patience_s: float = field(default=1.0, metadata=bounds(0.0, 60.0))
     # Align: rotate about the cups' axis at constant ω until within tolerance (paper).
     align_speed_rad_s: float = field(default=0.4, metadata=bounds(0.01, 3.0))
     align_tolerance_deg: float = field(default=1.0, metadata=bounds(0.01, 45.0))
@@ -76,6 +79,7 @@ class _EpisodeState:
     target_xy: np.ndarray | None = None  # explore target in the world plane (m)
     lost_s: float = 0.0
     centred_steps: int = 0
+    partial_s: float = 0.0  # time spent centred on a partial view (fewer than min_corners)
     aligned: bool = False
     yaw_goal: float | None = None  # camera yaw to reach in ALIGN (world, rad)
 
@@ -208,10 +212,21 @@ class EBVSPolicy:
         if obs["centroid_valid"] < 0.5:
             return np.zeros(6)
         centroid, desired = self._error_px(obs)
+        # Fewer corners than a polygon has: part of the object is out of view and the mean of
+        # the corners seen is not its centroid. Bring them to the image centre first, where
+        # the whole object fits (p_cc sits off-centre and would keep the rest cut off); give
+        # up waiting after a while, as a still camera sees nothing new.
+        seen = int(obs["corner_mask"].sum())
+        if seen < cfg.min_corners and st.partial_s < cfg.partial_view_patience_s:
+            target = geo.center_px
+            if np.linalg.norm(centroid - target) < cfg.centred_px:
+                st.partial_s += cfg.control_period_s
+        else:
+            target = desired
         depth = geo.object_depth_m(obs)
-        twist = ibvs_twist(centroid, desired, depth, geo.focal_px, geo.center_px, cfg.gain_per_s)
+        twist = ibvs_twist(centroid, target, depth, geo.focal_px, geo.center_px, cfg.gain_per_s)
         twist[:3] = saturate(twist[:3], cfg.reach_speed_m_s)
-        centred = np.linalg.norm(centroid - desired) < cfg.centred_px
+        centred = target is desired and np.linalg.norm(centroid - desired) < cfg.centred_px
         st.centred_steps = st.centred_steps + 1 if centred else 0
         if st.centred_steps >= cfg.centred_steps:
             st.centred_steps = 0
