@@ -119,12 +119,27 @@ def test_centred_then_align_then_descend(policy):
         ),
     )
     assert policy.phase() == Phase.REACH
+    turned = {"camera_yaw_sin": np.sin(yaw), "camera_yaw_cos": np.cos(yaw)}
     for _ in range(5):
-        act(
-            policy,
-            seen(desired, contiguity=4, camera_yaw_sin=np.sin(yaw), camera_yaw_cos=np.cos(yaw)),
-        )
+        act(policy, seen(desired, contiguity=4, corners=corners, **turned))
     assert policy.phase() == Phase.DESCEND
+
+
+def test_a_partial_view_is_centred_before_servoing_to_the_desired_point(policy):
+    """One corner in view: its mean is no centroid, so bring it to the image centre first."""
+    desired = (120 + 243 * 0.06 / 0.35, 90.0)
+    one_corner = {"corners": [(150.0, 130.0)]}
+    act(policy, seen((150.0, 130.0), contiguity=3, desired_px=desired, **one_corner))
+    action = act(policy, seen((150.0, 130.0), contiguity=3, desired_px=desired, **one_corner))
+    # Toward the image centre (119.5, 89.5): the camera moves right (+x) and down (+y) the
+    # same way the error points, with the ratio of the error to the centre, not to p_cc.
+    assert action[1] / action[0] == pytest.approx((130 - 89.5) / (150 - 119.5), rel=1e-2)
+    centre = (119.5, 89.5)
+    for _ in range(int(1.0 / 0.02) + 1):  # patience runs out while centred on a partial view
+        act(policy, seen(centre, contiguity=3, desired_px=desired, corners=[centre]))
+    action = act(policy, seen(centre, contiguity=3, desired_px=desired, corners=[centre]))
+    assert action[0] < 0  # now toward p_cc, right of the centre: the camera moves left
+    assert policy.phase() == Phase.REACH
 
 
 def test_descend_contact_suction_lift(policy):
