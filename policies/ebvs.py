@@ -21,6 +21,7 @@ from policies.control_law import (
     saturate,
     wrap_to_period,
 )
+from policies.exploration import CoverageGrid
 from policies.geometry import ServoGeometry
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
@@ -47,11 +48,17 @@ class EBVSPolicyConfig(Config):
     explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
     evidence_age_s: float = field(default=0.1, metadata=bounds(0.0, 10.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
+    # Targets are drawn among the nearest cells the view has not covered (ours, see
+    # policies.exploration); a cell counts as seen once the cups pass within the radius (the
+    # view's half-height at the working height is about 0.16 m).
+    explore_cell_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
+    explore_seen_radius_m: float = field(default=0.13, metadata=bounds(0.0, 2.0))
+    explore_choices: int = field(default=3, metadata=bounds(1, 1000))
     contiguity_threshold: int = field(default=3, metadata=bounds(1, 100))  # C_th, paper
     # Reach: V = -λ L⁺ e (paper), saturated; centred within 1.5 px (impl: 3 px, which is
     # 5 mm at the working height) for a few steps.
-    gain_per_s: float = field(default=2.0, metadata=bounds(0.0, 100.0))
-    reach_speed_m_s: float = field(default=0.10, metadata=bounds(0.0, 1.0))
+    gain_per_s: float = field(default=3.0, metadata=bounds(0.0, 100.0))
+    reach_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     centred_px: float = field(default=1.5, metadata=bounds(0.1, 100.0))
     centred_steps: int = field(default=5, metadata=bounds(1, 1000))
     lost_after_s: float = field(default=0.4, metadata=bounds(0.0, 10.0))
@@ -82,6 +89,7 @@ class _EpisodeState:
     partial_s: float = 0.0  # time spent centred on a partial view (fewer than min_corners)
     aligned: bool = False
     yaw_goal: float | None = None  # camera yaw to reach in ALIGN (world, rad)
+    coverage: CoverageGrid | None = None  # where the camera has looked while exploring
 
 
 class EBVSPolicy:
@@ -193,8 +201,11 @@ class EBVSPolicy:
             st.phase, st.lost_s, st.centred_steps = Phase.REACH, 0.0, 0
             return self._reach(st, obs)
         position = geo.gripper_xy(obs)
+        if st.coverage is None:
+            st.coverage = CoverageGrid(*geo.explore_region, cfg.explore_cell_m)
+        st.coverage.visit(position, cfg.explore_seen_radius_m)
         if st.target_xy is None or np.linalg.norm(st.target_xy - position) < cfg.target_reached_m:
-            st.target_xy = self._rng.uniform(*geo.explore_region)
+            st.target_xy = st.coverage.next_target(position, self._rng, cfg.explore_choices)
         age_s = 0.5 * np.arctanh(np.clip((obs["corner_age"] + 1.0) / 2.0, 0.0, 1.0 - 1e-9))
         speed = cfg.explore_slow_speed_m_s if age_s < cfg.evidence_age_s else cfg.explore_speed_m_s
         world_velocity = saturate(st.target_xy - position, 1.0)

@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
         for spec in args.policy:
             run = argparse.Namespace(
                 policy=spec, env=env_id, episodes=args.episodes, shape=args.shape, seed=args.seed,
-                config=args.config, obs_mode=None, video=None, plot=None,
+                config=args.config, obs_mode=None, video=None, plot=None, out=None,
             )  # fmt: skip
             rows += table_rows(spec, env_id, evaluate(run))
     text = markdown(rows)

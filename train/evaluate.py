@@ -259,6 +259,8 @@ def evaluate(args: argparse.Namespace) -> list[EpisodeResult]:
             frames = [] if (args.video and not results) else None
             result = run_episode(env, policy, seed=args.seed + i, frames=frames)
             results.append(result)
+            if args.out:  # after every episode: an interrupted evaluation keeps what it did
+                write_results(results, Path(args.out))
             if frames:
                 write_video(frames, Path(args.video), fps=env.metadata["render_fps"])
             if args.plot and len(results) == 1:
@@ -296,7 +298,6 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1:
         raise SystemExit("--episodes must be at least 1")
     results = evaluate(args)
-    write_results(results, Path(args.out))
     print(format_table(summarise(results), with_paper=args.env.endswith("Pick-v0")))
     print(f"\nper-episode results: {args.out}/episodes.json, {args.out}/episodes.csv")
     return 0
