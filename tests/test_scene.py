@@ -366,16 +366,14 @@ def test_camera_cups_geometry(scene: Scene) -> None:
 
 
 def test_render_matches_projection_after_a_resize(scene: Scene) -> None:
-    from ebvs_gym.gl import check_gl_backend
+    """The renderer re-uploads resized meshes: what it draws is what project() predicts."""
+    from ebvs_gym.camera import FrameRenderer
 
-    try:
-        check_gl_backend()
-        renderer = mujoco.Renderer(
-            scene.model, scene.config.camera.height, scene.config.camera.width
-        )
-    except Exception as exc:  # no EGL here: nothing to compare against
-        pytest.skip(f"no headless GL: {exc}")
-    seen = scene.mesh_versions
+    camera = scene.config.camera
+    renderer = FrameRenderer(
+        scene.model, scene.data, "event_camera", camera.width, camera.height,
+        mesh_versions=lambda: scene.mesh_versions,
+    )  # fmt: skip
     try:
         scene.reset()
         _, centre = scene.camera_pose()
@@ -385,9 +383,7 @@ def test_render_matches_projection_after_a_resize(scene: Scene) -> None:
             ("rectangle", 0.07, -0.4),
         ):
             scene.set_object(shape, radius, 0.04, centre[:2] + np.array([0.004, -0.003]), yaw)
-            seen = scene.upload_changed_meshes(renderer._mjr_context, seen)
-            renderer.update_scene(scene.data, "event_camera")
-            gray = renderer.render().mean(axis=2)
+            gray = renderer.render_rgb().mean(axis=2)
             table, dark = np.median(gray), gray.min()
             coverage = np.clip((table - gray) / (table - dark), 0.0, 1.0)  # MSAA area weights
             top = scene.object_vertices_xy()

@@ -30,7 +30,7 @@ hull's topology, so MuJoCo's hull graph stays valid), updates the geom's boundin
 the body's mass and inertia, and recomputes the model's derived constants (mj_setConst). A
 renderer must re-upload a changed mesh: compare :attr:`Scene.mesh_versions` with the copy it
 saw last and call ``mujoco.mjr_uploadMesh(model, context, mesh_id)`` for each id that differs
-(:meth:`Scene.upload_changed_meshes` does both).
+(:class:`ebvs_gym.camera.FrameRenderer` does so given ``mesh_versions``).
 """
 
 from __future__ import annotations
@@ -381,18 +381,6 @@ class Scene:
     def mesh_versions(self) -> np.ndarray:
         """Per mesh id, how many times its vertices changed (a copy; see the module doc)."""
         return self._mesh_versions.copy()
-
-    def upload_changed_meshes(self, context: mujoco.MjrContext, seen: np.ndarray) -> np.ndarray:
-        """Re-upload to a GL context every mesh resized since ``seen``; return the new versions.
-
-        Args:
-            context: the renderer's MjrContext (``mujoco.Renderer`` keeps it as
-                ``_mjr_context``), current on this thread.
-            seen: the :attr:`mesh_versions` copy taken when the context was made or last synced.
-        """
-        for mesh_id in np.flatnonzero(self._mesh_versions != seen):
-            mujoco.mjr_uploadMesh(self.model, context, int(mesh_id))
-        return self.mesh_versions
 
     @property
     def object_geom_id(self) -> int:
