@@ -26,6 +26,9 @@ __all__ = ["EventSensor"]
 # Image motion per control step below this fraction of the per-frame limit counts as still:
 # servo jitter must not accumulate into frames forever.
 STILL_FRACTION = 0.01
+# A resting object jitters at about 0.1 mm/s on its soft contacts: below 1 mm/s (under a
+# pixel per second of image motion) its term of the motion bound is skipped.
+RESTING_SPEED_M_S = 1e-3
 
 
 class EventSensor:
@@ -72,6 +75,8 @@ class EventSensor:
         scene = self.scene
         f, cx, cy = scene.intrinsics
         twist = np.maximum(np.abs(commanded_twist), np.abs(scene.camera_twist()))
+        object_velocity = scene.object_velocity()[:3]
+        moving_object = bool(np.any(np.abs(object_velocity) > RESTING_SPEED_M_S))
         speed = image_motion_bound_px_per_s(
             twist[:3],
             twist[3:],
@@ -80,7 +85,9 @@ class EventSensor:
             width=self.width,
             height=self.height,
             principal_point_px=(cx, cy),
-            object_velocity_m_s=scene.camera_pose()[0].T @ scene.object_velocity()[:3],
+            object_velocity_m_s=scene.camera_pose()[0].T @ object_velocity
+            if moving_object
+            else None,
         )
         per_substep = speed * scene.model.opt.timestep
         limit = self.sampling.max_pixel_motion_per_frame
