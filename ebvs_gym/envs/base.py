@@ -105,7 +105,6 @@ class EBVSEnv(gym.Env, EzPickle):
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = make_observation_space(cfg, obs_mode)
         self._last_events = None
-        self._twist = np.zeros(6)
 
     # -- Gymnasium API -----------------------------------------------------------------------
     @property
@@ -125,7 +124,6 @@ class EBVSEnv(gym.Env, EzPickle):
         self.sensor.reset(seed=int(self._sensor_rng.integers(2**63)))
         self.perception.reset()
         self.perception.process(self.sensor.collect(), until_us=self._time_us())
-        self._twist = np.zeros(6)
         self._last_events = self.sensor.collect()
         return self._observation(), self._info(0, {}, success=False, failure=None)
 
@@ -204,7 +202,6 @@ class EBVSEnv(gym.Env, EzPickle):
             self.scene.step(rest)
         if not chunks and self.sensor.still:
             self.sensor.advance()  # a still scene: the clock (and noise) still moves
-        self._twist = twist
         self._last_events = self.sensor.collect()
         return self._last_events
 

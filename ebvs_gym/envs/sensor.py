@@ -127,10 +127,6 @@ class EventSensor:
         return chunks[0] if len(chunks) == 1 else np.concatenate(chunks)
 
     @property
-    def last_frame(self) -> np.ndarray | None:
-        return self._frame
-
-    @property
     def time_us(self) -> int:
         """The sensor's clock: the last frame's time, or the end of the last still step."""
         return self._time_us
