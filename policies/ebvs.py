@@ -49,8 +49,8 @@ class EBVSPolicyConfig(Config):
     evidence_age_s: float = field(default=0.1, metadata=bounds(0.0, 10.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     # Targets are drawn among the nearest cells the view has not covered (ours, see
-    # policies.exploration); a cell counts as seen once the cups pass within the radius (the
-    # view's half-height at the working height is about 0.16 m).
+    # policies.exploration); a cell counts as seen once the optical axis passes within the
+    # radius (the view's half-height at the working height is about 0.16 m).
     explore_cell_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
     explore_seen_radius_m: float = field(default=0.13, metadata=bounds(0.0, 2.0))
     explore_choices: int = field(default=3, metadata=bounds(1, 1000))
@@ -200,7 +200,7 @@ class EBVSPolicy:
         if obs["centroid_valid"] > 0.5 and contiguity >= cfg.contiguity_threshold - 1e-6:
             st.phase, st.lost_s, st.centred_steps = Phase.REACH, 0.0, 0
             return self._reach(st, obs)
-        position = geo.gripper_xy(obs)
+        position = geo.camera_xy(obs)  # the view is centred on the camera, not the cups
         if st.coverage is None:
             st.coverage = CoverageGrid(*geo.explore_region, cfg.explore_cell_m)
         st.coverage.visit(position, cfg.explore_seen_radius_m)

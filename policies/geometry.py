@@ -77,6 +77,14 @@ class ServoGeometry:
         centre = (self.workspace_high + self.workspace_low) / 2.0
         return centre + np.array([obs["gripper_x"], obs["gripper_y"]]) * half
 
+    def camera_xy(self, obs: dict) -> np.ndarray:
+        """Where the optical axis meets the world plane (m): the centre of the view."""
+        yaw = self.camera_yaw(obs)
+        x_axis = np.array([np.cos(yaw), np.sin(yaw)])
+        y_axis = np.array([np.sin(yaw), -np.cos(yaw)])  # the camera looks down: y = z × x
+        offset = self.cups_offset_m[0] * x_axis + self.cups_offset_m[1] * y_axis
+        return self.gripper_xy(obs) - offset
+
     def camera_yaw(self, obs: dict) -> float:
         """Yaw of the camera's x axis in the world plane (rad)."""
         return float(np.arctan2(obs["camera_yaw_sin"], obs["camera_yaw_cos"]))
