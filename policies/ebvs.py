@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from gymnasium import spaces
 
-from ebvs_gym.config import Config, bounds
+from ebvs_gym.config import Config, bounds, choices
 from ebvs_gym.envs.features import FeatureLayout
 from policies.control_law import (
     ibvs_twist,
@@ -21,8 +21,8 @@ from policies.control_law import (
     saturate,
     wrap_to_period,
 )
-from policies.exploration import CoverageGrid
-from policies.geometry import ServoGeometry
+from policies.exploration import SweepPlan
+from policies.geometry import ServoGeometry, circumcentre
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
 
@@ -42,18 +42,13 @@ class EBVSPolicyConfig(Config):
     """Gains and speeds of the scripted controller (ours unless noted)."""
 
     control_period_s: float = field(default=0.02, metadata=bounds(0.001, 1.0))
-    # Explore: random virtual targets p_vr over the workspace (impl drives at 0.03 m/s; we go
-    # faster so an object anywhere is found within a few seconds), slowing on corner evidence.
+    # Explore: the paper drives toward random virtual targets p_vr (impl at 0.03 m/s); we sweep
+    # the region in lanes as wide as the view (policies.exploration), faster, so an object
+    # anywhere is found within 15 s, slowing on corner evidence.
     explore_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
     evidence_age_s: float = field(default=0.1, metadata=bounds(0.0, 10.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
-    # Targets are drawn among the nearest cells the view has not covered (ours, see
-    # policies.exploration); a cell counts as seen once the optical axis passes within the
-    # radius (the view's half-height at the working height is about 0.16 m).
-    explore_cell_m: float = field(default=0.18, metadata=bounds(0.01, 2.0))
-    explore_seen_radius_m: float = field(default=0.13, metadata=bounds(0.0, 2.0))
-    explore_choices: int = field(default=3, metadata=bounds(1, 1000))
     contiguity_threshold: int = field(default=3, metadata=bounds(1, 100))  # C_th, paper
     # Reach: V = -λ L⁺ e (paper), saturated; centred within 1.5 px (impl: 3 px, which is
     # 5 mm at the working height) for a few steps.
@@ -64,6 +59,12 @@ class EBVSPolicyConfig(Config):
     lost_after_s: float = field(default=0.4, metadata=bounds(0.0, 10.0))
     # A polygon has at least three corners; with fewer in view the object is cut off (ours).
     min_corners: int = field(default=3, metadata=bounds(1, 16))
+    # The point servoed onto p_cc: the paper's mean of the corners ("mean", perception's
+    # centroid), or the centre of the circle through them ("circumcentre", ours): the prisms
+    # are cyclic, so a missed corner does not pull it (a pentagon seen with three corners puts
+    # their mean 20 px off). Falls back to the mean when no circle fits within the residual.
+    grasp_centre: str = field(default="circumcentre", metadata=choices("circumcentre", "mean"))
+    circle_residual_px: float = field(default=3.0, metadata=bounds(0.0, 100.0))
     partial_view_patience_s: float = field(default=1.0, metadata=bounds(0.0, 60.0))
     # Align: rotate about the cups' axis at constant ω until within tolerance (paper).
     align_speed_rad_s: float = field(default=0.4, metadata=bounds(0.01, 3.0))
@@ -75,7 +76,6 @@ class EBVSPolicyConfig(Config):
     approach_speed_m_s: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contact_speed_m_s: float = field(default=0.01, metadata=bounds(0.0, 1.0))
     lift_speed_m_s: float = field(default=0.08, metadata=bounds(0.0, 1.0))
-    seed: int = 0
 
 
 @dataclass
@@ -83,13 +83,12 @@ class _EpisodeState:
     """One env's phase-machine state."""
 
     phase: Phase = Phase.EXPLORE
-    target_xy: np.ndarray | None = None  # explore target in the world plane (m)
+    waypoints: list[np.ndarray] = field(default_factory=list)  # of the explore sweep (m, world)
     lost_s: float = 0.0
     centred_steps: int = 0
     partial_s: float = 0.0  # time spent centred on a partial view (fewer than min_corners)
     aligned: bool = False
     yaw_goal: float | None = None  # camera yaw to reach in ALIGN (world, rad)
-    coverage: CoverageGrid | None = None  # where the camera has looked while exploring
 
 
 class EBVSPolicy:
@@ -136,7 +135,7 @@ class EBVSPolicy:
                 f"action space {action_space.shape} does not match the free axes "
                 f"{self.geometry.free_axes} plus suction"
             )
-        self._rng = np.random.default_rng(self.config.seed)
+        self._sweep = SweepPlan(*self.geometry.explore_region)
         self._states: list[_EpisodeState] = []
 
     # -- SB3's PolicyPredictor protocol ---------------------------------------------------
@@ -170,7 +169,9 @@ class EBVSPolicy:
         return self._states[env_index].phase if self._states else Phase.EXPLORE
 
     def explore_target(self, env_index: int = 0) -> np.ndarray | None:
-        return self._states[env_index].target_xy if self._states else None
+        """Where the explore sweep heads now (m, world), if exploring."""
+        st = self._states[env_index] if self._states else None
+        return st.waypoints[0] if st and st.phase == Phase.EXPLORE and st.waypoints else None
 
     # -- the phase machine --------------------------------------------------------------------
     def _act(self, st: _EpisodeState, vector: np.ndarray) -> np.ndarray:
@@ -180,7 +181,7 @@ class EBVSPolicy:
         if st.phase in (Phase.REACH, Phase.ALIGN):
             st.lost_s = 0.0 if obs["centroid_valid"] > 0.5 else st.lost_s + dt
             if st.lost_s > cfg.lost_after_s:  # the paper falls back to detection: explore again
-                st.phase, st.target_xy, st.aligned, st.centred_steps = Phase.EXPLORE, None, False, 0
+                st.phase, st.waypoints, st.aligned, st.centred_steps = Phase.EXPLORE, [], False, 0
         twist, suction = np.zeros(6), False
         if st.phase == Phase.EXPLORE:
             twist = self._explore(st, obs)
@@ -201,22 +202,27 @@ class EBVSPolicy:
             st.phase, st.lost_s, st.centred_steps = Phase.REACH, 0.0, 0
             return self._reach(st, obs)
         position = geo.camera_xy(obs)  # the view is centred on the camera, not the cups
-        if st.coverage is None:
-            st.coverage = CoverageGrid(*geo.explore_region, cfg.explore_cell_m)
-        st.coverage.visit(position, cfg.explore_seen_radius_m)
-        if st.target_xy is None or np.linalg.norm(st.target_xy - position) < cfg.target_reached_m:
-            st.target_xy = st.coverage.next_target(position, self._rng, cfg.explore_choices)
+        if st.waypoints and np.linalg.norm(st.waypoints[0] - position) < cfg.target_reached_m:
+            st.waypoints.pop(0)
+        if not st.waypoints:  # a new sweep, from where the camera is
+            view = geo.view_half_extent_m(geo.object_depth_m(obs))
+            st.waypoints = self._sweep.waypoints(position, geo.camera_yaw(obs), view)
         age_s = 0.5 * np.arctanh(np.clip((obs["corner_age"] + 1.0) / 2.0, 0.0, 1.0 - 1e-9))
         speed = cfg.explore_slow_speed_m_s if age_s < cfg.evidence_age_s else cfg.explore_speed_m_s
-        world_velocity = saturate(st.target_xy - position, 1.0)
+        world_velocity = saturate(st.waypoints[0] - position, 1.0)
         world_velocity = world_velocity / max(np.linalg.norm(world_velocity), 1e-9) * speed
         return geo.camera_twist_from_world(world_velocity, obs)
 
     def _error_px(self, obs: dict) -> tuple[np.ndarray, np.ndarray]:
-        geo = self.geometry
-        centroid = geo.pixels(np.array([obs["centroid_x"], obs["centroid_y"]]))
+        """The object's centre as configured (``grasp_centre``) and p_cc, both in pixels."""
+        geo, cfg = self.geometry, self.config
+        centre = geo.pixels(np.array([obs["centroid_x"], obs["centroid_y"]]))
+        if cfg.grasp_centre == "circumcentre":
+            corners = geo.pixels(obs["corners"][obs["corner_mask"]])
+            fitted = circumcentre(corners, cfg.circle_residual_px)
+            centre = centre if fitted is None else fitted
         desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]))
-        return centroid, desired
+        return centre, desired
 
     def _reach(self, st: _EpisodeState, obs: dict) -> np.ndarray:
         geo, cfg = self.geometry, self.config

@@ -1,48 +1,81 @@
-"""Where to explore next: random virtual targets p_vr, drawn where the camera has not looked.
+"""Where to explore: a back-and-forth sweep of the region in lanes as wide as the view.
 
-The paper drives toward random virtual targets over the workspace until the object shows
-up. Uniform draws can leave half the workspace unseen for the whole episode, so targets are
-drawn among the nearest cells of a coarse grid that the camera's view has not yet covered
-(ours): still random, but every part of the workspace is visited within one sweep.
+The paper drives toward random virtual targets until the object shows up. Random targets,
+even drawn only where the view has not been, leave one placement in twenty unseen after 16 s
+of a 30 s episode; lanes as wide as the camera's view of the table find an object anywhere in
+the region within 15 s at 0.15 m/s (ours; `bench/RESULTS.md`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CoverageGrid"]
+__all__ = ["SweepPlan"]
 
 
-class CoverageGrid:
-    """Cells of the explore region, marked once the camera's view has covered them.
+class SweepPlan:
+    """Waypoints of a boustrophedon sweep of an axis-aligned region by a rectangular view.
 
     Args:
-        low, high: corners of the region (m, world xy).
-        cell_m: cell size (m).
+        low, high: corners of the region (m, world xy) the view's centre must cover.
     """
 
-    def __init__(self, low: np.ndarray, high: np.ndarray, cell_m: float):
-        low, high = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
-        if cell_m <= 0 or np.any(high <= low):
-            raise ValueError(f"need low < high and cell_m > 0, got {low}, {high}, {cell_m}")
-        counts = np.maximum(np.ceil((high - low) / cell_m).astype(int), 1)
-        axes = [
-            low[i] + (np.arange(counts[i]) + 0.5) * (high[i] - low[i]) / counts[i] for i in (0, 1)
-        ]
-        self.centres = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
-        self.half_cell = (high - low) / counts / 2
-        self.visited = np.zeros(len(self.centres), dtype=bool)
+    def __init__(self, low: np.ndarray, high: np.ndarray):
+        self.low = np.asarray(low, dtype=np.float64)
+        self.high = np.asarray(high, dtype=np.float64)
+        if self.low.shape != (2,) or np.any(self.high <= self.low):
+            raise ValueError(f"need 2-D corners with low < high, got {low} and {high}")
 
-    def visit(self, xy: np.ndarray, radius_m: float) -> None:
-        """Mark the cells whose centres lie within ``radius_m`` of ``xy``."""
-        self.visited |= np.linalg.norm(self.centres - np.asarray(xy), axis=1) <= radius_m
+    def waypoints(
+        self, start_xy: np.ndarray, yaw_rad: float, half_extent_m: np.ndarray
+    ) -> list[np.ndarray]:
+        """The sweep's waypoints, starting at the lane end nearest ``start_xy``.
 
-    def next_target(self, xy: np.ndarray, rng: np.random.Generator, choices: int = 3) -> np.ndarray:
-        """A random point in one of the ``choices`` nearest unvisited cells (all, once done)."""
-        if self.visited.all():
-            self.visited[:] = False
-        free = np.flatnonzero(~self.visited)
-        distance = np.linalg.norm(self.centres[free] - np.asarray(xy), axis=1)
-        nearest = free[np.argsort(distance)[:choices]]
-        cell = self.centres[rng.choice(nearest)]
-        return cell + rng.uniform(-self.half_cell, self.half_cell)
+        Args:
+            start_xy: where the view's centre is now (m, world).
+            yaw_rad: heading of the view's first axis (the camera's x) in the world plane.
+            half_extent_m: half the view's size along its own two axes (m), both > 0.
+
+        Returns:
+            Lane ends in visiting order; the view passes over every point of the region.
+        """
+        a, b = np.asarray(half_extent_m, dtype=np.float64)
+        if a <= 0 or b <= 0:
+            raise ValueError(f"half_extent_m must be positive, got {half_extent_m}")
+        c, s = abs(np.cos(yaw_rad)), abs(np.sin(yaw_rad))
+        lanes = min((self._lanes(across, a, b, c, s) for across in (0, 1)), key=lambda p: p[0])
+        _, ends = lanes
+        # Enter at the end nearest the view, then sweep the lanes in order away from it.
+        options = [ends[0], ends[0][::-1], ends[-1], ends[-1][::-1]]
+        first = int(np.argmin([np.linalg.norm(o[0] - start_xy) for o in options]))
+        order = ends if first < 2 else ends[::-1]
+        points, flip = [], first % 2 == 1
+        for lane in order:
+            points.extend(lane[::-1] if flip else lane)
+            flip = not flip
+        return points
+
+    def _lanes(self, across: int, a: float, b: float, c: float, s: float):
+        """(path length, lanes as pairs of ends) for lanes across world axis ``across``."""
+        along = 1 - across
+        # The view's axes make |cos|, |sin| with the across axis (a along its x, b along y).
+        ca, sa = (c, s) if across == 0 else (s, c)
+        # Half-width of the view along the across axis, through its centre: the lane width.
+        u_max = min(a / ca if ca > 1e-9 else np.inf, b / sa if sa > 1e-9 else np.inf)
+        extent = self.high[across] - self.low[across]
+        n = max(1, int(np.ceil(extent / (2.0 * u_max) - 1e-9)))
+        u = extent / (2.0 * n)
+        # What the view keeps along the lane over the whole lane width: the lane-end inset.
+        v = min(
+            (a - u * ca) / sa if sa > 1e-9 else np.inf, (b - u * sa) / ca if ca > 1e-9 else np.inf
+        )
+        lo, hi = self.low[along] + v, self.high[along] - v
+        if lo > hi:
+            lo = hi = (self.low[along] + self.high[along]) / 2.0
+        ends = []
+        for i in range(n):
+            pair = np.zeros((2, 2))
+            pair[:, across] = self.low[across] + (2 * i + 1) * u
+            pair[:, along] = (lo, hi)
+            ends.append(pair)
+        return n * (hi - lo) + (n - 1) * 2.0 * u, ends

@@ -13,7 +13,39 @@ import numpy as np
 from ebvs_gym.envs.config import AXES, EnvConfig
 from policies.control_law import wrap_to_period
 
-__all__ = ["ServoGeometry"]
+__all__ = ["ServoGeometry", "circumcentre"]
+
+
+def circumcentre(points: np.ndarray, max_residual_px: float) -> np.ndarray | None:
+    """Centre of the circle through the corners seen (least squares), or None if no circle fits.
+
+    Every prism here is cyclic (regular polygons, rectangles): its vertices lie on a circle
+    about its centroid, so three corners or more give the centroid even when the others were
+    missed, where their mean would be pulled toward the corners seen.
+
+    Args:
+        points: (N, 2) corners (px).
+        max_residual_px: largest RMS distance of the corners from the fitted circle.
+
+    Returns:
+        The centre (2,) (px), or None: fewer than three corners, nearly collinear ones (a
+        radius beyond the corners' spread), or a poor fit (a false corner among them).
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) < 3:
+        return None
+    # |p|² = 2 c·p + (r² - |c|²) is linear in c and the constant (Kåsa's fit).
+    design = np.column_stack([2.0 * points, np.ones(len(points))])
+    solution, *_ = np.linalg.lstsq(design, (points**2).sum(axis=1), rcond=None)
+    centre = solution[:2]
+    radii = np.linalg.norm(points - centre, axis=1)
+    radius = radii.mean()
+    spread = np.linalg.norm(points[:, None] - points[None], axis=2).max()
+    if not np.isfinite(radius) or radius > spread:
+        return None
+    if np.sqrt(np.mean((radii - radius) ** 2)) > max_residual_px:
+        return None
+    return centre
 
 
 @dataclass(frozen=True)
@@ -94,6 +126,10 @@ class ServoGeometry:
         cups_height = (obs["gripper_z"] + 1.0) * self.working_height_m
         camera_height = cups_height + self.cups_offset_m[2]
         return max(camera_height - self.nominal_object_height_m, 0.05)
+
+    def view_half_extent_m(self, depth_m: float) -> np.ndarray:
+        """Half the size (m) of the view along the camera's x and y at ``depth_m``."""
+        return depth_m * np.asarray(self.sensor_size, dtype=np.float64) / (2.0 * self.focal_px)
 
     # -- frames: the camera looks straight down, its z along the world's -z -----------------
     def camera_twist_from_world(self, world_velocity_xy: np.ndarray, obs: dict) -> np.ndarray:

@@ -6,6 +6,8 @@ from gymnasium import spaces
 
 from ebvs_gym.envs.features import FeatureLayout
 from policies import EBVSPolicy, EBVSPolicyConfig, Phase, ServoGeometry
+from policies.exploration import SweepPlan
+from policies.geometry import circumcentre
 
 LAYOUT = FeatureLayout(8)
 GEOMETRY = ServoGeometry(
@@ -56,7 +58,7 @@ def seen(centroid_px, contiguity, desired_px=(120 + 243 * 0.06 / 0.35, 90.0), **
 def policy():
     space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
     action_space = spaces.Box(-1, 1, (5,), np.float32)
-    return EBVSPolicy(space, action_space, EBVSPolicyConfig(seed=1), GEOMETRY)
+    return EBVSPolicy(space, action_space, EBVSPolicyConfig(), GEOMETRY)
 
 
 def act(policy, vec):
@@ -169,3 +171,46 @@ def test_rejects_observations_without_features():
         EBVSPolicy(
             spaces.Box(0, 255, (3, 36, 36), np.uint8), spaces.Box(-1, 1, (5,)), geometry=GEOMETRY
         )
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.4, np.pi / 2, 2.5])
+def test_the_sweep_brings_every_point_of_the_region_into_view(yaw):
+    low, high = np.array([0.33, -0.52]), np.array([1.12, 0.52])
+    half = np.array([0.222, 0.167])  # the view of the table at the working height
+    start = np.array([0.7, 0.0])
+    points = SweepPlan(low, high).waypoints(start, yaw, half)
+    path = np.concatenate(
+        [np.linspace(p, q, 200) for p, q in zip([start, *points[:-1]], points, strict=True)]
+    )
+    axes = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
+    targets = np.random.default_rng(0).uniform(low, high, (2000, 2))
+    local = np.abs((targets[:, None] - path[None]) @ axes.T)  # (targets, path, 2)
+    seen = np.all(local <= half + 1e-9, axis=2).any(axis=1)
+    assert seen.all(), f"{(~seen).sum()} points never in view"
+    if yaw == 0.0:  # the view is 0.44 m wide: two lanes along y cover the 0.79 m
+        assert len(points) == 4 and np.allclose(np.abs(points[0]), [0.5275, 0.353])
+        assert np.linalg.norm(np.diff(np.array(points), axis=0), axis=1).sum() < 1.85
+
+
+def test_circumcentre_of_part_of_a_regular_polygon_is_its_centre():
+    centre = np.array([100.0, 80.0])
+    pentagon = centre + 40 * np.stack([np.cos(a := 0.3 + np.arange(5) * 2 * np.pi / 5),
+                                      np.sin(a)], axis=1)  # fmt: skip
+    three = pentagon[:3] + np.random.default_rng(0).normal(0, 0.5, (3, 2))
+    assert np.linalg.norm(circumcentre(three, 3.0) - centre) < 2.0
+    assert np.linalg.norm(three.mean(axis=0) - centre) > 10  # where the mean would be
+    assert circumcentre(pentagon[:2], 3.0) is None  # two corners: no circle
+    assert circumcentre(np.array([[0, 0], [10, 0.1], [20, 0]]), 3.0) is None  # nearly collinear
+    outlier = np.vstack([pentagon[:4], centre + np.array([5.0, 0.0])])
+    assert circumcentre(outlier, 3.0) is None  # a false corner inside: the fit is poor
+
+
+def test_reach_servos_the_circumcentre_of_the_corners_onto_the_desired_point(policy):
+    """Three corners of a pentagon centred on p_cc: the mean is off, the policy stays put."""
+    desired = (120 + 243 * 0.06 / 0.35, 90.0)
+    angles = (0.0, 1.26, 2.51)  # three corners of a regular pentagon
+    corners = [(desired[0] + 30 * np.cos(a), desired[1] + 30 * np.sin(a)) for a in angles]
+    mean = tuple(np.mean(corners, axis=0))
+    for _ in range(5):
+        act(policy, seen(mean, contiguity=4, corners=corners))
+    assert policy.phase() == Phase.ALIGN  # centred on the circumcentre for five steps

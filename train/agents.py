@@ -63,7 +63,7 @@ def policy_obs_mode(spec: str) -> str | None:
     return None
 
 
-def load_policy(spec: str, env: gym.Env, seed: int = 0) -> PolicyPredictor:
+def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
     """The policy named by ``spec``: ``ebvs`` or ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``)."""
     if spec == "ebvs":
         from policies import EBVSPolicy, EBVSPolicyConfig, ServoGeometry
@@ -72,7 +72,7 @@ def load_policy(spec: str, env: gym.Env, seed: int = 0) -> PolicyPredictor:
         return EBVSPolicy(
             env.observation_space,
             env.action_space,
-            EBVSPolicyConfig(control_period_s=unwrapped.config.control_period_s, seed=seed),
+            EBVSPolicyConfig(control_period_s=unwrapped.config.control_period_s),
             ServoGeometry.nominal(),
         )
     algo, path = _split(spec)

@@ -254,7 +254,7 @@ def evaluate(args: argparse.Namespace) -> list[EpisodeResult]:
         env = gym.make(
             args.env, shape=shape, obs_mode=obs_mode, config=args.config, render_mode=render
         )
-        policy = load_policy(args.policy, env, seed=args.seed)
+        policy = load_policy(args.policy, env)
         for i in range(args.episodes):
             frames = [] if (args.video and not results) else None
             result = run_episode(env, policy, seed=args.seed + i, frames=frames)
