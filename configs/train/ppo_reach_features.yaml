@@ -1,6 +1,11 @@
 # PPO on EBVSReach-v0 from the perception features (no ground truth in the observation).
 env_id: ebvs_gym/EBVSReach-v0
 obs_mode: features
+# The env's default dense reward pays -|d| / 0.1 m a step and only -5 for a failure, so
+# ending an episode by hitting the table beats a long search. Ten times smaller distance and
+# alignment terms and a failure penalty of 50 make every failure worse than any search.
+env_config:
+  task: {distance_weight: 0.1, alignment_weight: 0.1, success_bonus: 10.0, failure_penalty: 50.0}
 algo: ppo
 policy: MlpPolicy
 algo_kwargs:
@@ -15,8 +20,9 @@ algo_kwargs:
 policy_kwargs:
   net_arch: [256, 256]
   activation_fn: tanh
+  log_std_init: -0.5     # std 0.6 of the [-1, 1] action: less time spent at the clip
 n_envs: 2
 vec_env: subproc
 total_steps: 2000000
 checkpoint_freq_steps: 50000
-eval: {freq_steps: 50000, episodes: 20, seed: 10000}
+eval: {freq_steps: 100000, episodes: 20, seed: 10000}
