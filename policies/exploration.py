@@ -1,9 +1,9 @@
 """Where to explore: a back-and-forth sweep of the region in lanes as wide as the view.
 
-The paper drives toward random virtual targets until the object shows up. Random targets,
-even drawn only where the view has not been, leave one placement in twenty unseen after 16 s
-of a 30 s episode; lanes as wide as the camera's view of the table find an object anywhere in
-the region within 15 s at 0.15 m/s (ours; `bench/RESULTS.md`).
+The paper drives toward random virtual targets until the object shows up. Uniform random
+targets leave 7 % of placements unseen after 20 s of a 30 s episode (and a coverage grid of
+them 5 % after 16 s); lanes as wide as the camera's view of the table bring an object anywhere
+in the region into view within 15 s at 0.15 m/s (ours; ``bench/bench_explore.py``).
 """
 
 from __future__ import annotations
