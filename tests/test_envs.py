@@ -61,6 +61,15 @@ def test_reset_with_the_same_seed_replays(make_env):
     assert data_equivalence(first, rollout(env, 5, SWEEP[:5]), exact=True)
 
 
+def test_state_observations_skip_the_event_camera_and_nothing_else(make_env):
+    """"state" renders no frame; its observations equal those of an env that does sense."""
+    fast, sensing = make_env(obs_mode="state"), make_env(obs_mode="state", return_events=True)
+    a, b = rollout(fast, 3, SWEEP[:8]), rollout(sensing, 3, SWEEP[:8])
+    assert [step[0].tolist() for step in a] == [step[0].tolist() for step in b]
+    assert a[-1][4]["frames_rendered"] == 0 and a[-1][4]["n_events"] == 0
+    assert b[-1][4]["frames_rendered"] > 0 and b[-1][4]["n_events"] > 0
+
+
 def test_seeds_change_the_scene(make_env):
     env = make_env(obs_mode="state")
     a, _ = env.reset(seed=1)

@@ -21,6 +21,7 @@ from ebvs_gym.envs.features import FeatureLayout
 from ebvs_gym.envs.render import composite_view
 from ebvs_gym.envs.sensor import EventSensor
 from ebvs_gym.envs.task import SHAPE_CHOICES, Task, signed_alignment_rad
+from ebvs_gym.events import empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion
 from ebvs_gym.sim import SHAPES, Scene
 
@@ -87,6 +88,9 @@ class EBVSEnv(gym.Env, EzPickle):
         self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
         self.return_events = return_events
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period_s)}
+        # The event camera runs only where something reads it: "state" observations do not
+        # (an upper-bound agent trains ten times faster), a render or return_events do.
+        self.senses = obs_mode != "state" or render_mode is not None or return_events
 
         cfg = self.config
         self.scene = Scene(cfg.scene)
@@ -121,10 +125,11 @@ class EBVSEnv(gym.Env, EzPickle):
         self.task.np_random = self.np_random
         self.task.reset()
         self.scene.step(round(SETTLE_S / self.scene.model.opt.timestep))
-        self.sensor.reset(seed=int(self._sensor_rng.integers(2**63)))
         self.perception.reset()
-        self.perception.process(self.sensor.collect(), until_us=self._time_us())
-        self._last_events = self.sensor.collect()
+        if self.senses:
+            self.sensor.reset(seed=int(self._sensor_rng.integers(2**63)))
+            self.perception.process(self.sensor.collect(), until_us=self._time_us())
+        self._last_events = self.sensor.collect() if self.senses else empty_events()
         return self._observation(), self._info(0, {}, success=False, failure=None)
 
     def step(self, action: np.ndarray):
@@ -194,6 +199,9 @@ class EBVSEnv(gym.Env, EzPickle):
 
     def _simulate(self, twist: np.ndarray) -> np.ndarray:
         """Physics substeps of one control step, with frames rendered where they are needed."""
+        if not self.senses:
+            self.scene.step(self.config.substeps)
+            return self._last_events
         chunks, rest = self.sensor.plan(self.config.substeps, twist)
         for k in chunks:
             self.scene.step(k)
@@ -206,6 +214,8 @@ class EBVSEnv(gym.Env, EzPickle):
         return self._last_events
 
     def _perceive(self, events: np.ndarray, twist: np.ndarray) -> None:
+        if not self.senses:
+            return
         f, cx, cy = self.scene.intrinsics
         motion = ImageMotion.from_twist(
             twist, depth_m=self._depth_m(), focal_px=f, center_px=(cx, cy)

@@ -54,7 +54,9 @@ class EBVSPickEnv(EBVSEnv):
     - `"dict"` (default): `Dict(surfaces=..., features=...)`.
     - `"state"`: `Box(-inf, inf, (18,), float32)`, privileged ground truth (object position
       relative to the cups, alignment, size, shape) plus proprioception: for upper-bound
-      baselines only.
+      baselines only. Nothing reads the event camera then, so it is not simulated (about
+      ten times faster; `info["n_events"]` and `info["frames_rendered"]` stay 0) unless
+      `render_mode` or `return_events` asks for it.
 
     Nothing but `"state"` carries ground truth about the object.
 

@@ -11,11 +11,15 @@ Per event only a cheap update of the threshold-ordinal surface (TOS) and a look-
 * the event is a corner when the Harris score at its pixel, in a score map of the TOS, exceeds
   the threshold.
 
-The score map is OpenCV's cornerHarris of the TOS (as float in [0, 1]), recomputed from the
-TOS every ``refresh_period_us`` of event time (luvHarris recomputes it "as fast as possible" in
-another thread; a fixed event-time cadence keeps the results independent of the machine). A
-refresh covers only the bounding box of the pixels changed since the previous one, grown by the
-Harris support. Events within the Harris support of the border are never corners.
+Refresh cadence: the score map is OpenCV's cornerHarris of the TOS (as float in [0, 1]),
+recomputed every ``refresh_period_us`` of *event time* (default 10 ms), at the first event at
+or after each multiple of the period; events before it are looked up in the previous map.
+luvHarris recomputes it "as fast as possible" in another thread; a fixed event-time cadence
+keeps the results independent of the machine and of how the stream is chunked. A refresh costs
+the same whatever the event rate (a few hundred µs for the whole frame), so per event it is
+cheap at the sensor's bandwidth and dominant on slow streams. It covers only the bounding box of
+the pixels changed since the previous one, grown by the Harris support; events within that
+support of the border are never corners.
 
 Corner events are placed at their pixels. The Harris response of the TOS peaks about 2 px inside
 a vertex, so luvHarris's corners are less accurate than eHarris's localised ones; its centroid,
@@ -33,37 +37,47 @@ from ebvs_gym.perception.config import LuvHarrisConfig
 __all__ = ["LuvHarrisDetector"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, boundscheck=False)
 def _tos_kernel(
-    xs, ys, tos, score, threshold, half, floor, border, dirty, is_corner
+    xs, ys, padded, k, lanes, floor, score, threshold, border, dirty, is_corner
 ):  # pragma: no cover - compiled
-    """Update the TOS with events, look each up in the score map; dirty = [x0, y0, x1, y1]."""
-    height, width = tos.shape
+    """Update the TOS with events, look each up in the score map; dirty = [x0, y0, x1, y1].
+
+    ``padded`` holds the TOS with k // 2 pixels above, below and left of the frame and at least
+    ``lanes - k // 2`` right of it; frame pixel (x, y) is padded[y + k // 2, x + k // 2]. Pixels
+    outside the frame are 0 and stay 0 (below the floor: cleared; never above the centre), so
+    the window about any event needs no clipping. Each window row is updated over a fixed
+    ``lanes`` (8 or 16) columns, those past the window written back unchanged: with unsigned
+    indices (no wrap-around test) LLVM turns the row into a few SIMD byte operations.
+    """
+    half = k // 2
+    height, width = score.shape
+    stride = np.uint64(padded.shape[1])
+    flat = padded.reshape(-1)
+    k_u = np.uint64(k)
+    floor_u8 = np.uint8(floor)
+    centre_offset = np.uint64(half) * stride + np.uint64(half)
     for i in range(xs.size):
-        x = np.int64(xs[i])
-        y = np.int64(ys[i])
-        centre = np.int64(tos[y, x])
-        if centre < floor:
-            centre = 0
-        r0 = max(y - half, 0)
-        r1 = min(y + half, height - 1)
-        c0 = max(x - half, 0)
-        c1 = min(x + half, width - 1)
-        for r in range(r0, r1 + 1):
-            for c in range(c0, c1 + 1):
-                v = np.int64(tos[r, c])
-                if v < floor:
-                    v = 0
-                if v > centre:
-                    v -= 1
-                tos[r, c] = v
-        tos[y, x] = 255
-        dirty[0] = min(dirty[0], c0)
-        dirty[1] = min(dirty[1], r0)
-        dirty[2] = max(dirty[2], c1 + 1)
-        dirty[3] = max(dirty[3], r1 + 1)
-        inside = border <= x < width - border and border <= y < height - border
-        is_corner[i] = inside and score[y, x] > threshold
+        x = np.intp(xs[i])
+        y = np.intp(ys[i])
+        corner = np.uint64(y) * stride + np.uint64(x)  # the window's top-left pixel
+        centre = flat[corner + centre_offset]
+        if centre < floor_u8:
+            centre = np.uint8(0)
+        for r in range(k):
+            row = corner + np.uint64(r) * stride
+            for j in range(lanes):
+                v = flat[row + j]
+                w = v if v >= floor_u8 else np.uint8(0)
+                w = w - np.uint8(1) if w > centre else w
+                flat[row + j] = w if j < k_u else v
+        flat[corner + centre_offset] = 255
+        dirty[0] = min(dirty[0], max(x - half, 0))
+        dirty[1] = min(dirty[1], max(y - half, 0))
+        dirty[2] = max(dirty[2], min(x + half + 1, width))
+        dirty[3] = max(dirty[3], min(y + half + 1, height))
+        inside = (border <= x) & (x < width - border) & (border <= y) & (y < height - border)
+        is_corner[i] = inside & (score[y, x] > threshold)
 
 
 class LuvHarrisDetector:
@@ -79,15 +93,24 @@ class LuvHarrisDetector:
         self.width, self.height = width, height
         # The score of a pixel depends on the TOS within this many pixels of it.
         self.support = config.block_size // 2 + config.aperture_size // 2
+        self._half = config.tos_kernel_size // 2
+        self._lanes = np.uint64(8 if config.tos_kernel_size <= 8 else 16)
         self.reset()
 
     def reset(self) -> None:
         """Forget all events."""
-        self.tos = np.zeros((self.height, self.width), dtype=np.uint8)
+        h = self._half
+        self._padded = np.zeros((self.height + 2 * h, self.width + int(self._lanes)), np.uint8)
         self.score = np.zeros((self.height, self.width), dtype=np.float32)
         self._dirty = np.array([self.width, self.height, 0, 0], dtype=np.int64)
         self._next_refresh_us: int | None = None
         self.n_refreshes = 0
+
+    @property
+    def tos(self) -> np.ndarray:
+        """(H, W) uint8 view of the threshold-ordinal surface."""
+        h = self._half
+        return self._padded[h : h + self.height, h : h + self.width]
 
     def detect(self, events: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Which of the (validated, time-sorted) events are corners; updates the state.
@@ -99,32 +122,36 @@ class LuvHarrisDetector:
         if events.size == 0:
             return out, np.empty((0, 2))
         period = self.config.refresh_period_us
-        ts = events["t"]
+        # Contiguous: searchsorted would copy a strided field on every call.
+        ts = np.ascontiguousarray(events["t"])
+        xs, ys = events["x"], events["y"]
         if self._next_refresh_us is None:
             self._next_refresh_us = (int(ts[0]) // period + 1) * period
         start = 0
-        while start < events.size:
+        while True:
             # Events before the next refresh time are looked up in the current score map.
             stop = int(np.searchsorted(ts, self._next_refresh_us, side="left"))
             if stop > start:
-                self._update(events[start:stop], out[start:stop])
-                start = stop
-            if start < events.size:
-                self._refresh()
-                late = int(ts[start])
-                self._next_refresh_us += ((late - self._next_refresh_us) // period + 1) * period
-        return out, np.stack([events["x"][out], events["y"][out]], axis=1).astype(np.float64)
+                self._update(xs[start:stop], ys[start:stop], out[start:stop])
+            if stop == events.size:
+                break
+            self._refresh()
+            late = int(ts[stop])
+            self._next_refresh_us += ((late - self._next_refresh_us) // period + 1) * period
+            start = stop
+        return out, np.stack([xs[out], ys[out]], axis=1).astype(np.float64)
 
-    def _update(self, events: np.ndarray, out: np.ndarray) -> None:
+    def _update(self, xs: np.ndarray, ys: np.ndarray, out: np.ndarray) -> None:
         cfg = self.config
         _tos_kernel(
-            events["x"],
-            events["y"],
-            self.tos,
+            xs,
+            ys,
+            self._padded,
+            cfg.tos_kernel_size,
+            self._lanes,
+            255 - cfg.tos_kernel_size * cfg.tos_depth,
             self.score,
             cfg.threshold,
-            cfg.tos_kernel_size // 2,
-            255 - cfg.tos_kernel_size * cfg.tos_depth,
             self.support,
             self._dirty,
             out,
