@@ -4,11 +4,17 @@ Run on one core::
 
     LP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 taskset -c 0 python bench/bench_perception.py
 
-Prints medians of several repeats: eHarris and luvHarris alone (events per second), the whole
-pipeline (filter, detector, heat-map, tracking, SAVE) on a realistic stream in env-step chunks
-(20 ms), ``surfaces()``, and the accuracy of both detectors on the same streams. Times are CPU
-time of this process (``time.process_time``): on a shared machine wall time also counts other
-processes' turns on the core.
+Prints medians of several repeats: eHarris and luvHarris alone (events per second), luvHarris at
+the sensor's bandwidth, the whole pipeline (filter, detector, heat-map, tracking, SAVE) on a
+realistic stream in env-step chunks (20 ms), ``surfaces()``, and the accuracy of both detectors
+on the same streams. Times are CPU time of this process (``time.process_time``): on a shared
+machine wall time also counts other processes' turns on the core.
+
+luvHarris refreshes its score map every ``refresh_period_us`` of event time (10 ms), whatever
+the event rate: on the ~0.1-0.3 M events/s streams here a refresh is paid per few thousand
+events, at the DAVIS240C's 12 M events/s per 120 k. The bandwidth figure replays the realistic
+stream (noise included, unfiltered) with its timestamps compressed to 12 M events per second of
+event time, so each event carries the refresh cost it would carry at that rate.
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ from ebvs_gym.perception.eharris import EHarrisDetector  # noqa: E402
 from ebvs_gym.perception.luvharris import LuvHarrisDetector  # noqa: E402
 
 CHUNK_US = 20_000  # one env step
+SENSOR_RATE_EV_PER_S = 12e6  # the DAVIS240C's bandwidth (issue 3)
 
 
 def realistic_stream(seed: int = 0, duration_s: float = 2.0) -> np.ndarray:
@@ -58,6 +65,16 @@ def realistic_stream(seed: int = 0, duration_s: float = 2.0) -> np.ndarray:
                      t_range_us=(0, int(duration_s * 1e6)))
 
 
+def at_rate(events: np.ndarray, rate_ev_per_s: float) -> np.ndarray:
+    """A copy of the events with time scaled about the first so that they arrive at
+    ``rate_ev_per_s`` per second of event time; order and pixels are kept."""
+    out = events.copy()
+    t0, span_us = out["t"][0], out["t"][-1] - out["t"][0]
+    new_span_us = events.size / rate_ev_per_s * 1e6
+    out["t"] = t0 + ((out["t"] - t0) * (new_span_us / span_us)).astype(np.int64)
+    return out
+
+
 def median_time(fn, repeats: int) -> float:
     """Median CPU seconds of ``fn`` over ``repeats`` runs, after one warm-up run."""
     fn()  # compile and warm the caches
@@ -71,6 +88,7 @@ def median_time(fn, repeats: int) -> float:
 
 def bench_detectors(events: np.ndarray, repeats: int) -> None:
     detectors = PerceptionConfig().detector
+    period_us = detectors.luvharris.refresh_period_us
     span_s = (events["t"][-1] - events["t"][0]) * 1e-6
     cases = (
         ("eharris", EHarrisDetector(detectors.eharris, 240, 180)),
@@ -86,15 +104,34 @@ def bench_detectors(events: np.ndarray, repeats: int) -> None:
             det.detect(events)
 
         t = median_time(run, repeats)
+        refreshes = (f", {det.n_refreshes} score-map refreshes"
+                     if isinstance(det, LuvHarrisDetector) else "")
         print(f"{name:25s} alone: {events.size / t / 1e6:6.2f} M events/s "
-              f"({events.size} events over {span_s:.1f} s, median of {repeats})")
+              f"({events.size} events over {span_s:.1f} s{refreshes}, median of {repeats})")
     det = LuvHarrisDetector(detectors.luvharris, 240, 180)
     det.detect(events)
     refresh = median_time(det.refresh_all, repeats * 20)
     print(f"luvharris score-map refresh (full frame): {refresh * 1e6:.0f} us, every "
-          f"{detectors.luvharris.refresh_period_us / 1000:.0f} ms of event time: "
-          f"{refresh * 1e6 / detectors.luvharris.refresh_period_us * 100:.1f} % of a core in "
-          "real time")
+          f"{period_us / 1000:.0f} ms of event time: {refresh * 1e6 / period_us * 100:.1f} % of "
+          f"a core in real time, {refresh * 1e9 / (SENSOR_RATE_EV_PER_S * period_us * 1e-6):.1f} "
+          "ns per event at 12 M events/s")
+
+
+def bench_sensor_bandwidth(events: np.ndarray, repeats: int) -> None:
+    """luvHarris on ``events`` replayed at the sensor's bandwidth, refreshes included."""
+    fast = at_rate(events, SENSOR_RATE_EV_PER_S)
+    det = LuvHarrisDetector(PerceptionConfig().detector.luvharris, 240, 180)
+
+    def run():
+        det.reset()
+        det.detect(fast)
+
+    t = median_time(run, repeats * 4)
+    span_ms = (fast["t"][-1] - fast["t"][0]) * 1e-3
+    print(f"luvharris at 12 M events/s of event time: {fast.size / t / 1e6:6.2f} M events/s "
+          f"(realistic stream incl. noise, unfiltered, time compressed: {fast.size} events over "
+          f"{span_ms:.1f} ms, {det.n_refreshes} score-map refreshes, one every "
+          f"{det.config.refresh_period_us / 1000:.0f} ms of event time; median of {repeats * 4})")
 
 
 def bench_pipeline(events: np.ndarray, repeats: int) -> None:
@@ -172,6 +209,7 @@ def main() -> None:
         2.0,
     )
     bench_detectors(clean, args.repeats)
+    bench_sensor_bandwidth(noisy, args.repeats)
     bench_pipeline(noisy, args.repeats)
     if not args.no_accuracy:
         accuracy()

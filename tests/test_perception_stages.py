@@ -1,5 +1,6 @@
 """Each perception stage alone, on hand-made inputs with known answers."""
 
+import cv2
 import numpy as np
 import pytest
 
@@ -175,27 +176,73 @@ def test_eharris_skips_the_border_and_unfilled_patches():
         assert not is_corner[: len(ell) - 1].any()  # unfilled patches are never scored
 
 
-def test_luvharris_tos_update_rule():
-    """The TOS against a direct transcription of luvHarris's update, on random events."""
-    cfg = LuvHarrisConfig(tos_kernel_size=5, tos_depth=2)
-    det = LuvHarrisDetector(cfg, W, H)
-    rng = np.random.default_rng(3)
-    n = 3000
-    ev = np.zeros(n, dtype=EVENT_DTYPE)
-    ev["t"] = np.arange(n)
-    ev["x"] = rng.integers(0, 12, n)
-    ev["y"] = rng.integers(0, 10, n)
-    det.detect(ev)
-    ref = np.zeros((H, W), dtype=np.int64)
-    floor = 255 - 5 * 2
+def _luvharris_reference(ev, size, depth, width=W, height=H):
+    """A direct transcription of luvHarris's TOS update; yields the TOS before each event."""
+    ref = np.zeros((height, width), dtype=np.int64)
+    half, floor = size // 2, 255 - size * depth
     for x, y in zip(ev["x"].astype(int), ev["y"].astype(int), strict=True):
+        yield ref
         centre = ref[y, x] if ref[y, x] >= floor else 0
-        win = ref[max(y - 2, 0) : y + 3, max(x - 2, 0) : x + 3]
+        win = ref[max(y - half, 0) : y + half + 1, max(x - half, 0) : x + half + 1]
         win[win < floor] = 0
         win[win > centre] -= 1
         ref[y, x] = 255
+    yield ref
+
+
+def _events_near_the_borders(rng, n):
+    """Time-ordered events in 12 x 10 px patches at the four corners of the sensor."""
+    ev = np.zeros(n, dtype=EVENT_DTYPE)
+    ev["t"] = np.arange(n)
+    ev["x"] = np.where(rng.random(n) < 0.5, rng.integers(0, 12, n), rng.integers(W - 12, W, n))
+    ev["y"] = np.where(rng.random(n) < 0.5, rng.integers(0, 10, n), rng.integers(H - 10, H, n))
+    return ev
+
+
+@pytest.mark.parametrize(("size", "depth"), [(5, 2), (7, 2), (9, 3), (15, 16)])
+def test_luvharris_tos_update_rule(size, depth):
+    """The TOS against a direct transcription of luvHarris's update, on random events at the
+    sensor's borders (windows clipped on every side), for both row widths of the kernel."""
+    det = LuvHarrisDetector(LuvHarrisConfig(tos_kernel_size=size, tos_depth=depth), W, H)
+    ev = _events_near_the_borders(np.random.default_rng(3), 3000)
+    det.detect(ev)
+    *_, ref = _luvharris_reference(ev, size, depth)
     np.testing.assert_array_equal(det.tos, ref)
     assert len(np.unique(ref[ref > 0])) > 5  # ranks were exercised, not just 255s
+
+
+def test_luvharris_looks_events_up_in_the_map_of_the_last_refresh():
+    """Each event is a corner when cornerHarris of the TOS as of the last refresh instant (every
+    period of event time, skipping empty periods) exceeds the threshold at its pixel, away from
+    the border."""
+    cfg = LuvHarrisConfig(tos_kernel_size=5, threshold=0.3, refresh_period_us=1_000)
+    det = LuvHarrisDetector(cfg, W, H)
+    rng = np.random.default_rng(4)
+    n = 2000
+    ev = np.zeros(n, dtype=EVENT_DTYPE)
+    # 0-4 ms, nothing in 4-8.5 ms, 8.5-12.5 ms.
+    ev["t"] = np.concatenate(
+        [np.sort(rng.integers(0, 4_000, n // 2)), np.sort(rng.integers(8_500, 12_500, n // 2))]
+    )
+    ev["x"] = rng.integers(0, 24, n)  # up to the left and top borders
+    ev["y"] = rng.integers(0, 20, n)
+    is_corner, positions = det.detect(ev)
+    score, expected, n_refreshes = np.zeros((H, W), np.float32), np.zeros(n, bool), 0
+    next_us = (int(ev["t"][0]) // 1_000 + 1) * 1_000
+    m = det.support
+    for i, tos in enumerate(_luvharris_reference(ev, 5, cfg.tos_depth)):
+        if i == n:
+            break
+        t, x, y = int(ev["t"][i]), int(ev["x"][i]), int(ev["y"][i])
+        if t >= next_us:
+            score = cv2.cornerHarris(tos.astype(np.uint8), 5, 5, 0.04)
+            next_us += ((t - next_us) // 1_000 + 1) * 1_000
+            n_refreshes += 1
+        expected[i] = m <= x < W - m and m <= y < H - m and score[y, x] > cfg.threshold
+    assert n_refreshes == det.n_refreshes == 8  # at 1, 2, 3 ms; 8.5 ms (after the gap); 9-12 ms
+    assert 0.05 < expected.mean() < 0.95
+    np.testing.assert_array_equal(is_corner, expected)
+    np.testing.assert_array_equal(positions, np.stack([ev["x"], ev["y"]], 1)[expected])
 
 
 # -- heat-map -----------------------------------------------------------------------------------

@@ -39,20 +39,22 @@ __all__ = ["LuvHarrisDetector"]
 
 @njit(cache=True, nogil=True, boundscheck=False)
 def _tos_kernel(
-    xs, ys, padded, k, lanes, floor, score, threshold, border, dirty, is_corner
+    xs, ys, padded, k, floor, score, threshold, border, dirty, is_corner
 ):  # pragma: no cover - compiled
     """Update the TOS with events, look each up in the score map; dirty = [x0, y0, x1, y1].
 
-    ``padded`` holds the TOS with k // 2 pixels above, below and left of the frame and at least
-    ``lanes - k // 2`` right of it; frame pixel (x, y) is padded[y + k // 2, x + k // 2]. Pixels
-    outside the frame are 0 and stay 0 (below the floor: cleared; never above the centre), so
-    the window about any event needs no clipping. Each window row is updated over a fixed
-    ``lanes`` (8 or 16) columns, those past the window written back unchanged: with unsigned
-    indices (no wrap-around test) LLVM turns the row into a few SIMD byte operations.
+    ``padded`` holds the TOS with k // 2 pixels above, below and left of the frame and
+    ``lanes - k // 2`` right of it (``lanes``: its width less the frame's, at least k); frame
+    pixel (x, y) is padded[y + k // 2, x + k // 2]. Pixels outside the frame are 0 and stay 0
+    (below the floor: cleared; never above the centre), so the window about any event needs no
+    clipping. Each window row is updated over ``lanes`` columns, those past the window written
+    back unchanged: with unsigned indices (no wrap-around test) LLVM turns a row into a few
+    SIMD byte operations.
     """
     half = k // 2
     height, width = score.shape
     stride = np.uint64(padded.shape[1])
+    lanes = stride - np.uint64(width)  # unsigned, as the indices it adds to
     flat = padded.reshape(-1)
     k_u = np.uint64(k)
     floor_u8 = np.uint8(floor)
@@ -60,18 +62,18 @@ def _tos_kernel(
     for i in range(xs.size):
         x = np.intp(xs[i])
         y = np.intp(ys[i])
-        corner = np.uint64(y) * stride + np.uint64(x)  # the window's top-left pixel
-        centre = flat[corner + centre_offset]
+        top_left = np.uint64(y) * stride + np.uint64(x)  # of the window
+        centre = flat[top_left + centre_offset]
         if centre < floor_u8:
             centre = np.uint8(0)
         for r in range(k):
-            row = corner + np.uint64(r) * stride
+            row = top_left + np.uint64(r) * stride
             for j in range(lanes):
                 v = flat[row + j]
                 w = v if v >= floor_u8 else np.uint8(0)
                 w = w - np.uint8(1) if w > centre else w
                 flat[row + j] = w if j < k_u else v
-        flat[corner + centre_offset] = 255
+        flat[top_left + centre_offset] = 255
         dirty[0] = min(dirty[0], max(x - half, 0))
         dirty[1] = min(dirty[1], max(y - half, 0))
         dirty[2] = max(dirty[2], min(x + half + 1, width))
@@ -94,13 +96,14 @@ class LuvHarrisDetector:
         # The score of a pixel depends on the TOS within this many pixels of it.
         self.support = config.block_size // 2 + config.aperture_size // 2
         self._half = config.tos_kernel_size // 2
-        self._lanes = np.uint64(8 if config.tos_kernel_size <= 8 else 16)
+        # Columns the kernel updates per window row: one 8- or 16-byte SIMD operation.
+        self._lanes = 8 if config.tos_kernel_size <= 8 else 16
         self.reset()
 
     def reset(self) -> None:
         """Forget all events."""
         h = self._half
-        self._padded = np.zeros((self.height + 2 * h, self.width + int(self._lanes)), np.uint8)
+        self._padded = np.zeros((self.height + 2 * h, self.width + self._lanes), np.uint8)
         self.score = np.zeros((self.height, self.width), dtype=np.float32)
         self._dirty = np.array([self.width, self.height, 0, 0], dtype=np.int64)
         self._next_refresh_us: int | None = None
@@ -148,7 +151,6 @@ class LuvHarrisDetector:
             ys,
             self._padded,
             cfg.tos_kernel_size,
-            self._lanes,
             255 - cfg.tos_kernel_size * cfg.tos_depth,
             self.score,
             cfg.threshold,
