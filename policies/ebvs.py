@@ -213,28 +213,32 @@ class EBVSPolicy:
         world_velocity = world_velocity / max(np.linalg.norm(world_velocity), 1e-9) * speed
         return geo.camera_twist_from_world(world_velocity, obs)
 
-    def _error_px(self, obs: dict) -> tuple[np.ndarray, np.ndarray]:
-        """The object's centre as configured (``grasp_centre``) and p_cc, both in pixels."""
+    def _error_px(self, obs: dict) -> tuple[np.ndarray, np.ndarray, bool]:
+        """The object's centre as configured (``grasp_centre``), p_cc (px), and whether the
+        corners seen describe the whole object (at least ``min_corners`` of them, and with the
+        circumcentre a circle through them)."""
         geo, cfg = self.geometry, self.config
         centre = geo.pixels(np.array([obs["centroid_x"], obs["centroid_y"]]))
+        corners = geo.pixels(obs["corners"][obs["corner_mask"]])
+        whole = len(corners) >= cfg.min_corners
         if cfg.grasp_centre == "circumcentre":
-            corners = geo.pixels(obs["corners"][obs["corner_mask"]])
             fitted = circumcentre(corners, cfg.circle_residual_px)
             centre = centre if fitted is None else fitted
+            whole = whole and fitted is not None
         desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]))
-        return centre, desired
+        return centre, desired, whole
 
     def _reach(self, st: _EpisodeState, obs: dict) -> np.ndarray:
         geo, cfg = self.geometry, self.config
         if obs["centroid_valid"] < 0.5:
             return np.zeros(6)
-        centroid, desired = self._error_px(obs)
-        # Fewer corners than a polygon has: part of the object is out of view and the mean of
-        # the corners seen is not its centroid. Bring them to the image centre first, where
-        # the whole object fits (p_cc sits off-centre and would keep the rest cut off); give
-        # up waiting after a while, as a still camera sees nothing new.
-        seen = int(obs["corner_mask"].sum())
-        if seen < cfg.min_corners and st.partial_s < cfg.partial_view_patience_s:
+        centroid, desired, whole = self._error_px(obs)
+        # Fewer corners than a polygon has, or corners no circle passes through: part of the
+        # object is out of view or a corner is false, and their centre is not the object's.
+        # Bring them to the image centre first, where the whole object fits (p_cc sits
+        # off-centre and would keep the rest cut off) and perception re-checks its corners;
+        # give up waiting after a while, as a still camera sees nothing new.
+        if not whole and st.partial_s < cfg.partial_view_patience_s:
             target = geo.center_px
             if np.linalg.norm(centroid - target) < cfg.centred_px:
                 st.partial_s += cfg.control_period_s
@@ -274,7 +278,7 @@ class EBVSPolicy:
     def _rotation_to_grasp(self, obs: dict) -> float:
         """Camera rotation θ about its z that brings the cup axis onto a far corner (mod π)."""
         geo, cfg = self.geometry, self.config
-        centroid, _ = self._error_px(obs)
+        centroid, _, _ = self._error_px(obs)
         corners = geo.pixels(obs["corners"][obs["corner_mask"]])
         if len(corners) == 0:
             return 0.0

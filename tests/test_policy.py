@@ -214,3 +214,19 @@ def test_reach_servos_the_circumcentre_of_the_corners_onto_the_desired_point(pol
     for _ in range(5):
         act(policy, seen(mean, contiguity=4, corners=corners))
     assert policy.phase() == Phase.ALIGN  # centred on the circumcentre for five steps
+
+
+def test_corners_no_circle_passes_through_are_centred_before_servoing(policy):
+    """Three nearly collinear corners (one false, on an edge): not the whole object yet."""
+    desired = (120 + 243 * 0.06 / 0.35, 90.0)
+    corners = [(100.0, 90.0), (120.0, 90.6), (140.0, 90.0)]
+    mean = tuple(np.mean(corners, axis=0))
+    act(policy, seen(mean, contiguity=3, desired_px=desired, corners=corners))
+    action = act(policy, seen(mean, contiguity=3, desired_px=desired, corners=corners))
+    # Toward the image centre, a pixel away, not toward p_cc, 40 px to the right.
+    assert abs(action[0]) < 0.1 and policy.phase() == Phase.REACH
+    policy.reset()
+    fitted = [(120 + 30 * np.cos(a), 90 + 30 * np.sin(a)) for a in (0.3, 2.4, 4.5)]
+    act(policy, seen((120.0, 90.0), contiguity=3, desired_px=desired, corners=fitted))
+    action = act(policy, seen((120.0, 90.0), contiguity=3, desired_px=desired, corners=fitted))
+    assert action[0] < -0.5  # a circle fits: toward p_cc
