@@ -44,10 +44,9 @@ class EBVSPolicyConfig(Config):
     control_period_s: float = field(default=0.02, metadata=bounds(0.001, 1.0))
     # Explore: the paper drives toward random virtual targets p_vr (impl at 0.03 m/s); we sweep
     # the region in lanes as wide as the view (policies.exploration), faster, so an object
-    # anywhere is found within 15 s, slowing on corner evidence.
+    # anywhere is found within 15 s, slowing once the heat-map shows a peak.
     explore_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
-    evidence_age_s: float = field(default=0.1, metadata=bounds(0.0, 10.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contiguity_threshold: int = field(default=3, metadata=bounds(1, 100))  # C_th, paper
     # Reach: V = -λ L⁺ e (paper), saturated; centred within 1.5 px (impl: 3 px, which is
@@ -65,7 +64,10 @@ class EBVSPolicyConfig(Config):
     # their mean 20 px off). Falls back to the mean when no circle fits within the residual.
     grasp_centre: str = field(default="circumcentre", metadata=choices("circumcentre", "mean"))
     circle_residual_px: float = field(default=3.0, metadata=bounds(0.0, 100.0))
-    partial_view_patience_s: float = field(default=1.0, metadata=bounds(0.0, 60.0))
+    # How long, once per episode, to wait for the whole object (see _reach) before servoing
+    # whatever centre the corners give: long enough to bring a cut-off view to the centre,
+    # short enough that a noisy sensor's spurious corners cost little of the episode.
+    partial_view_patience_s: float = field(default=2.0, metadata=bounds(0.0, 60.0))
     # Align: rotate about the cups' axis at constant ω until within tolerance (paper).
     align_speed_rad_s: float = field(default=0.4, metadata=bounds(0.01, 3.0))
     align_tolerance_deg: float = field(default=1.0, metadata=bounds(0.01, 45.0))
@@ -86,7 +88,7 @@ class _EpisodeState:
     waypoints: list[np.ndarray] = field(default_factory=list)  # of the explore sweep (m, world)
     lost_s: float = 0.0
     centred_steps: int = 0
-    partial_s: float = 0.0  # time spent centred on a partial view (fewer than min_corners)
+    partial_s: float = 0.0  # time spent waiting for the whole object in view
     aligned: bool = False
     yaw_goal: float | None = None  # camera yaw to reach in ALIGN (world, rad)
 
@@ -207,8 +209,10 @@ class EBVSPolicy:
         if not st.waypoints:  # a new sweep, from where the camera is
             view = geo.view_half_extent_m(geo.object_depth_m(obs))
             st.waypoints = self._sweep.waypoints(position, geo.camera_yaw(obs), view)
-        age_s = 0.5 * np.arctanh(np.clip((obs["corner_age"] + 1.0) / 2.0, 0.0, 1.0 - 1e-9))
-        speed = cfg.explore_slow_speed_m_s if age_s < cfg.evidence_age_s else cfg.explore_speed_m_s
+        # Evidence is a heat-map peak, not any corner event: a noisy sensor's stray corner
+        # events would keep the sweep at the slow speed while nothing is in view.
+        evidence = obs["centroid_valid"] > 0.5
+        speed = cfg.explore_slow_speed_m_s if evidence else cfg.explore_speed_m_s
         world_velocity = saturate(st.waypoints[0] - position, 1.0)
         world_velocity = world_velocity / max(np.linalg.norm(world_velocity), 1e-9) * speed
         return geo.camera_twist_from_world(world_velocity, obs)
@@ -237,11 +241,11 @@ class EBVSPolicy:
         # object is out of view or a corner is false, and their centre is not the object's.
         # Bring them to the image centre first, where the whole object fits (p_cc sits
         # off-centre and would keep the rest cut off) and perception re-checks its corners;
-        # give up waiting after a while, as a still camera sees nothing new.
+        # give up waiting after a while: a still camera sees nothing new, and a noisy sensor's
+        # spurious corners may never let a circle fit.
         if not whole and st.partial_s < cfg.partial_view_patience_s:
             target = geo.center_px
-            if np.linalg.norm(centroid - target) < cfg.centred_px:
-                st.partial_s += cfg.control_period_s
+            st.partial_s += cfg.control_period_s
         else:
             target = desired
         depth = geo.object_depth_m(obs)

@@ -74,6 +74,8 @@ def test_explores_until_contiguity_reaches_threshold(policy):
     assert np.all(target >= low) and np.all(target <= high)
     fast = act(policy, features())
     assert np.linalg.norm(fast[:2] * 0.15) == pytest.approx(0.15, rel=1e-3)
+    stray = act(policy, features(corner_age=-1.0))  # a fresh corner event, no heat-map peak
+    assert np.linalg.norm(stray[:2] * 0.15) == pytest.approx(0.15, rel=1e-3)
     slow = act(policy, seen((60, 50), contiguity=2))  # corner evidence: slow down, keep exploring
     assert policy.phase() == Phase.EXPLORE
     assert np.linalg.norm(slow[:2] * 0.15) == pytest.approx(0.04, rel=1e-3)
@@ -137,9 +139,12 @@ def test_a_partial_view_is_centred_before_servoing_to_the_desired_point(policy):
     # same way the error points, with the ratio of the error to the centre, not to p_cc.
     assert action[1] / action[0] == pytest.approx((130 - 89.5) / (150 - 119.5), rel=1e-2)
     centre = (119.5, 89.5)
-    for _ in range(int(1.0 / 0.02) + 1):  # patience runs out while centred on a partial view
-        act(policy, seen(centre, contiguity=3, desired_px=desired, corners=[centre]))
-    action = act(policy, seen(centre, contiguity=3, desired_px=desired, corners=[centre]))
+    steps = round(EBVSPolicyConfig().partial_view_patience_s / 0.02)
+    for _ in range(steps // 2):  # still waiting, centred: it holds still
+        action = act(policy, seen(centre, contiguity=3, desired_px=desired, corners=[centre]))
+    assert np.abs(action[:2]).max() < 0.05
+    for _ in range(steps // 2 + 1):  # patience runs out
+        action = act(policy, seen(centre, contiguity=3, desired_px=desired, corners=[centre]))
     assert action[0] < 0  # now toward p_cc, right of the centre: the camera moves left
     assert policy.phase() == Phase.REACH
 
