@@ -14,7 +14,7 @@ from ebvs_gym.perception import (
 )
 from ebvs_gym.perception.eharris import EHarrisDetector, binary_patch_score
 from ebvs_gym.perception.filters import NoiseFilter
-from ebvs_gym.perception.heatmap import CornerHeatMap
+from ebvs_gym.perception.heatmap import CornerHeatMap, _least_reaching, _window_maxima
 from ebvs_gym.perception.luvharris import LuvHarrisDetector
 from ebvs_gym.perception.sae import SurfaceOfActiveEvents
 from ebvs_gym.perception.save import (
@@ -69,6 +69,56 @@ def test_filter_masks_configured_and_fast_pixels():
     assert not f.apply(events([(3_000_000, 5, 5, 1), (3_000_001, 5, 5, 1)])).any()
     with pytest.raises(ValueError, match="outside"):
         NoiseFilter(FilterConfig(hot_pixels=((W, 0),)), W, H)
+
+
+def test_filter_hot_pixel_is_released_once_a_quiet_window_has_passed():
+    cfg = FilterConfig(hot_pixel_rate_hz=50.0, hot_pixel_window_us=1_000_000, min_support=1)
+    f = NoiseFilter(cfg, W, H)
+    # One call: 100 events in window 0 (hot from the 51st), 10 in window 1 (the previous
+    # window was hot), 10 in window 3 (the previous window was quiet). A pixel supports itself
+    # from its second event on (the masked ones do not count).
+    t = np.concatenate(
+        [np.arange(100) * 5_000, 1_000_000 + np.arange(10) * 5_000, 3_200_000 + np.arange(10)]
+    )
+    keep = f.apply(events([(ti, 20, 20, 1) for ti in t]))
+    i = np.arange(120)
+    np.testing.assert_array_equal(keep, ((i >= 1) & (i < 50)) | (i >= 111))
+    assert not f.hot_mask[20, 20]
+
+
+def _edge_hot_pixel_and_noise(t0, seed):
+    """An edge (three events a pixel), two pixels at 1 kHz for 0.2 s and shot noise, from t0."""
+    rng = np.random.default_rng(seed)
+    edge = [(t0 + 300 * i + 50 * k, 10 + i, 10, 1) for i in range(20) for k in range(3)]
+    hot = [(t0 + 500 * i, 30 + i % 2, 30, 0) for i in range(400)]
+    noise = [
+        (t0 + int(rng.integers(0, 200_000)), *rng.integers(0, (W, H)), rng.integers(0, 2))
+        for _ in range(300)
+    ]
+    return np.sort(events(edge + hot + noise), order="t", kind="stable")
+
+
+@pytest.mark.parametrize("epoch_us", [0, 1_700_000_000_000_000])
+def test_filter_state_is_exact_across_long_gaps_and_its_rebases(epoch_us):
+    """Its int32 state counts time from a base moved along: after gaps of 20 and 40 minutes
+    (one batch spanning 2^31 us) each burst is filtered as by a fresh filter; across a move of
+    the base, as in one call."""
+    cfg = FilterConfig(hot_pixel_rate_hz=50.0, hot_pixel_window_us=1_000_000, min_support=2)
+    starts = [epoch_us, epoch_us + 1_200_000_000, epoch_us + 3_600_000_000]
+    bursts = [_edge_hot_pixel_and_noise(t0, i) for i, t0 in enumerate(starts)]
+    fresh = np.concatenate([NoiseFilter(cfg, W, H).apply(b) for b in bursts])
+    assert 0.1 < fresh.mean() < 0.5
+    np.testing.assert_array_equal(NoiseFilter(cfg, W, H).apply(np.concatenate(bursts)), fresh)
+    # A stream crossing the time where the base must move, in one call and in two.
+    stream = _edge_hot_pixel_and_noise(epoch_us + 2**30 - 3_000, 7)  # the edge across 2^30
+    cut = int(np.searchsorted(stream["t"], epoch_us + 2**30 + 1))
+    one = NoiseFilter(cfg, W, H).apply(stream)
+    two = NoiseFilter(cfg, W, H)
+    two.apply(events([(epoch_us, 0, 0, 1)]))  # the base at epoch_us
+    np.testing.assert_array_equal(
+        np.concatenate([two.apply(stream[:cut]), two.apply(stream[cut:])]), one
+    )
+    assert 0 < cut < stream.size and one[cut:].any() and one[:cut].any()
 
 
 def test_filter_off_passes_everything():
@@ -278,6 +328,56 @@ def test_heatmap_lazy_decay_and_cap_match_the_direct_update():
             ref *= 2.8 / ref.max()
     assert ref.max() == pytest.approx(2.8)  # the cap was reached
     np.testing.assert_allclose(hm.image(int(ts[-1])), ref, rtol=1e-4, atol=1e-6)
+
+
+def test_heatmap_splat_is_clipped_at_the_border():
+    hm = CornerHeatMap(HeatMapConfig(), W, H)
+    corners = [(0, 0), (W - 1, H - 1), (W - 1, 0)]
+    hm.add([float(x) for x, _ in corners], [float(y) for _, y in corners], [0, 0, 0])
+    yy, xx = np.mgrid[0:H, 0:W]
+    ref = np.zeros((H, W))
+    for x, y in corners:  # the windows do not overlap
+        inside = (np.abs(xx - x) <= 15) & (np.abs(yy - y) <= 15)
+        ref += inside * 0.15 * np.exp(-0.5 * ((xx - x) ** 2 + (yy - y) ** 2) / 10.0)
+    img = hm.image(0)
+    np.testing.assert_allclose(img, ref, rtol=1e-6)
+    assert np.array_equal(img == 0, ref == 0)
+
+
+@pytest.mark.parametrize("window", [3, 4, 9, 10, 17])
+def test_heatmap_peak_test_is_opencv_dilation(window):
+    """The window test on the candidates gives exactly the pixels equal to their dilation."""
+    rng = np.random.default_rng(window)
+    h = (rng.integers(0, 12, (H, W)) / 4.0).astype(np.float32)  # many ties
+    dilated = cv2.dilate(h, np.ones((window, window), np.uint8))
+    expected = np.nonzero((h == dilated) & (h >= 2.0))
+    ys, xs = np.nonzero(h >= 2.0)  # raster order, as cv2.findNonZero
+    got_x, got_y = _window_maxima(
+        h, np.float32(1.0), xs.astype(np.int64), ys.astype(np.int64), window
+    )
+    assert expected[0].size > 20 and expected[0].size < ys.size // 2
+    np.testing.assert_array_equal(got_y, expected[0])
+    np.testing.assert_array_equal(got_x, expected[1])
+
+
+def test_heatmap_peak_threshold_in_the_stored_map_is_exact():
+    """The least stored value whose float32 product with the scale reaches the threshold."""
+    rng = np.random.default_rng(4)
+    for scale in np.concatenate([[1.0], 10.0 ** rng.uniform(-12, 0, 200)]).astype(np.float32):
+        for threshold in (np.float32(0.7), np.float32(rng.uniform(1e-3, 10))):
+            g = _least_reaching(threshold, scale)
+            assert g * scale >= threshold > np.nextafter(g, np.float32(0)) * scale
+
+
+def test_heatmap_renormalisation_leaves_no_subnormal_values():
+    """An old splat shrinks by < 1e-12 per renormalisation: its faint tail is set to 0, not left
+    to read as subnormal floats (390 pixels here without the flush)."""
+    hm = CornerHeatMap(HeatMapConfig(), W, H)
+    hm.add([50.0], [30.0], [0])
+    hm.add(np.full(1500, 10.0), np.full(1500, 10.0), np.arange(1, 1501))  # 2 renormalisations
+    img = hm.image(1500)
+    assert img[10, 10] == pytest.approx(2.8, rel=1e-6) and img[30, 50] > 1e-35  # kept
+    assert not np.any((img > 0) & (img < np.finfo(np.float32).tiny))
 
 
 def test_heatmap_peaks_threshold_plateaus_and_subpixel():

@@ -10,7 +10,12 @@ H(t) = G · s_ref · exp(-r (t - t_ref)), so a decay or a rescale changes two nu
 adds α / scale to ``G``. ``G`` only grows between renormalisations (which fold the scale back into
 ``G`` when it falls below 1e-12, and at every motion shift), so its running maximum is exact and
 the cap costs nothing per event. The scale of a time is computed from (s_ref, t_ref) afresh,
-never by accumulating factors, so the map does not depend on how often it is read.
+never by accumulating factors, so the map does not depend on how often it is read. Each
+renormalisation also sets to 0 the values of ``G`` at or below FLT_MIN / 1e-12 (1.2e-26 of the
+scale): at any scale down to the renormalisation bound they would make subnormal values of H,
+on which x86 arithmetic is about a hundred times slower (a few thousand of them made every
+full-frame read five times slower), and H is never read at that level (peaks are at or above
+the threshold, the uint8 image steps by a 91st of the cap).
 
 With an image-motion hint the map is moved along the flow (cv2.warpAffine) at the pipeline's
 fixed cadence; between two shifts a corner event is splatted where the flow puts it at the
@@ -37,13 +42,23 @@ __all__ = ["CornerHeatMap"]
 
 _SUBSTEPS = 8  # splat centres are quantised to 1/8 px (only off-integer with a motion hint)
 _RENORM_BELOW = 1e-12
+_FLUSH_TO_ZERO = float(np.finfo(np.float32).tiny) / _RENORM_BELOW  # see the module docstring
+_ROW_STEP = 32  # floats per step of the splat's compiled (SIMD) row loop
 
 
 def _kernel_table(sigma_sq: float, radius: int) -> np.ndarray:
-    """1-D Gaussian taps (substeps + 1, 2 radius + 1) for centre offsets -1/2 .. 1/2 px."""
+    """1-D Gaussian taps (substeps + 1, n) for centre offsets -1/2 .. 1/2 px.
+
+    Taps 0 .. 2 radius are the Gaussian's, then zeros up to n, a multiple of ``_ROW_STEP``. The
+    splat adds whole padded rows (adding 0 leaves a pixel unchanged): its compiled row loop runs
+    ``_ROW_STEP`` floats a step in SIMD and a remainder one float at a time, so the default 31
+    taps would all go the slow way (the splat is a third faster padded).
+    """
     offsets = (np.arange(_SUBSTEPS + 1) - _SUBSTEPS // 2) / _SUBSTEPS
     d = np.arange(-radius, radius + 1)[None, :] - offsets[:, None]
-    return np.exp(-0.5 * d * d / sigma_sq).astype(np.float32)
+    taps = np.exp(-0.5 * d * d / sigma_sq).astype(np.float32)
+    width = -(-taps.shape[1] // _ROW_STEP) * _ROW_STEP
+    return np.pad(taps, ((0, 0), (0, width - taps.shape[1])))
 
 
 @njit(cache=True, nogil=True, fastmath=True)
@@ -62,7 +77,10 @@ def _splat_kernel(
         t = ts[i]
         f = scale[0] * np.exp(-decay_per_us * (t - t_ref[0]))
         if f < _RENORM_BELOW:
-            g *= np.float32(f)
+            flat = g.reshape(-1)
+            for j in range(flat.size):
+                v = flat[j] * np.float32(f)
+                flat[j] = v if v > _FLUSH_TO_ZERO else np.float32(0.0)
             scale[1] *= f
             scale[0] = 1.0
             t_ref[0] = t
@@ -75,17 +93,21 @@ def _splat_kernel(
         r0 = max(cy - radius, 0)
         r1 = min(cy + radius, height - 1)
         c0 = max(cx - radius, 0)
-        c1 = min(cx + radius, width - 1)
-        kx = table[qx, c0 - cx + radius : c1 - cx + radius + 1]
+        c1 = min(cx + radius, width - 1)  # the window's last column
+        c2 = min(cx - radius + table.shape[1] - 1, width - 1)  # that of the padded taps
+        kx = table[qx, c0 - cx + radius : c2 - cx + radius + 1]
         best = np.int32(0)
         for r in range(r0, r1 + 1):
             wy = inc * table[qy, r - cy + radius]
-            row = g[r, c0 : c1 + 1]
+            row = g[r, c0 : c2 + 1]
             for c in range(row.size):
                 row[c] += wy * kx[c]
-            row_bits = bits[r, c0 : c1 + 1]
-            for c in range(row.size):
-                v = row_bits[c]
+            # The maximum over the window only: a pixel past it may exceed the running maximum
+            # by a rounding (renormalisations round G and the maximum apart). Masked, not cut
+            # short, so this loop too runs whole SIMD steps.
+            row_bits = bits[r, c0 : c2 + 1]
+            for c in range(row_bits.size):
+                v = row_bits[c] if c <= c1 - c0 else np.int32(0)
                 best = v if v > best else best
         one_bits[0] = best
         top = max(scale[1], np.float64(one[0]))
@@ -95,18 +117,55 @@ def _splat_kernel(
             t_ref[0] = t
 
 
-@njit(cache=True, nogil=True)
-def _refine_peaks(h, xs, ys, reach, subpixel):  # pragma: no cover - compiled
-    """Order candidate peaks by value, keep one per plateau, refine them to sub-pixel.
+@njit(cache=True, nogil=True, inline="always")
+def _is_window_max(g, scale, x, y, lo, hi):  # pragma: no cover - compiled
+    """No pixel of the window x-lo..x+hi, y-lo..y+hi (clipped to the frame) exceeds (x, y) in
+    H = G · scale (float32 products, as numpy's)."""
+    height, width = g.shape
+    v = g[y, x] * scale
+    for r in range(max(y - lo, 0), min(y + hi, height - 1) + 1):
+        for c in range(max(x - lo, 0), min(x + hi, width - 1) + 1):
+            if g[r, c] * scale > v:
+                return False
+    return True
 
-    Candidates closer than ``reach`` (Chebyshev) are ties within one dilation window: the
-    first in (value, raster) order stands for them. The refinement is the vertex of the parabola
-    through each peak and its two neighbours, per axis.
+
+@njit(cache=True, nogil=True)
+def _window_maxima(g, scale, xs, ys, window):  # pragma: no cover - compiled
+    """Keep the candidates (raster order) equal to their ``window`` x ``window`` dilation in
+    H = G · scale.
+
+    The window is OpenCV's, anchored at window // 2 (offsets -(window // 2) .. window - 1 -
+    window // 2), clipped to the frame as by cv2.dilate's default border. The 3 x 3
+    neighbourhood (inside any window of 3 or more) is tried first: it rules out almost every
+    candidate on a slope.
     """
-    height, width = h.shape
+    lo = window // 2
+    hi = window - 1 - lo
+    keep = np.empty(xs.size, dtype=np.bool_)
+    for i in range(xs.size):
+        keep[i] = _is_window_max(g, scale, xs[i], ys[i], 1, 1) and _is_window_max(
+            g, scale, xs[i], ys[i], lo, hi
+        )
+    return xs[keep], ys[keep]
+
+
+@njit(cache=True, nogil=True)
+def _select_peaks(g, scale, xs, ys, window, subpixel):  # pragma: no cover - compiled
+    """The peaks of H = G · scale among the candidates (raster order): by value, one per
+    plateau, refined.
+
+    The peaks are the candidates equal to their dilation. Peaks closer than window // 2
+    (Chebyshev) are ties within one dilation window: the first in (value, raster) order stands
+    for them. The refinement is the vertex of the parabola through each peak and its two
+    neighbours, per axis.
+    """
+    xs, ys = _window_maxima(g, scale, xs, ys, window)
+    reach = window // 2
+    height, width = g.shape
     values = np.empty(xs.size)
     for i in range(xs.size):
-        values[i] = h[ys[i], xs[i]]
+        values[i] = g[ys[i], xs[i]] * scale
     order = np.argsort(-values, kind="mergesort")
     keep = np.ones(xs.size, dtype=np.bool_)
     for a in range(xs.size):
@@ -133,15 +192,25 @@ def _refine_peaks(h, xs, ys, reach, subpixel):  # pragma: no cover - compiled
         points[k, 1] = y
         out_values[k] = values[i]
         if subpixel and 0 < x < width - 1 and 0 < y < height - 1:
-            c = np.float64(h[y, x])
+            c = np.float64(g[y, x] * scale)
             for axis in range(2):
-                lo = np.float64(h[y, x - 1] if axis == 0 else h[y - 1, x])
-                hi = np.float64(h[y, x + 1] if axis == 0 else h[y + 1, x])
+                lo = np.float64((g[y, x - 1] if axis == 0 else g[y - 1, x]) * scale)
+                hi = np.float64((g[y, x + 1] if axis == 0 else g[y + 1, x]) * scale)
                 curv = lo + hi - 2.0 * c
                 if curv < 0.0:
                     points[k, axis] += min(max(0.5 * (lo - hi) / curv, -0.5), 0.5)
         k += 1
     return points, out_values
+
+
+def _least_reaching(threshold: np.float32, scale: np.float32) -> np.float32:
+    """The least float32 g with g · scale >= threshold in float32 (the product is monotone)."""
+    g = np.float32(threshold / scale)
+    while g * scale < threshold:
+        g = np.nextafter(g, np.float32(np.inf))
+    while np.nextafter(g, np.float32(0.0)) * scale >= threshold:
+        g = np.nextafter(g, np.float32(0.0))
+    return g
 
 
 class CornerHeatMap:
@@ -156,7 +225,6 @@ class CornerHeatMap:
         self.config = config
         self.width, self.height = width, height
         self._table = _kernel_table(config.sigma_sq_px2, config.window_radius_px)
-        self._dilate = np.ones((config.peak_window_px, config.peak_window_px), dtype=np.uint8)
         self.reset()
 
     def reset(self) -> None:
@@ -220,6 +288,7 @@ class CornerHeatMap:
     def shift(self, t_us: int, affine: np.ndarray) -> None:
         """Move the stored map by the (2, 3) ``affine`` at time ``t_us`` (renormalising it)."""
         self._g = self.image(t_us, affine)
+        cv2.threshold(self._g, _FLUSH_TO_ZERO, 0.0, cv2.THRESH_TOZERO, dst=self._g)
         self._scale[:] = (1.0, float(self._g.max()))
         self._t_ref[0] = t_us
 
@@ -234,16 +303,18 @@ class CornerHeatMap:
         """
         cfg = self.config
         none = np.empty((0, 2)), np.empty(0)
-        if affine is None and self.max_value(t_us) < cfg.peak_threshold:
-            return none  # the running maximum is exact between shifts
-        h = self.image_buffer(t_us, affine)
-        is_peak = cv2.bitwise_and(
-            cv2.compare(h, cv2.dilate(h, self._dilate), cv2.CMP_EQ),
-            cv2.compare(h, float(cfg.peak_threshold), cv2.CMP_GE),
-        )
-        found = cv2.findNonZero(is_peak)
+        if affine is None:
+            if self.max_value(t_us) < cfg.peak_threshold:
+                return none  # the running maximum is exact between shifts
+            # H = G · scale in float32 is never formed: only the candidates' windows need it.
+            g, scale = self._g, np.float32(self.scale_at(t_us))
+        else:
+            g, scale = self.image_buffer(t_us, affine), np.float32(1.0)
+        # The pixels at or above the threshold (H >= it where G >= the least G that reaches
+        # it) are a few hundred: the dilation is evaluated at those only.
+        least = _least_reaching(np.float32(cfg.peak_threshold), scale)
+        found = cv2.findNonZero(cv2.compare(g, float(least), cv2.CMP_GE))
         if found is None:
             return none
         found = found.reshape(-1, 2).astype(np.int64)  # (x, y) rows, in raster order
-        xs, ys = found[:, 0], found[:, 1]
-        return _refine_peaks(h, xs, ys, cfg.peak_window_px // 2, cfg.subpixel)
+        return _select_peaks(g, scale, found[:, 0], found[:, 1], cfg.peak_window_px, cfg.subpixel)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
+from numba import njit
 
 from ebvs_gym.events import EVENT_DTYPE, empty_events
 from ebvs_gym.perception.config import PerceptionConfig
@@ -33,6 +34,8 @@ from ebvs_gym.perception.save import Contiguity, SaveSurface
 from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker
 
 __all__ = ["EventPipeline", "PerceptionFeatures"]
+
+_INT64 = np.iinfo(np.int64)
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,18 @@ class _Segment:
     motion: ImageMotion | None
     start_us: int
     stop_us: int
+
+
+@njit(cache=True, nogil=True)
+def _events_ok(ts, xs, ys, ps, width, height, t_min, t_max):  # pragma: no cover - compiled
+    """True when every event lies inside the sensor with polarity 0 or 1 and the times are sorted
+    within [t_min, t_max]: valid input in one pass (the numpy checks name what is wrong)."""
+    previous = t_min
+    for i in range(ts.size):
+        if ts[i] < previous or xs[i] >= width or ys[i] >= height or (ps[i] != 0 and ps[i] != 1):
+            return False
+        previous = ts[i]
+    return previous <= t_max
 
 
 def _flow(motion: ImageMotion | None, dt_us: int) -> np.ndarray | None:
@@ -306,6 +321,23 @@ class EventPipeline:
         self.corner_events = corners
 
     def _validate(self, events: np.ndarray, until_us: int | None) -> np.ndarray:
+        if (
+            isinstance(events, np.ndarray)
+            and events.dtype == EVENT_DTYPE
+            and events.ndim == 1
+            and events.size
+            and _events_ok(
+                events["t"],
+                events["x"],
+                events["y"],
+                events["p"],
+                self.width,
+                self.height,
+                _INT64.min if self._time_us is None else self._time_us,
+                _INT64.max if until_us is None else int(until_us),
+            )
+        ):
+            return events  # valid: the checks below would find nothing
         if not isinstance(events, np.ndarray) or events.dtype.names is None:
             raise TypeError(
                 "events must be a structured numpy array of EVENT_DTYPE "
@@ -364,11 +396,12 @@ class EventPipeline:
         """Noise filter, SAE and corner detector: the corner events and their positions."""
         if events.size == 0:
             return events, np.empty((0, 2))
-        kept = events[self.noise_filter.apply(events)]
+        # np.compress: boolean indexing copies structured records several times slower.
+        kept = np.compress(self.noise_filter.apply(events), events)
         self.n_filtered_events += events.size - kept.size
         self.sae.update(kept)
         is_corner, positions = self.detector.detect(kept)
-        return kept[is_corner], positions
+        return np.compress(is_corner, kept), positions
 
     def _use_corners(
         self, corners: np.ndarray, positions: np.ndarray, motion: ImageMotion | None
