@@ -61,6 +61,16 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path):
     assert np.isfinite(rewards[0])
 
 
+def test_state_training_does_not_simulate_the_event_camera():
+    """SB3's make_vec_env asks for rgb_array; a rendering env would sense for nothing."""
+    cfg = load_train_config(CONFIGS[0].parent / "ppo_reach_state.yaml")
+    envs = train_module.make_envs(cfg, 1, seed=0, vec_env="dummy")
+    try:
+        assert envs.envs[0].unwrapped.senses is False
+    finally:
+        envs.close()
+
+
 def test_resume_reaches_the_same_step_count(tmp_path):
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_features")]
     overrides = fast_overrides(path, tmp_path)

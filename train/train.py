@@ -132,6 +132,9 @@ def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str):
         "obs_mode": cfg.obs_mode,
         "reward_mode": cfg.reward_mode,
         "config": cfg.env_config or None,
+        # make_vec_env asks for rgb_array by default, and a rendering env must simulate the
+        # event camera even for "state" observations: training never renders.
+        "render_mode": None,
     }
     if cfg.max_episode_steps is not None:
         env_kwargs["max_episode_steps"] = cfg.max_episode_steps
