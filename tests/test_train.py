@@ -113,3 +113,11 @@ def test_bad_configs_fail_before_any_env_is_built(overrides, message, monkeypatc
         cfg = load_train_config(path, overrides)
         check_config(cfg)
         train(cfg, progress=False)
+
+
+def test_overrides_may_follow_resume_on_the_command_line(capsys):
+    """`ebvs-train CONFIG --resume key=value` parses; the unknown key is then the error."""
+    with pytest.raises(SystemExit):
+        train_module.main([str(CONFIGS[0]), "--resume", "no_such_key=1"])
+    err = capsys.readouterr().err
+    assert "unrecognized arguments" not in err and "no_such_key" in err

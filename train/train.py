@@ -309,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
         "--resume", action="store_true", help="continue from the run's newest checkpoint"
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    args = parser.parse_args(argv)
+    args = parser.parse_intermixed_args(argv)  # overrides may follow --resume
     try:
         cfg = load_train_config(args.config, args.overrides)
         train(cfg, resume=args.resume, progress=not args.no_progress)
