@@ -9,7 +9,7 @@ from ebvs_gym.config import ConfigError
 from train import train as train_module
 from train.agents import algorithm_class
 from train.config import load_train_config
-from train.train import check_config, latest_checkpoint, train
+from train.train import check_config, latest_checkpoint, train, training_returns
 
 CONFIGS = sorted(Path(__file__).parents[1].joinpath("configs", "train").glob("*.yaml"))
 FAST = ["total_steps=128", "max_episode_steps=24", "n_envs=1", "vec_env=dummy",
@@ -47,6 +47,7 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path):
         assert (run / name).exists(), name
     assert model.num_timesteps >= cfg.total_steps
     assert latest_checkpoint(run) is not None
+    assert len(training_returns(run)[0]) >= 1  # the curve's training episodes
     if cfg.obs_mode == "surfaces":
         assert model.observation_space.shape == (3, 48, 64)  # downsampled for the CNN
     reloaded = algorithm_class(cfg.algo).load(run / "final_model.zip", device="cpu")

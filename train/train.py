@@ -234,8 +234,22 @@ def make_callbacks(cfg: TrainConfig, eval_envs):
 
 
 # -- 5. the learning curve ----------------------------------------------------------------------
+def training_returns(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(env steps, mean training-episode return) from the run's TensorBoard logs."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    points: dict[int, float] = {}
+    for log_dir in sorted((run_dir / "tb").glob("*/")):  # a resumed run adds a directory
+        events = EventAccumulator(str(log_dir))
+        events.Reload()
+        if "rollout/ep_rew_mean" in events.Tags()["scalars"]:
+            points.update((e.step, e.value) for e in events.Scalars("rollout/ep_rew_mean"))
+    steps = np.array(sorted(points))
+    return steps, np.array([points[k] for k in steps])
+
+
 def plot_learning_curve(run_dir: Path) -> Path | None:
-    """PNG of evaluation return and success rate against env steps."""
+    """PNG of training and evaluation return, and evaluation success, against env steps."""
     log = run_dir / "eval" / "evaluations.npz"
     if not log.exists():
         return None
@@ -247,14 +261,18 @@ def plot_learning_curve(run_dir: Path) -> Path | None:
     data = np.load(log)
     steps, returns = data["timesteps"], data["results"].mean(axis=1)
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(steps, returns, "o-", label="mean return")
-    ax.set(xlabel="env steps", ylabel="mean evaluation return", title=run_dir.name)
+    train_steps, train_returns = training_returns(run_dir)
+    if len(train_steps):
+        ax.plot(train_steps, train_returns, "-", color="tab:gray", label="training episodes")
+    ax.plot(steps, returns, "o-", label="evaluation")
+    ax.set(xlabel="env steps", ylabel="mean return", title=run_dir.name)
+    ax.legend(loc="upper left", fontsize=8)
     if "successes" in data:
         twin = ax.twinx()
         twin.plot(
             steps, data["successes"].mean(axis=1), "s--", color="tab:green", label="success rate"
         )
-        twin.set(ylabel="success rate", ylim=(-0.05, 1.05))
+        twin.set(ylabel="evaluation success rate (green)", ylim=(-0.05, 1.05))
     fig.tight_layout()
     path = run_dir / "learning_curve.png"
     fig.savefig(path, dpi=120)
