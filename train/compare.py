@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 
 import ebvs_gym
@@ -32,12 +33,17 @@ def training_steps(spec: str) -> str:
     return "?"
 
 
+def _mm(value: float) -> str:
+    """A grasp error, or '-' where nothing was grasped (the Reach task never attaches)."""
+    return "-" if math.isnan(value) else f"{value:.1f}"
+
+
 def table_rows(spec: str, env_id: str, results: list[EpisodeResult]) -> list[list[str]]:
     rows = []
     for shape, r in summarise(results).items():
         rows.append([
             spec, env_id.split("/")[-1], shape, str(r["trials"]), f"{r['success_rate']:.0%}",
-            f"{r['mean_grasp_error_mm']:.1f}", f"{r['max_grasp_error_mm']:.1f}",
+            _mm(r["mean_grasp_error_mm"]), _mm(r["max_grasp_error_mm"]),
             f"{r['mean_time_to_grasp_s']:.1f}", str(r["max_n_switch"]), training_steps(spec),
         ])  # fmt: skip
     return rows
