@@ -51,8 +51,11 @@ SENSOR_RATE_EV_PER_S = 12e6  # the DAVIS240C's bandwidth (issue 3)
 def realistic_stream(seed: int = 0, duration_s: float = 2.0) -> np.ndarray:
     """Three polygons moving and turning at 50-100 px/s, with v2e "noisy" shot noise and hot
     pixels."""
-    templates = [regular_polygon(3, 25, 0.2), regular_polygon(4, 22, 0.5),
-                 regular_polygon(5, 20, 0.1)]
+    templates = [
+        regular_polygon(3, 25, 0.2),
+        regular_polygon(4, 22, 0.5),
+        regular_polygon(5, 20, 0.1),
+    ]
     trajectories = [
         Trajectory((50, 50), (60.0, 25.0), 0.8),
         Trajectory((180, 60), (-50.0, 40.0), -1.0),
@@ -61,8 +64,9 @@ def realistic_stream(seed: int = 0, duration_s: float = 2.0) -> np.ndarray:
     clean = polygon_events(templates, trajectories, duration_s)
     rng = np.random.default_rng(seed)
     hot = np.stack([rng.integers(0, 240, 4), rng.integers(0, 180, 4)], axis=1)
-    return add_noise(clean, rng, shot_rate_hz=5.0, hot_pixels=hot,
-                     t_range_us=(0, int(duration_s * 1e6)))
+    return add_noise(
+        clean, rng, shot_rate_hz=5.0, hot_pixels=hot, t_range_us=(0, int(duration_s * 1e6))
+    )
 
 
 def at_rate(events: np.ndarray, rate_ev_per_s: float) -> np.ndarray:
@@ -94,8 +98,10 @@ def bench_detectors(events: np.ndarray, repeats: int) -> None:
         ("eharris", EHarrisDetector(detectors.eharris, 240, 180)),
         ("luvharris", LuvHarrisDetector(detectors.luvharris, 240, 180)),
         # The per-event path alone: TOS update and look-up, one score map for the whole run.
-        ("luvharris per-event path", LuvHarrisDetector(
-            detectors.luvharris.replace(refresh_period_us=1_000_000), 240, 180)),
+        (
+            "luvharris per-event path",
+            LuvHarrisDetector(detectors.luvharris.replace(refresh_period_us=1_000_000), 240, 180),
+        ),
     )
     for name, det in cases:
 
@@ -104,17 +110,22 @@ def bench_detectors(events: np.ndarray, repeats: int) -> None:
             det.detect(events)
 
         t = median_time(run, repeats)
-        refreshes = (f", {det.n_refreshes} score-map refreshes"
-                     if isinstance(det, LuvHarrisDetector) else "")
-        print(f"{name:25s} alone: {events.size / t / 1e6:6.2f} M events/s "
-              f"({events.size} events over {span_s:.1f} s{refreshes}, median of {repeats})")
+        refreshes = (
+            f", {det.n_refreshes} score-map refreshes" if isinstance(det, LuvHarrisDetector) else ""
+        )
+        print(
+            f"{name:25s} alone: {events.size / t / 1e6:6.2f} M events/s "
+            f"({events.size} events over {span_s:.1f} s{refreshes}, median of {repeats})"
+        )
     det = LuvHarrisDetector(detectors.luvharris, 240, 180)
     det.detect(events)
     refresh = median_time(det.refresh_all, repeats * 20)
-    print(f"luvharris score-map refresh (full frame): {refresh * 1e6:.0f} us, every "
-          f"{period_us / 1000:.0f} ms of event time: {refresh * 1e6 / period_us * 100:.1f} % of "
-          f"a core in real time, {refresh * 1e9 / (SENSOR_RATE_EV_PER_S * period_us * 1e-6):.1f} "
-          "ns per event at 12 M events/s")
+    print(
+        f"luvharris score-map refresh (full frame): {refresh * 1e6:.0f} us, every "
+        f"{period_us / 1000:.0f} ms of event time: {refresh * 1e6 / period_us * 100:.1f} % of "
+        f"a core in real time, {refresh * 1e9 / (SENSOR_RATE_EV_PER_S * period_us * 1e-6):.1f} "
+        "ns per event at 12 M events/s"
+    )
 
 
 def bench_sensor_bandwidth(events: np.ndarray, repeats: int) -> None:
@@ -128,10 +139,12 @@ def bench_sensor_bandwidth(events: np.ndarray, repeats: int) -> None:
 
     t = median_time(run, repeats * 4)
     span_ms = (fast["t"][-1] - fast["t"][0]) * 1e-3
-    print(f"luvharris at 12 M events/s of event time: {fast.size / t / 1e6:6.2f} M events/s "
-          f"(realistic stream incl. noise, unfiltered, time compressed: {fast.size} events over "
-          f"{span_ms:.1f} ms, {det.n_refreshes} score-map refreshes, one every "
-          f"{det.config.refresh_period_us / 1000:.0f} ms of event time; median of {repeats * 4})")
+    print(
+        f"luvharris at 12 M events/s of event time: {fast.size / t / 1e6:6.2f} M events/s "
+        f"(realistic stream incl. noise, unfiltered, time compressed: {fast.size} events over "
+        f"{span_ms:.1f} ms, {det.n_refreshes} score-map refreshes, one every "
+        f"{det.config.refresh_period_us / 1000:.0f} ms of event time; median of {repeats * 4})"
+    )
 
 
 def bench_pipeline(events: np.ndarray, repeats: int) -> None:
@@ -148,9 +161,11 @@ def bench_pipeline(events: np.ndarray, repeats: int) -> None:
                 start = stop
 
         t = median_time(run, repeats)
-        print(f"{name:10s} pipeline, 20 ms chunks: {events.size / t / 1e6:6.2f} M events/s "
-              f"({events.size} events incl. noise, {pipe.n_filtered_events} filtered, "
-              f"{pipe.n_corner_events} corner events)")
+        print(
+            f"{name:10s} pipeline, 20 ms chunks: {events.size / t / 1e6:6.2f} M events/s "
+            f"({events.size} events incl. noise, {pipe.n_filtered_events} filtered, "
+            f"{pipe.n_corner_events} corner events)"
+        )
     ts = []
     for _ in range(300):
         t0 = time.perf_counter()
@@ -161,8 +176,10 @@ def bench_pipeline(events: np.ndarray, repeats: int) -> None:
 
 def accuracy() -> None:
     print("\naccuracy on the test streams (50 px/s, with the motion hint; errors in px):")
-    print(f"{'case':22s} {'detector':9s} {'events <=2px':>12s} {'ev. median':>10s} "
-          f"{'corner err':>10s} {'p95':>5s} {'centroid max':>12s} {'precision':>9s}")
+    print(
+        f"{'case':22s} {'detector':9s} {'events <=2px':>12s} {'ev. median':>10s} "
+        f"{'corner err':>10s} {'p95':>5s} {'centroid max':>12s} {'precision':>9s}"
+    )
     detectors = PerceptionConfig().detector
     for shape in SHAPES:
         for motion in ("translation", "rotation"):
@@ -170,17 +187,22 @@ def accuracy() -> None:
             events = polygon_events(template, traj, duration)
             t_eval = 0.5 if motion == "translation" else 1.25
             for name in ("eharris", "luvharris"):
-                det = (EHarrisDetector(detectors.eharris, 240, 180) if name == "eharris"
-                       else LuvHarrisDetector(detectors.luvharris, 240, 180))
+                det = (
+                    EHarrisDetector(detectors.eharris, 240, 180)
+                    if name == "eharris"
+                    else LuvHarrisDetector(detectors.luvharris, 240, 180)
+                )
                 is_corner, pos = det.detect(events)
-                truth = np.array([traj.vertices(template, t * 1e-6)
-                                  for t in events["t"][is_corner]])
+                truth = np.array(
+                    [traj.vertices(template, t * 1e-6) for t in events["t"][is_corner]]
+                )
                 ev_err = np.hypot(*(pos[:, None, :] - truth).transpose(2, 0, 1)).min(axis=1)
                 pipe = EventPipeline(PerceptionConfig().merged({"detector": {"name": name}}))
                 errs, cerrs, good, reported = [], [], 0, 0
                 for chunk, end in chunks(events, CHUNK_US, int(duration * 1e6)):
-                    pipe.process(chunk, until_us=end,
-                                 motion=image_motion(traj, (end - CHUNK_US) * 1e-6))
+                    pipe.process(
+                        chunk, until_us=end, motion=image_motion(traj, (end - CHUNK_US) * 1e-6)
+                    )
                     if end < t_eval * 1e6 or not len(pipe.corners):
                         continue
                     vert, corners = traj.vertices(template, end * 1e-6), pipe.corners
@@ -189,10 +211,12 @@ def accuracy() -> None:
                     good += int((d.min(axis=1) <= 2.0).sum())
                     reported += len(corners)
                     cerrs.append(np.hypot(*(corners.mean(axis=0) - vert.mean(axis=0))))
-                print(f"{shape + ' ' + motion:22s} {name:9s} {np.mean(ev_err <= 2) * 100:11.0f}% "
-                      f"{np.median(ev_err):10.2f} {np.mean(errs):10.2f} "
-                      f"{np.percentile(errs, 95):5.2f} {np.max(cerrs):12.2f} "
-                      f"{good / max(reported, 1) * 100:8.0f}%")
+                print(
+                    f"{shape + ' ' + motion:22s} {name:9s} {np.mean(ev_err <= 2) * 100:11.0f}% "
+                    f"{np.median(ev_err):10.2f} {np.mean(errs):10.2f} "
+                    f"{np.percentile(errs, 95):5.2f} {np.max(cerrs):12.2f} "
+                    f"{good / max(reported, 1) * 100:8.0f}%"
+                )
 
 
 def main() -> None:
@@ -204,8 +228,11 @@ def main() -> None:
     clean_templates = [regular_polygon(n, 30, 0.3) for n in (3, 4, 5)]
     clean = polygon_events(
         clean_templates,
-        [Trajectory((60, 60), (60.0, 20.0)), Trajectory((170, 60), (-40.0, 50.0), 1.0),
-         Trajectory((120, 130), (50.0, -40.0), -0.8)],
+        [
+            Trajectory((60, 60), (60.0, 20.0)),
+            Trajectory((170, 60), (-40.0, 50.0), 1.0),
+            Trajectory((120, 130), (50.0, -40.0), -0.8),
+        ],
         2.0,
     )
     bench_detectors(clean, args.repeats)

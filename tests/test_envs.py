@@ -62,7 +62,7 @@ def test_reset_with_the_same_seed_replays(make_env):
 
 
 def test_state_observations_skip_the_event_camera_and_nothing_else(make_env):
-    """"state" renders no frame; its observations equal those of an env that does sense."""
+    """ "state" renders no frame; its observations equal those of an env that does sense."""
     fast, sensing = make_env(obs_mode="state"), make_env(obs_mode="state", return_events=True)
     a, b = rollout(fast, 3, SWEEP[:8]), rollout(sensing, 3, SWEEP[:8])
     assert [step[0].tolist() for step in a] == [step[0].tolist() for step in b]
