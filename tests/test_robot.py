@@ -49,6 +49,12 @@ def test_dls_is_the_inverse_without_damping_and_shrinks_with_it() -> None:
     # Redundant case: the minimum-norm solution reproduces the twist exactly.
     wide = rng.normal(size=(6, 7))
     np.testing.assert_allclose(wide @ dls_joint_velocities(wide, twist, 0.0), twist, atol=1e-9)
+    # A singular Jacobian needs damping: undamped it is an error, damped a finite answer.
+    singular = jac.copy()
+    singular[5] = singular[4]
+    with pytest.raises(ValueError, match="singular"):
+        dls_joint_velocities(singular, twist, 0.0)
+    assert np.isfinite(dls_joint_velocities(singular, twist, 0.01)).all()
 
 
 def test_limit_scale_keeps_speed_and_range_limits_with_one_factor() -> None:

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ebvs_gym.camera.config import SamplingConfig
 
@@ -93,18 +94,30 @@ def image_motion_bound_px_per_s(
     y_range = (-cy / focal_px, (height - cy) / focal_px)
     r_range = (1.0 / max_depth_m, 1.0 / min_depth_m)
 
-    def bound(t: np.ndarray) -> float:
-        # y' is x' with the axes swapped: a = y, b = x, and (wa, wb, wc) = (-wy, -wx, -wz).
-        speed_x = _max_abs_component(x_range, y_range, r_range, t[0], t[2], w[0], w[1], w[2])
-        speed_y = _max_abs_component(y_range, x_range, r_range, t[1], t[2], -w[1], -w[0], -w[2])
-        return focal_px * math.hypot(speed_x, speed_y)
-
-    speed = bound(v)
+    speed = _speed_bound(x_range, y_range, r_range, v, w, focal_px)
     if object_velocity_m_s is not None:
-        speed = max(speed, bound(v - _vector3("object_velocity_m_s", object_velocity_m_s)))
+        u = _vector3("object_velocity_m_s", object_velocity_m_s)
+        speed = max(speed, _speed_bound(x_range, y_range, r_range, v - u, w, focal_px))
     return speed
 
 
+@njit(cache=True)
+def _speed_bound(
+    x_range: tuple[float, float],
+    y_range: tuple[float, float],
+    r_range: tuple[float, float],
+    v: np.ndarray,
+    w: np.ndarray,
+    focal_px: float,
+) -> float:
+    """focal * |(max |x'|, max |y'|)| over the sensor and the inverse-depth range."""
+    # y' is x' with the axes swapped: a = y, b = x, and (wa, wb, wc) = (-wy, -wx, -wz).
+    speed_x = _max_abs_component(x_range, y_range, r_range, v[0], v[2], w[0], w[1], w[2])
+    speed_y = _max_abs_component(y_range, x_range, r_range, v[1], v[2], -w[1], -w[0], -w[2])
+    return focal_px * math.hypot(speed_x, speed_y)
+
+
+@njit(cache=True)
 def _max_abs_component(
     a_range: tuple[float, float],
     b_range: tuple[float, float],
@@ -120,15 +133,14 @@ def _max_abs_component(
     Linear in b and r, so their extremes are at the range ends; quadratic in a, so a's are
     at its ends or the vertex.
     """
-    # Scalar Python: twelve candidates cost less than one numpy broadcast (called 4x a step).
     best = 0.0
     for b in b_range:
         for r in r_range:
             # d/da = r vz + b wa - 2 a wb = 0 at the vertex of the parabola
-            candidates = list(a_range)
+            vertex = a_range[0]
             if wb != 0.0:
-                candidates.append(min(max((r * vz + b * wa) / (2.0 * wb), a_range[0]), a_range[1]))
-            for a in candidates:
+                vertex = min(max((r * vz + b * wa) / (2.0 * wb), a_range[0]), a_range[1])
+            for a in (a_range[0], a_range[1], vertex):
                 value = r * (-va + a * vz) + a * b * wa - (1.0 + a * a) * wb + b * wc
                 best = max(best, abs(value))
     return best

@@ -28,6 +28,7 @@ from collections.abc import Sequence
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from ebvs_gym.sim.config import TWIST_AXES, ArmConfig, InnerLoopConfig
 
@@ -48,8 +49,9 @@ REFERENCES = ("camera", "cups")
 """Twist reference points: the optical centre (site camera_site) or the cups' centre."""
 
 
+@njit(cache=True)
 def dls_joint_velocities(jacobian: np.ndarray, twist: np.ndarray, damping: float) -> np.ndarray:
-    """Damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ V.
+    """Damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ V (compiled: it runs at the inner rate).
 
     Args:
         jacobian: (6, n) twist per unit joint velocity.
@@ -58,11 +60,46 @@ def dls_joint_velocities(jacobian: np.ndarray, twist: np.ndarray, damping: float
 
     Returns:
         (n,) joint velocities.
+
+    Raises:
+        ValueError: J Jᵀ + λ² I is not positive definite (an undamped, rank-deficient J).
     """
-    jjt = jacobian @ jacobian.T + damping**2 * np.eye(jacobian.shape[0])
-    return jacobian.T @ np.linalg.solve(jjt, twist)
+    m, n = jacobian.shape
+    # J Jᵀ + λ² I is symmetric positive definite: solve it by Cholesky, L Lᵀ y = V.
+    chol = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1):
+            total = damping * damping if i == j else 0.0
+            for k in range(n):
+                total += jacobian[i, k] * jacobian[j, k]
+            entry = total
+            for k in range(j):
+                total -= chol[i, k] * chol[j, k]
+            if i == j:
+                if total <= 1e-12 * entry:  # a pivot lost to round-off: singular
+                    raise ValueError("J Jᵀ + λ² I is singular: damp a rank-deficient Jacobian")
+                chol[i, i] = math.sqrt(total)
+            else:
+                chol[i, j] = total / chol[j, j]
+    y = np.empty(m)
+    for i in range(m):  # L z = V
+        total = twist[i]
+        for k in range(i):
+            total -= chol[i, k] * y[k]
+        y[i] = total / chol[i, i]
+    for i in range(m - 1, -1, -1):  # Lᵀ y = z
+        total = y[i]
+        for k in range(i + 1, m):
+            total -= chol[k, i] * y[k]
+        y[i] = total / chol[i, i]
+    qdot = np.zeros(n)
+    for i in range(m):
+        for k in range(n):
+            qdot[k] += jacobian[i, k] * y[i]
+    return qdot
 
 
+@njit(cache=True)
 def limit_scale(
     qdot: np.ndarray,
     q: np.ndarray,
@@ -83,14 +120,15 @@ def limit_scale(
     Returns:
         The common scale factor (0 when a joint at or past its limit is pushed outwards).
     """
-    speed = np.abs(qdot)
-    room = np.where(qdot > 0, upper - q, q - lower)
-    # Per joint, the largest s with s·|q̇| <= speed limit and s·|q̇|·horizon <= room.
-    allowed = np.minimum(speed_limits, np.maximum(room, 0.0) / horizon_s)
-    if (speed <= allowed).all():
-        return 1.0
-    limited = speed > allowed
-    return float((allowed[limited] / speed[limited]).min())
+    scale = 1.0
+    for i in range(qdot.size):
+        speed = abs(qdot[i])
+        room = upper[i] - q[i] if qdot[i] > 0 else q[i] - lower[i]
+        # The largest s with s·|q̇| <= speed limit and s·|q̇|·horizon <= room.
+        allowed = min(speed_limits[i], max(room, 0.0) / horizon_s)
+        if speed > allowed:
+            scale = min(scale, allowed / speed)
+    return scale
 
 
 def rotation_vector(rotation: np.ndarray) -> np.ndarray:
@@ -148,6 +186,7 @@ def site_jacobian_camera(
     Requires positions (mj_kinematics, mj_comPos) of ``data`` to be current.
 
     Args:
+        dof_adr: the n consecutive dof addresses of the columns.
         buffers: optional (3, nv) scratch arrays for MuJoCo's translational and rotational
             Jacobians, to avoid allocating in a loop.
     """
@@ -155,8 +194,51 @@ def site_jacobian_camera(
         buffers = (np.zeros((3, model.nv)), np.zeros((3, model.nv)))
     jacp, jacr = buffers
     mujoco.mj_jacSite(model, data, jacp, jacr, site_id)
-    rt = rotation_wc.T
-    return np.vstack([rt @ jacp[:, dof_adr], rt @ jacr[:, dof_adr]])
+    return _camera_frame_jacobian(jacp, jacr, int(dof_adr[0]), len(dof_adr), rotation_wc)
+
+
+@njit(cache=True)
+def _camera_frame_jacobian(
+    jacp: np.ndarray, jacr: np.ndarray, dof0: int, n: int, rotation_wc: np.ndarray
+) -> np.ndarray:
+    """Rows (Rᵀ jacp, Rᵀ jacr) over the n columns from ``dof0``: (6, n)."""
+    jacobian = np.zeros((6, n))
+    for row in range(3):
+        for k in range(3):
+            r = rotation_wc[k, row]  # (Rᵀ)[row, k]
+            for col in range(n):
+                jacobian[row, col] += r * jacp[k, dof0 + col]
+                jacobian[3 + row, col] += r * jacr[k, dof0 + col]
+    return jacobian
+
+
+@njit(cache=True)
+def _resolved_rate_step(
+    jacp: np.ndarray,
+    jacr: np.ndarray,
+    dof0: int,
+    rotation_wc: np.ndarray,
+    twist: np.ndarray,
+    damping: float,
+    q: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    speed_limits: np.ndarray,
+    horizon_s: float,
+    window: float,
+    q_target: np.ndarray,
+    qdot: np.ndarray,
+) -> None:
+    """One re-resolve: limited DLS rates into ``qdot``, the anti-windup into ``q_target``."""
+    jacobian = _camera_frame_jacobian(jacp, jacr, dof0, q.size, rotation_wc)
+    rates = dls_joint_velocities(jacobian, twist, damping)
+    scale = limit_scale(rates, q, lower, upper, speed_limits, horizon_s)
+    for i in range(q.size):
+        qdot[i] = scale * rates[i]
+        # The target stays within ``window`` of the joint and inside the range (limit_scale
+        # keeps q̇ from crossing it meanwhile).
+        q_target[i] = min(max(min(max(q_target[i], q[i] - window), q[i] + window), lower[i]),
+                          upper[i])  # fmt: skip
 
 
 def solve_top_down_ik(
@@ -236,6 +318,7 @@ class ArmController:
         # Slices are views: the per-substep update reads and writes without copies.
         self._qpos = _consecutive(self.qpos_adr, "joint qpos addresses")
         self._ctrl = _consecutive(actuators, "actuator ids")
+        self._dof0 = _consecutive(self.dof_adr, "joint dof addresses").start
         self.site_ids = {
             "camera": model.site("camera_site").id,
             "cups": model.site("cups_center").id,
@@ -246,6 +329,7 @@ class ArmController:
         self.feedforward_s = np.asarray(servo_kv) / np.asarray(servo_kp)
         locked = set(config.locked_axes)
         self.locked = np.array([axis in locked for axis in TWIST_AXES])
+        self._any_locked = bool(self.locked.any())
         self.twist = np.zeros(6)
         self.reference = "camera"
         self.qdot = np.zeros(6)
@@ -283,28 +367,17 @@ class ArmController:
         """Joint velocities for the stored twist at the current state (positions current)."""
         site = self.site_ids[self.reference]
         rotation = data.site_xmat[site].reshape(3, 3)
-        twist = np.where(self.locked, self._lock_feedback(data, rotation, site), self.twist)
-        jacobian = site_jacobian_camera(
-            self.model, data, site, rotation, self.dof_adr, self._jacobian_buffers
-        )
-        qdot = dls_joint_velocities(jacobian, twist, self.config.dls_damping)
-        scale = limit_scale(
-            qdot,
-            data.qpos[self._qpos],
-            self.lower,
-            self.upper,
-            self.speed_limits,
-            self.config.limit_horizon_s,
-        )
-        self.qdot[:] = scale * qdot
-        # Anti-windup at the resolve rate: the target stays within max_tracking_error_rad of
-        # the joint and inside the range (limit_scale keeps q̇ from crossing it meanwhile).
-        q = data.qpos[self._qpos]
-        window = self.config.max_tracking_error_rad
-        # np.minimum / np.maximum: np.clip costs ~10 µs on six numbers.
-        target = self.q_target
-        np.minimum(np.maximum(target, q - window, out=target), q + window, out=target)
-        np.minimum(np.maximum(target, self.lower, out=target), self.upper, out=target)
+        twist = self.twist
+        if self._any_locked:
+            twist = np.where(self.locked, self._lock_feedback(data, rotation, site), twist)
+        jacp, jacr = self._jacobian_buffers
+        mujoco.mj_jacSite(self.model, data, jacp, jacr, site)
+        config = self.config
+        _resolved_rate_step(
+            jacp, jacr, self._dof0, rotation, twist, config.dls_damping, data.qpos[self._qpos],
+            self.lower, self.upper, self.speed_limits, config.limit_horizon_s,
+            config.max_tracking_error_rad, self.q_target, self.qdot,
+        )  # fmt: skip
         data.ctrl[self._ctrl] = self.q_target + self.feedforward_s * self.qdot
         return self.qdot.copy()
 
