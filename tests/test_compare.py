@@ -3,7 +3,7 @@
 import json
 import math
 
-from train.compare import markdown, table_rows, training_steps
+from train.compare import markdown, policy_label, table_rows, training_steps
 from train.evaluate import EpisodeResult
 
 
@@ -23,5 +23,12 @@ def test_rows_give_success_errors_and_training_steps(tmp_path):
     assert rows["pentagon"][4:7] == ["50%", "-", "-"]  # held nothing: no grasp error
     assert rows["all"][3:5] == ["4", "75%"] and rows["all"][8] == "2"
     assert rows["all"][9] == "123,456" and training_steps("ebvs") == "0 (scripted)"
+    failed = table_rows(spec, "ebvs_gym/EBVSReach-v0", [result("triangle", False, math.nan)])
+    assert failed[0][4:8] == ["0%", "-", "-", "-"]  # no success: no time to grasp either
     table = markdown(list(rows.values())).splitlines()
     assert table[0].startswith("| policy | task | shape") and len(table) == 2 + 3
+
+
+def test_plot_labels_name_the_run():
+    assert policy_label("ebvs") == "ebvs"
+    assert policy_label("ppo:runs/ppo_reach_state/best_model.zip") == "ppo ppo_reach_state"

@@ -74,3 +74,12 @@ def test_bad_policy_spec_is_a_clear_error():
         evaluate.main(["--policy", "ppo", "--episodes", "1", "--shape", "triangle"])
     with pytest.raises(FileNotFoundError, match="no trained model at"):
         evaluate.main(["--policy", "ppo:missing.zip", "--episodes", "1", "--shape", "triangle"])
+
+
+def test_table_shows_a_dash_where_no_episode_defines_a_value():
+    """Reach never attaches and a failed shape has no time to grasp: '-', not 'nan'."""
+    failed = evaluate.EpisodeResult("rectangle", 9, False, np.nan, 0, 0, 750, 15.0, 3.3, "", 1198)
+    table = evaluate.format_table(evaluate.summarise([failed]), with_paper=False)
+    row = table.splitlines()[2]
+    assert "nan" not in table
+    assert row == "| rectangle | 1 (-) | 0% | - | - | 0 | - |"

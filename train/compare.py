@@ -10,12 +10,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 
 import ebvs_gym
 from ebvs_gym.sim import SHAPES
-from train.evaluate import EpisodeResult, evaluate, summarise
+from train.evaluate import EpisodeResult, evaluate, format_value, summarise
 
 __all__ = ["main", "training_steps"]
 
@@ -33,18 +32,22 @@ def training_steps(spec: str) -> str:
     return "?"
 
 
-def _mm(value: float) -> str:
-    """A grasp error, or '-' where nothing was grasped (the Reach task never attaches)."""
-    return "-" if math.isnan(value) else f"{value:.1f}"
+def policy_label(spec: str) -> str:
+    """A short name for a plot: 'ebvs', or the algorithm and the run's folder."""
+    if ":" not in spec:
+        return spec
+    algo, path = spec.split(":", 1)
+    return f"{algo} {Path(path).parent.name}"
 
 
 def table_rows(spec: str, env_id: str, results: list[EpisodeResult]) -> list[list[str]]:
     rows = []
     for shape, r in summarise(results).items():
+        means = [format_value(r[key], ".1f") for key in
+                 ("mean_grasp_error_mm", "max_grasp_error_mm", "mean_time_to_grasp_s")]  # fmt: skip
         rows.append([
             spec, env_id.split("/")[-1], shape, str(r["trials"]), f"{r['success_rate']:.0%}",
-            _mm(r["mean_grasp_error_mm"]), _mm(r["max_grasp_error_mm"]),
-            f"{r['mean_time_to_grasp_s']:.1f}", str(r["max_n_switch"]), training_steps(spec),
+            *means, str(r["max_n_switch"]), training_steps(spec),
         ])  # fmt: skip
     return rows
 
@@ -63,7 +66,7 @@ def plot(rows: list[list[str]], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     overall = [r for r in rows if r[2] == "all"]
-    labels = [f"{r[0]}\n{r[1]}" for r in overall]
+    labels = [f"{policy_label(r[0])}\n{r[1]}" for r in overall]
     success = [float(r[4].rstrip("%")) for r in overall]
     fig, ax = plt.subplots(figsize=(max(4, 1.6 * len(overall)), 3.5))
     ax.bar(range(len(overall)), success, color="tab:blue")

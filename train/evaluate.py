@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -161,6 +162,12 @@ def summarise(results: list[EpisodeResult]) -> dict[str, dict[str, float]]:
     return rows
 
 
+def format_value(value: float, fmt: str) -> str:
+    """``format(value, fmt)``, or '-' for NaN: a mean or max over no episodes (nothing grasped,
+    or nothing succeeded)."""
+    return "-" if isinstance(value, float) and math.isnan(value) else format(value, fmt)
+
+
 def format_table(rows: dict[str, dict[str, float]], with_paper: bool = True) -> str:
     """A Markdown table of our Table II with the paper's numbers beside."""
     head = (
@@ -172,14 +179,14 @@ def format_table(rows: dict[str, dict[str, float]], with_paper: bool = True) -> 
         paper = PAPER_TABLE_II.get(name) if with_paper else None
 
         def both(key: str, fmt: str, r: dict = r, paper: dict | None = paper) -> str:
-            ours = format(r[key], fmt)
-            return f"{ours} ({format(paper[key], fmt)})" if paper else ours
+            ours = format_value(r[key], fmt)
+            return f"{ours} ({format_value(paper[key], fmt)})" if paper else ours
 
         lines.append(
             f"| {name} | {r['trials']} ({paper['trials'] if paper else '-'}) "
             f"| {both('success_rate', '.0%')} | {both('mean_grasp_error_mm', '.1f')} "
             f"| {both('max_grasp_error_mm', '.1f')} | {both('max_n_switch', 'd')} "
-            f"| {r['mean_time_to_grasp_s']:.1f} |"
+            f"| {format_value(r['mean_time_to_grasp_s'], '.1f')} |"
         )
     if with_paper:
         lines.append("")
