@@ -17,7 +17,6 @@ framebuffer divided by 255 is taken as linear intensity.
 
 from __future__ import annotations
 
-import contextlib
 from collections.abc import Callable
 from types import TracebackType
 
@@ -174,9 +173,12 @@ class FrameRenderer:
 
     def __del__(self) -> None:
         # An EGL context left open prints errors at interpreter exit; close() is idempotent.
-        # GL may already be torn down at interpreter exit: nothing left to free then.
-        with contextlib.suppress(Exception):
+        # GL may already be torn down at interpreter exit: nothing left to free then. (No
+        # contextlib here: module globals may be gone by then, builtins are not.)
+        try:  # noqa: SIM105
             self.close()
+        except Exception:
+            pass
 
     def _open(self) -> None:
         check_gl_backend()
