@@ -234,6 +234,8 @@ def test_sync_and_async_vector_envs_agree():
         asyn.close()
 
 
+# The worker's error is the point of the test: AsyncVectorEnv reports it as warnings too.
+@pytest.mark.filterwarnings("ignore:.*ERROR.*:UserWarning")
 def test_a_fork_of_a_rendering_process_fails_clearly(make_env):
     make_env(obs_mode="features").reset(seed=0)  # this process now holds a GL context
     forked = gym.vector.AsyncVectorEnv([_make_reach], context="fork")
