@@ -125,6 +125,8 @@ def test_camera_jacobian_matches_finite_differences(scene: Scene) -> None:
         p1, r1 = pose(q0 + dq)
         numeric = np.concatenate([r0.T @ (p1 - p0), r0.T @ rotation_vector(r1 @ r0.T)]) / eps
         np.testing.assert_allclose(jac[:, j], numeric, atol=1e-5)
+    with pytest.raises(ValueError, match="consecutive"):
+        site_jacobian_camera(model, data, site, r0, dadr[[0, 2, 3]])
 
 
 def test_ik_reaches_top_down_poses(scene: Scene) -> None:

@@ -189,12 +189,18 @@ def site_jacobian_camera(
         dof_adr: the n consecutive dof addresses of the columns.
         buffers: optional (3, nv) scratch arrays for MuJoCo's translational and rotational
             Jacobians, to avoid allocating in a loop.
+
+    Raises:
+        ValueError: ``dof_adr`` is not a run of consecutive addresses.
     """
+    dof0, n = int(dof_adr[0]), len(dof_adr)
+    if int(dof_adr[-1]) - dof0 != n - 1:
+        raise ValueError(f"dof_adr must be consecutive, got {list(dof_adr)}")
     if buffers is None:
         buffers = (np.zeros((3, model.nv)), np.zeros((3, model.nv)))
     jacp, jacr = buffers
     mujoco.mj_jacSite(model, data, jacp, jacr, site_id)
-    return _camera_frame_jacobian(jacp, jacr, int(dof_adr[0]), len(dof_adr), rotation_wc)
+    return _camera_frame_jacobian(jacp, jacr, dof0, n, rotation_wc)
 
 
 @njit(cache=True)
@@ -237,8 +243,8 @@ def _resolved_rate_step(
         qdot[i] = scale * rates[i]
         # The target stays within ``window`` of the joint and inside the range (limit_scale
         # keeps q̇ from crossing it meanwhile).
-        q_target[i] = min(max(min(max(q_target[i], q[i] - window), q[i] + window), lower[i]),
-                          upper[i])  # fmt: skip
+        near = min(max(q_target[i], q[i] - window), q[i] + window)
+        q_target[i] = min(max(near, lower[i]), upper[i])
 
 
 def solve_top_down_ik(
