@@ -186,7 +186,7 @@ def test_presets_load_and_differ():
     from ebvs_gym.envs import load_env_config
 
     names = ebvs_gym.envs.config.preset_names()
-    assert {"paper", "noisy", "misaligned", "dim"} <= set(names)
+    assert {"paper", "noisy", "misaligned", "dim", "learning"} <= set(names)
     configs = {name: load_env_config(name) for name in names}
     assert configs["noisy"].dvs.shot_noise_rate_hz > configs["paper"].dvs.shot_noise_rate_hz
     assert configs["misaligned"].scene != configs["paper"].scene

@@ -101,6 +101,7 @@ def test_resume_reaches_the_same_step_count(tmp_path):
             "replay buffer needs",
         ),
         (["env_config={task: {lift_heigth_m: 1}}"], "lift_heigth_m"),
+        (["env_preset=sunny"], "neither a YAML file nor a preset"),
         (["total_steps"], "must be key=value"),
     ],
 )
@@ -122,3 +123,18 @@ def test_overrides_may_follow_resume_on_the_command_line(capsys):
         train_module.main([str(CONFIGS[0]), "--resume", "no_such_key=1"])
     err = capsys.readouterr().err
     assert "unrecognized arguments" not in err and "no_such_key" in err
+
+
+def test_env_config_is_laid_over_the_preset():
+    """Every shipped config learns on the learning preset's rewards; its own keys win."""
+    from ebvs_gym.envs import load_env_config
+
+    learning = load_env_config("learning").task
+    assert learning.failure_penalty > load_env_config(None).task.failure_penalty
+    for path in CONFIGS:
+        assert load_train_config(path).resolved_env_config().task == learning, path.stem
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_surfaces")]
+    cfg = load_train_config(path, ["env_config.task.failure_penalty=7"])
+    resolved = cfg.resolved_env_config()
+    assert resolved.observation.surface_size == (64, 48)
+    assert resolved.task.failure_penalty == 7 and resolved.task.distance_weight == 0.1

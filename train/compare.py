@@ -20,13 +20,20 @@ __all__ = ["main", "training_steps"]
 
 COLUMNS = ("policy", "task", "shape", "trials", "success", "mean e_grasp (mm)", "max e_grasp (mm)",
            "mean time (s)", "max N_switch", "train steps")  # fmt: skip
+_ERRORS_AND_TIME = ("mean_grasp_error_mm", "max_grasp_error_mm", "mean_time_to_grasp_s")
+
+
+def _algo_and_run(spec: str) -> tuple[str, Path]:
+    """``ALGO:runs/NAME/model.zip`` -> (ALGO, runs/NAME)."""
+    algo, path = spec.split(":", 1)
+    return algo, Path(path).parent
 
 
 def training_steps(spec: str) -> str:
     """Env steps a trained agent used (from its run's summary.json); '-' for the script."""
     if spec == "ebvs":
         return "0 (scripted)"
-    summary = Path(spec.split(":", 1)[1]).parent / "summary.json"
+    summary = _algo_and_run(spec)[1] / "summary.json"
     if summary.exists():
         return f"{json.loads(summary.read_text())['env_steps']:,}"
     return "?"
@@ -36,18 +43,17 @@ def policy_label(spec: str) -> str:
     """A short name for a plot: 'ebvs', or the algorithm and the run's folder."""
     if ":" not in spec:
         return spec
-    algo, path = spec.split(":", 1)
-    return f"{algo} {Path(path).parent.name}"
+    algo, run = _algo_and_run(spec)
+    return f"{algo} {run.name}"
 
 
 def table_rows(spec: str, env_id: str, results: list[EpisodeResult]) -> list[list[str]]:
     rows = []
     for shape, r in summarise(results).items():
-        means = [format_value(r[key], ".1f") for key in
-                 ("mean_grasp_error_mm", "max_grasp_error_mm", "mean_time_to_grasp_s")]  # fmt: skip
+        errors_and_time = [format_value(r[key], ".1f") for key in _ERRORS_AND_TIME]
         rows.append([
             spec, env_id.split("/")[-1], shape, str(r["trials"]), f"{r['success_rate']:.0%}",
-            *means, str(r["max_n_switch"]), training_steps(spec),
+            *errors_and_time, str(r["max_n_switch"]), training_steps(spec),
         ])  # fmt: skip
     return rows
 

@@ -10,6 +10,7 @@ from typing import Any
 import yaml
 
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
+from ebvs_gym.envs.config import EnvConfig, load_env_config
 
 __all__ = ["EvalConfig", "TrainConfig", "apply_overrides", "load_train_config"]
 
@@ -34,7 +35,8 @@ class TrainConfig(Config):
         default="features", metadata=choices("surfaces", "features", "dict", "state")
     )
     reward_mode: str = field(default="dense", metadata=choices("dense", "sparse"))
-    env_config: dict[str, Any] = field(default_factory=dict)  # overlay of EnvConfig
+    env_preset: str | None = None  # a configs/env/ preset or YAML path; None: the defaults
+    env_config: dict[str, Any] = field(default_factory=dict)  # laid over the preset
     max_episode_steps: int | None = field(default=None, metadata=bounds(1, None))  # None: the id's
     algo: str = "ppo"  # any SB3 or sb3-contrib algorithm by name
     policy: str = "MlpPolicy"
@@ -53,6 +55,14 @@ class TrainConfig(Config):
     @property
     def run_dir(self) -> Path:
         return Path(self.runs_dir) / self.name
+
+    def resolved_env_config(self) -> EnvConfig:
+        """The envs' config: ``env_config`` laid over ``env_preset``.
+
+        Raises:
+            ConfigError: unknown preset, unknown key, value out of range.
+        """
+        return load_env_config(self.env_preset).merged(self.env_config)
 
 
 def _parse_override(text: str) -> tuple[list[str], Any]:

@@ -69,11 +69,10 @@ def _replay_buffer_bytes(cfg: TrainConfig, algo: type) -> int:
     from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
     from ebvs_gym.envs.base import make_observation_space
-    from ebvs_gym.envs.config import load_env_config
 
     if not issubclass(algo, OffPolicyAlgorithm):
         return 0
-    space = make_observation_space(load_env_config(cfg.env_config), cfg.obs_mode)
+    space = make_observation_space(cfg.resolved_env_config(), cfg.obs_mode)
     boxes = space.spaces.values() if hasattr(space, "spaces") else [space]
     obs_bytes = sum(int(np.prod(b.shape)) * b.dtype.itemsize for b in boxes) * cfg.frame_stack
     default = inspect.signature(algo.__init__).parameters["buffer_size"].default
@@ -89,8 +88,6 @@ def check_config(cfg: TrainConfig) -> type:
         ConfigError: unknown algorithm or keyword, a policy that cannot take the obs mode, a
             replay buffer that cannot fit in memory, a bad env config.
     """
-    from ebvs_gym.envs.config import load_env_config
-
     try:
         algo = algorithm_class(cfg.algo)
     except ValueError as exc:
@@ -108,7 +105,7 @@ def check_config(cfg: TrainConfig) -> type:
             f"policy {cfg.policy!r} cannot take obs_mode={cfg.obs_mode!r}: use a {needs}... policy "
             f"(e.g. {needs}Policy{', or MultiInputPolicy with obs_mode dict' if image else ''})"
         )
-    load_env_config(cfg.env_config)
+    cfg.resolved_env_config()
     resolve_policy_kwargs(cfg.policy_kwargs)
     needed = _replay_buffer_bytes(cfg, algo)
     available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") * MEMORY_FRACTION
@@ -131,7 +128,7 @@ def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str):
         "shape": cfg.shape,
         "obs_mode": cfg.obs_mode,
         "reward_mode": cfg.reward_mode,
-        "config": cfg.env_config or None,
+        "config": cfg.resolved_env_config(),
         # make_vec_env asks for rgb_array by default, and a rendering env must simulate the
         # event camera even for "state" observations: training never renders.
         "render_mode": None,

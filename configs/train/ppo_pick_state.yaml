@@ -1,9 +1,7 @@
 # The upper bound on the pick task: PPO with the privileged true object pose.
 env_id: ebvs_gym/EBVSPick-v0
 obs_mode: state
-# Reward weights as ppo_reach_features.yaml: the env's defaults make a failure cheaper than a search.
-env_config:
-  task: {distance_weight: 0.1, alignment_weight: 0.1, success_bonus: 10.0, failure_penalty: 50.0}
+env_preset: learning        # the reward weights for learning (configs/env/learning.yaml)
 algo: ppo
 policy: MlpPolicy
 algo_kwargs: {n_steps: 1024, batch_size: 256, n_epochs: 10, learning_rate: 3.0e-4, gamma: 0.995}

@@ -1,11 +1,7 @@
 # PPO on EBVSReach-v0 from the perception features (no ground truth in the observation).
 env_id: ebvs_gym/EBVSReach-v0
 obs_mode: features
-# The env's default dense reward pays -|d| / 0.1 m a step and only -5 for a failure, so
-# ending an episode by hitting the table beats a long search. Ten times smaller distance and
-# alignment terms and a failure penalty of 50 make every failure worse than any search.
-env_config:
-  task: {distance_weight: 0.1, alignment_weight: 0.1, success_bonus: 10.0, failure_penalty: 50.0}
+env_preset: learning        # the reward weights for learning (configs/env/learning.yaml)
 algo: ppo
 policy: MlpPolicy
 algo_kwargs:

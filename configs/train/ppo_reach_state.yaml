@@ -3,8 +3,7 @@
 # action noise as ppo_reach_features.yaml, so the two differ only in what they observe.
 env_id: ebvs_gym/EBVSReach-v0
 obs_mode: state
-env_config:
-  task: {distance_weight: 0.1, alignment_weight: 0.1, success_bonus: 10.0, failure_penalty: 50.0}
+env_preset: learning        # the reward weights for learning (configs/env/learning.yaml)
 algo: ppo
 policy: MlpPolicy
 algo_kwargs:

@@ -2,9 +2,8 @@
 # so NatureCNN trains quickly (SB3 needs at least 36 x 36).
 env_id: ebvs_gym/EBVSReach-v0
 obs_mode: surfaces
-# Reward weights as ppo_reach_features.yaml: the env's defaults make a failure cheaper than a search.
+env_preset: learning        # the reward weights for learning (configs/env/learning.yaml)
 env_config:
-  task: {distance_weight: 0.1, alignment_weight: 0.1, success_bonus: 10.0, failure_penalty: 50.0}
   observation: {surface_size: [64, 48]}
 algo: ppo
 policy: CnnPolicy

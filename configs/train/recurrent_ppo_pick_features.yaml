@@ -2,9 +2,7 @@
 # pick task: the object is often out of view, so what was seen must be remembered.
 env_id: ebvs_gym/EBVSPick-v0
 obs_mode: features
-# Reward weights as ppo_reach_features.yaml: the env's defaults make a failure cheaper than a search.
-env_config:
-  task: {distance_weight: 0.1, alignment_weight: 0.1, success_bonus: 10.0, failure_penalty: 50.0}
+env_preset: learning        # the reward weights for learning (configs/env/learning.yaml)
 algo: recurrentppo
 policy: MlpLstmPolicy
 algo_kwargs:

@@ -193,14 +193,12 @@ def site_jacobian_camera(
     Raises:
         ValueError: ``dof_adr`` is not a run of consecutive addresses.
     """
-    dof0, n = int(dof_adr[0]), len(dof_adr)
-    if int(dof_adr[-1]) - dof0 != n - 1:
-        raise ValueError(f"dof_adr must be consecutive, got {list(dof_adr)}")
+    columns = _consecutive(np.asarray(dof_adr), "dof addresses")
     if buffers is None:
         buffers = (np.zeros((3, model.nv)), np.zeros((3, model.nv)))
     jacp, jacr = buffers
     mujoco.mj_jacSite(model, data, jacp, jacr, site_id)
-    return _camera_frame_jacobian(jacp, jacr, dof0, n, rotation_wc)
+    return _camera_frame_jacobian(jacp, jacr, columns.start, len(dof_adr), rotation_wc)
 
 
 @njit(cache=True)
