@@ -15,12 +15,23 @@ Importing the package sets ``MUJOCO_GL=egl`` when unset (headless rendering); se
 from __future__ import annotations
 
 import os
+import warnings
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
 
-ENV_IDS = ("ebvs_gym/EBVSPick-v0", "ebvs_gym/EBVSReach-v0")
+ENV_IDS = (
+    "ebvs_gym/EBVSPick-v0",
+    "ebvs_gym/EBVSReach-v0",
+    "ebvs_gym/EBVSPick-v1",
+    "ebvs_gym/EBVSReach-v1",
+)
+
+
+# v0 is the paper's task, kept as published, not outdated by v1 (the learnable variant):
+# Gymnasium's "is out of date" warning on making it would mislead.
+warnings.filterwarnings("ignore", message=r".*ebvs_gym/EBVS\w+-v0 is out of date")
 
 
 def register_envs() -> None:
@@ -30,6 +41,8 @@ def register_envs() -> None:
     specs = {
         "ebvs_gym/EBVSPick-v0": ("ebvs_gym.envs.pick:EBVSPickEnv", 1500),  # 30 s at 20 ms
         "ebvs_gym/EBVSReach-v0": ("ebvs_gym.envs.reach:EBVSReachEnv", 750),  # 15 s
+        "ebvs_gym/EBVSPick-v1": ("ebvs_gym.envs.pick:EBVSPickV1Env", 300),  # 30 s at 0.1 s
+        "ebvs_gym/EBVSReach-v1": ("ebvs_gym.envs.reach:EBVSReachV1Env", 150),  # 15 s
     }
     for env_id, (entry_point, max_steps) in specs.items():
         if env_id not in gym.registry:

@@ -15,6 +15,7 @@ from gymnasium import spaces
 
 from ebvs_gym.config import Config, bounds, choices
 from ebvs_gym.envs.features import FeatureLayout
+from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
 from policies.control_law import (
     ibvs_twist,
     rotation_compensation,
@@ -22,7 +23,7 @@ from policies.control_law import (
     wrap_to_period,
 )
 from policies.exploration import SweepPlan
-from policies.geometry import ServoGeometry, circumcentre
+from policies.geometry import ServoGeometry
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
 
@@ -126,12 +127,7 @@ class EBVSPolicy:
         self.action_space = action_space
         self.config = config or EBVSPolicyConfig()
         self.geometry = geometry or ServoGeometry.nominal()
-        n_corners = (feature_space.shape[0] - FeatureLayout(0).size) // 3
-        self.layout = FeatureLayout(n_corners)
-        if self.layout.size != feature_space.shape[0]:
-            raise ValueError(
-                f"features of size {feature_space.shape[0]} do not match any FeatureLayout"
-            )
+        self.layout = FeatureLayout.of_size(feature_space.shape[0])
         if action_space.shape != (len(self.geometry.free_axes) + 1,):
             raise ValueError(
                 f"action space {action_space.shape} does not match the free axes "
@@ -276,24 +272,18 @@ class EBVSPolicy:
         wz = geo.camera_wz_for_yaw_rate(np.sign(remaining) * omega)
         twist = np.zeros(6)
         twist[5] = wz
-        twist[:3] = rotation_compensation(wz, geo.cups_offset_m)
+        if geo.reference == "camera":  # about the cups the turn leaves them where they are
+            twist[:3] = rotation_compensation(wz, geo.cups_offset_m)
         return twist
 
     def _rotation_to_grasp(self, obs: dict) -> float:
         """Camera rotation θ about its z that brings the cup axis onto a far corner (mod π)."""
-        geo, cfg = self.geometry, self.config
+        geo = self.geometry
         centroid, _, _ = self._error_px(obs)
         corners = geo.pixels(obs["corners"][obs["corner_mask"]])
-        if len(corners) == 0:
-            return 0.0
-        offsets = corners - centroid
-        dist = np.linalg.norm(offsets, axis=1)
-        far = offsets[dist >= cfg.farthest_corner_ratio * dist.max()]
-        # Image directions of the far corners against the cup axis's image direction; turning
-        # the camera by +wz turns the image content by -wz, hence the sign.
-        theta = np.arctan2(far[:, 1], far[:, 0]) - geo.cup_axis_image_angle
-        theta = wrap_to_period(theta, np.pi)
-        return float(theta[np.argmin(np.abs(theta))])
+        return rotation_to_far_corner(
+            corners, centroid, geo.cup_axis_image_angle, self.config.farthest_corner_ratio
+        )
 
     def _descend(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
         cfg = self.config

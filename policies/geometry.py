@@ -13,39 +13,7 @@ import numpy as np
 from ebvs_gym.envs.config import AXES, EnvConfig
 from policies.control_law import wrap_to_period
 
-__all__ = ["ServoGeometry", "circumcentre"]
-
-
-def circumcentre(points: np.ndarray, max_residual_px: float) -> np.ndarray | None:
-    """Centre of the circle through the corners seen (least squares), or None if no circle fits.
-
-    Every prism here is cyclic (regular polygons, rectangles): its vertices lie on a circle
-    about its centroid, so three corners or more give the centroid even when the others were
-    missed, where their mean would be pulled toward the corners seen.
-
-    Args:
-        points: (N, 2) corners (px).
-        max_residual_px: largest RMS distance of the corners from the fitted circle.
-
-    Returns:
-        The centre (2,) (px), or None: fewer than three corners, nearly collinear ones (a
-        radius beyond the corners' spread), or a poor fit (a false corner among them).
-    """
-    points = np.asarray(points, dtype=np.float64)
-    if len(points) < 3:
-        return None
-    # |p|² = 2 c·p + (r² - |c|²) is linear in c and the constant (Kåsa's fit).
-    design = np.column_stack([2.0 * points, np.ones(len(points))])
-    solution, *_ = np.linalg.lstsq(design, (points**2).sum(axis=1), rcond=None)
-    centre = solution[:2]
-    radii = np.linalg.norm(points - centre, axis=1)
-    radius = radii.mean()
-    spread = np.linalg.norm(points[:, None] - points[None], axis=2).max()
-    if not np.isfinite(radius) or radius > spread:
-        return None
-    if np.sqrt(np.mean((radii - radius) ** 2)) > max_residual_px:
-        return None
-    return centre
+__all__ = ["ServoGeometry"]
 
 
 @dataclass(frozen=True)
@@ -64,6 +32,7 @@ class ServoGeometry:
     nominal_object_height_m: float
     free_axes: tuple[str, ...]
     action_scales: np.ndarray
+    reference: str = "camera"  # the point the twist is about: "camera" or "cups"
 
     @classmethod
     def from_env_config(cls, config: EnvConfig | None = None) -> ServoGeometry:
@@ -93,9 +62,15 @@ class ServoGeometry:
             nominal_object_height_m=float(np.mean(config.task.height_range_m)),
             free_axes=config.action.free_axes,
             action_scales=np.array(config.action.scales),
+            reference=config.action.reference,
         )
 
-    nominal = from_env_config
+    @classmethod
+    def nominal(cls, config: EnvConfig | None = None) -> ServoGeometry:
+        """The nominal scene's geometry (the datasheet's mount, whatever the env's scene)
+        with the action and task settings of ``config`` (the defaults when None)."""
+        config = config or EnvConfig()
+        return cls.from_env_config(EnvConfig(action=config.action, task=config.task))
 
     # -- reading the features' scaled entries back into physical units -------------------
     def pixels(self, normalised: np.ndarray) -> np.ndarray:

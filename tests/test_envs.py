@@ -12,7 +12,7 @@ import ebvs_gym
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs import OBS_MODES, FeatureLayout
 
-PICK, REACH = ebvs_gym.ENV_IDS
+PICK, REACH = ebvs_gym.ENV_IDS[:2]
 SWEEP = [np.array([0.6, 0.3, 0.0, 0.2, -1.0], np.float32)] * 15
 
 

@@ -13,7 +13,7 @@ import ebvs_gym
 from policies import EBVSPolicy
 from train import evaluate
 
-PICK, REACH = ebvs_gym.ENV_IDS
+PICK, REACH = ebvs_gym.ENV_IDS[:2]
 
 
 def test_smoke_evaluation_grasps_every_shape(tmp_path):

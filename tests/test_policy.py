@@ -1,13 +1,15 @@
 """The scripted controller's phase machine on scripted feature sequences."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from gymnasium import spaces
 
 from ebvs_gym.envs.features import FeatureLayout
+from ebvs_gym.perception.polygon import circumcentre
 from policies import EBVSPolicy, EBVSPolicyConfig, Phase, ServoGeometry
 from policies.exploration import SweepPlan
-from policies.geometry import circumcentre
 
 LAYOUT = FeatureLayout(8)
 GEOMETRY = ServoGeometry(
@@ -235,3 +237,35 @@ def test_corners_no_circle_passes_through_are_centred_before_servoing(policy):
     act(policy, seen((120.0, 90.0), contiguity=3, desired_px=desired, corners=fitted))
     action = act(policy, seen((120.0, 90.0), contiguity=3, desired_px=desired, corners=fitted))
     assert action[0] < -0.5  # a circle fits: toward p_cc
+
+
+def test_align_about_the_cups_needs_no_translation():
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    cups = EBVSPolicy(
+        space,
+        spaces.Box(-1, 1, (5,), np.float32),
+        EBVSPolicyConfig(),
+        dataclasses.replace(GEOMETRY, reference="cups"),
+    )
+    desired = (120 + 243 * 0.06 / 0.35, 90.0)
+    corners = [
+        (desired[0] + 30 * np.cos(a), desired[1] + 30 * np.sin(a))
+        for a in (0.3, 0.3 + 2.1, 0.3 + 4.2)
+    ]
+    for _ in range(1 + 5):
+        act(cups, seen(desired, contiguity=4, corners=corners))
+    assert cups.phase() == Phase.ALIGN
+    action = act(cups, seen(desired, contiguity=4, corners=corners))
+    assert action[3] * 0.6 == pytest.approx(0.4, rel=1e-3)
+    np.testing.assert_allclose(action[:3], 0.0, atol=1e-9)  # about the camera: vy = -ω·0.06
+
+
+def test_the_policy_reads_the_v0_part_of_v1_features():
+    layout = FeatureLayout(8, goal=True)
+    policy = EBVSPolicy(
+        spaces.Box(-1, 1, (layout.size,), np.float32), spaces.Box(-1, 1, (5,), np.float32)
+    )
+    assert policy.layout == layout
+    assert FeatureLayout.of_size(FeatureLayout(5).size) == FeatureLayout(5)
+    with pytest.raises(ValueError, match="size 41"):
+        FeatureLayout.of_size(41)

@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
         "--policy", action="append", required=True, help="'ebvs' or ALGO:PATH; repeat"
     )
     parser.add_argument(
-        "--env", action="append", choices=ebvs_gym.ENV_IDS, help="repeat; default: both"
+        "--env", action="append", choices=ebvs_gym.ENV_IDS, help="repeat; default: the v0 ids"
     )
     parser.add_argument("--episodes", type=int, default=10, help="episodes per shape")
     parser.add_argument("--shape", default="all", choices=[*SHAPES, "all"])
@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows: list[list[str]] = []
-    for env_id in args.env or list(ebvs_gym.ENV_IDS):
+    for env_id in args.env or list(ebvs_gym.ENV_IDS[:2]):
         for spec in args.policy:
             run = argparse.Namespace(
                 policy=spec, env=env_id, episodes=args.episodes, shape=args.shape, seed=args.seed,

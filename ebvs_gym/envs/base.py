@@ -17,7 +17,8 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from ebvs_gym.envs.config import AXES, EnvConfig, load_env_config
-from ebvs_gym.envs.features import FeatureLayout
+from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, goal_block
+from ebvs_gym.envs.features import GOAL, MOTION, PROPRIOCEPTION, FeatureLayout
 from ebvs_gym.envs.render import composite_view
 from ebvs_gym.envs.sensor import EventSensor
 from ebvs_gym.envs.task import SHAPE_CHOICES, Task, signed_alignment_rad
@@ -25,21 +26,30 @@ from ebvs_gym.events import empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion
 from ebvs_gym.sim import SHAPES, Scene
 
-__all__ = ["OBS_MODES", "REWARD_MODES", "STATE_NAMES", "EBVSEnv", "make_observation_space"]
+__all__ = [
+    "OBS_MODES",
+    "REWARD_MODES",
+    "STATE_NAMES",
+    "STATE_NAMES_GOAL",
+    "EBVSEnv",
+    "make_observation_space",
+]
 
 OBS_MODES = ("surfaces", "features", "dict", "state")
 REWARD_MODES = ("dense", "sparse")
 SENSOR_STREAM = 0x5E4507  # spawn key of the sensor's random stream (the task uses np_random)
 STATE_BOUND = 5.0  # the privileged state is in metres and unit-free ratios, clipped here
 SETTLE_S = 0.1  # the object settles on the table before the episode's clock starts
+ELAPSED_SCALE_S = 10.0  # the "elapsed" entry is tanh(t / this)
 
 
 STATE_NAMES = (
     "object_dx", "object_dy", "object_dz", "alignment_sin", "alignment_cos", "object_radius",
-    "is_triangle", "is_rectangle", "is_pentagon",
-    "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
-    "suction", "cup1_contact", "cup2_contact", "attached",
+    "is_triangle", "is_rectangle", "is_pentagon", *PROPRIOCEPTION,
 )  # fmt: skip
+# With config.observation.goal (v1): the true goal in the action's frame, as the features'
+# goal block estimates it, the cups' height over the top face, the size, and the motion.
+STATE_NAMES_GOAL = (*GOAL, "goal_dz", "object_radius", *PROPRIOCEPTION, *MOTION)
 
 
 def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
@@ -49,7 +59,8 @@ def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
     camera = config.scene.camera
     w, h = config.observation.surface_size or (camera.width, camera.height)
     surfaces = spaces.Box(0, 255, (3, h, w), np.uint8)
-    n_features = FeatureLayout(config.observation.max_corners).size
+    goal = config.observation.goal
+    n_features = FeatureLayout(config.observation.max_corners, goal).size
     features = spaces.Box(-1.0, 1.0, (n_features,), np.float32)
     if obs_mode == "surfaces":
         return surfaces
@@ -57,7 +68,8 @@ def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
         return features
     if obs_mode == "dict":
         return spaces.Dict({"surfaces": surfaces, "features": features})
-    return spaces.Box(-STATE_BOUND, STATE_BOUND, (len(STATE_NAMES),), np.float32)
+    names = STATE_NAMES_GOAL if goal else STATE_NAMES
+    return spaces.Box(-STATE_BOUND, STATE_BOUND, (len(names),), np.float32)
 
 
 class EBVSEnv(gym.Env, EzPickle):
@@ -65,6 +77,8 @@ class EBVSEnv(gym.Env, EzPickle):
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
     task_class: ClassVar[type[Task]]
+    # The preset a version's defaults come from (configs/env/NAME.yaml); None: the code's.
+    base_config: ClassVar[str | None] = None
 
     def __init__(
         self,
@@ -84,7 +98,7 @@ class EBVSEnv(gym.Env, EzPickle):
             raise ValueError(f"reward_mode={reward_mode!r} is not one of {', '.join(REWARD_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r} is not one of None, rgb_array")
-        self.config = load_env_config(config)
+        self.config = load_env_config(config, base=self.base_config)
         self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
         self.return_events = return_events
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period_s)}
@@ -98,7 +112,12 @@ class EBVSEnv(gym.Env, EzPickle):
         width, height = self.sensor.width, self.sensor.height
         self.perception = EventPipeline(cfg.perception, width=width, height=height)
         self.task = self.task_class(cfg.task, self.scene, shape, reward_mode)
-        self.layout = FeatureLayout(cfg.observation.max_corners)
+        self.layout = FeatureLayout(cfg.observation.max_corners, cfg.observation.goal)
+        f, _, _ = self.scene.intrinsics
+        axis_angle = (self.scene.camera_yaw() - self.scene.cup_axis_yaw() + np.pi / 2) % np.pi
+        self.goal_estimator = GoalEstimator(f, axis_angle - np.pi / 2)
+        self._goal = GoalEstimate(False, False, 0.0, np.zeros(2), 0.0)
+        self._last_twist = np.zeros(6)
         self._free = np.array([AXES.index(a) for a in cfg.action.free_axes])
         self._scales = np.array(cfg.action.scales)
         self._scene_view = None  # renderer of the overview camera, made on the first render()
@@ -126,14 +145,18 @@ class EBVSEnv(gym.Env, EzPickle):
         self.task.reset()
         self.scene.step(round(SETTLE_S / self.scene.model.opt.timestep))
         self.perception.reset()
+        self.goal_estimator.reset()
+        self._last_twist = np.zeros(6)
         if self.senses:
             self.sensor.reset(seed=int(self._sensor_rng.integers(2**63)))
             self.perception.process(self.sensor.collect(), until_us=self._time_us())
+            self._estimate_goal()
         self._last_events = self.sensor.collect() if self.senses else empty_events()
         return self._observation(), self._info(0, {}, success=False, failure=None)
 
     def step(self, action: np.ndarray):
         twist, suction = self._action_to_command(action)
+        self._last_twist = twist
         self.scene.command_twist(twist, reference=self.config.action.reference)
         self.scene.set_suction(suction)
         events = self._simulate(twist)
@@ -223,6 +246,21 @@ class EBVSEnv(gym.Env, EzPickle):
         self.perception.set_desired_point(self._desired_point())
         # Events are known up to the sensor's last frame (at most a pixel of motion ago).
         self.perception.process(events, until_us=self.sensor.time_us, motion=motion)
+        self._estimate_goal()
+
+    def _estimate_goal(self) -> None:
+        if not self.config.observation.goal:
+            return
+        rotation, _ = self.scene.camera_pose()
+        self._goal = self.goal_estimator.update(
+            self.perception.features(),
+            desired_px=self._desired_point(),
+            depth_m=self._depth_m(),
+            camera_rotation=rotation,
+            cups_xy=self.scene.cups_center()[:2],
+            camera_yaw=self.scene.camera_yaw(),
+            time_s=self.scene.time_s,
+        )
 
     # -- observations --------------------------------------------------------------------------
     def _observation(self):
@@ -272,7 +310,11 @@ class EBVSEnv(gym.Env, EzPickle):
         vec[tail] = float(feats.tracking)
         vec[tail + 1] = float(np.clip(feats.contiguity / c_th, 0.0, 2.0)) - 1.0
         vec[tail + 2] = np.tanh(feats.n_switch / 3.0)
-        vec[tail + 3 :] = self._proprioception()
+        vec[tail + 3 : tail + 3 + len(PROPRIOCEPTION)] = self._proprioception()
+        if self.layout.goal:
+            vec[tail + 3 + len(PROPRIOCEPTION) :] = np.concatenate(
+                [goal_block(self._goal), self._motion()]
+            )
         # p_cc leaves the sensor close to contact and the gripper may leave the workspace:
         # both saturate at the edge of [-1, 1].
         return np.clip(vec, -1.0, 1.0).astype(np.float32)
@@ -289,6 +331,14 @@ class EBVSEnv(gym.Env, EzPickle):
             float(scene.suction), float(contacts[0]), float(contacts[1]), float(scene.attached()),
         ])  # fmt: skip
 
+    def _motion(self) -> np.ndarray:
+        """The previous action's twist over each axis' maximum speed, and the elapsed time."""
+        act = self.config.action
+        scales = [act.max_planar_speed_m_s] * 2 + [act.max_axial_speed_m_s]
+        twist = self._last_twist
+        elapsed = 2.0 * np.tanh(self.scene.time_s / ELAPSED_SCALE_S) - 1.0
+        return np.array([*(twist[:3] / scales), twist[5] / act.max_angular_speed_rad_s, elapsed])
+
     def _state(self) -> np.ndarray:
         """Privileged state: true object pose relative to the cups (upper-bound baselines)."""
         scene, task = self.scene, self.task
@@ -296,12 +346,18 @@ class EBVSEnv(gym.Env, EzPickle):
         rel = top - scene.cups_center()
         vertices = scene.object_vertices_xy()
         angle = signed_alignment_rad(scene.cup_axis_yaw(), top[:2], vertices)
-        shape = np.array([task.current_shape == s for s in SHAPES], dtype=np.float64)
         radius = np.max(np.linalg.norm(vertices - top[:2], axis=1)) / 0.1
-        state = np.concatenate(
-            [rel, [np.sin(angle), np.cos(angle), radius], shape, self._proprioception()]
-        )
-        return np.clip(state, -STATE_BOUND, STATE_BOUND).astype(np.float32)
+        if self.config.observation.goal:
+            rotation, _ = scene.camera_pose()
+            # The camera's z points down: a world turn by +angle is a camera turn by -angle.
+            truth = GoalEstimate(True, True, 0.0, (rotation.T @ rel)[:2], -angle)
+            height = -rel[2] / 0.1
+            parts = [goal_block(truth), [height, radius], self._proprioception(), self._motion()]
+        else:
+            shape = np.array([task.current_shape == s for s in SHAPES], dtype=np.float64)
+            trig = [np.sin(angle), np.cos(angle), radius]
+            parts = [rel, trig, shape, self._proprioception()]
+        return np.clip(np.concatenate(parts), -STATE_BOUND, STATE_BOUND).astype(np.float32)
 
     # -- geometry the observations need (calibration, not ground truth) -------------------
     def _depth_m(self) -> float:

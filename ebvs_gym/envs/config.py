@@ -24,6 +24,7 @@ __all__ = [
     "EnvConfig",
     "ObservationConfig",
     "TaskConfig",
+    "base_config_of",
     "load_env_config",
     "preset_names",
 ]
@@ -85,6 +86,9 @@ class ObservationConfig(Config):
     calibrated_cups_offset_m: tuple[float, float, float] | None = field(
         default=None, metadata=bounds(-0.5, 0.5)
     )
+    # The v1 blocks (ebvs_gym.envs.features): the goal in the action's frame, estimated from
+    # the corners ("features") or true ("state"), the previous action and the elapsed time.
+    goal: bool = False
 
 
 @dataclass(frozen=True)
@@ -103,13 +107,22 @@ class TaskConfig(Config):
     reach_position_tolerance_m: float = field(default=0.005, metadata=bounds(0.0005, 0.1))
     reach_angle_tolerance_deg: float = field(default=5.0, metadata=bounds(0.1, 90.0))
     reach_hold_s: float = field(default=0.5, metadata=bounds(0.0, 5.0))
-    # Dense reward weights (the terms are reported in info).
+    # The suction cups are compliant: with False, a cup on the table is no failure (v1).
+    cups_touching_table_fail: bool = True
+    # Dense reward (the terms are reported in info). "terms" (v0): distance, alignment and,
+    # for Pick, contact and lift paid every step. "cost" (v1): every step costs (<= 0), the
+    # more the further from done; Pick's stages (not attached, attached) order the costs so
+    # that attaching always pays, and only success pays anything.
+    reward_scheme: str = field(default="terms", metadata=choices("terms", "cost"))
     distance_weight: float = field(default=1.0, metadata=bounds(0.0, 100.0))
+    precision_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # tanh(d / 1 cm)
     alignment_weight: float = field(default=0.3, metadata=bounds(0.0, 100.0))
-    contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))
-    lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))
+    height_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost only
+    stage_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost only
+    contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))  # terms only
+    lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))  # terms only
     success_bonus: float = field(default=10.0, metadata=bounds(0.0, 1000.0))
-    failure_penalty: float = field(default=5.0, metadata=bounds(0.0, 1000.0))
+    failure_penalty: float = field(default=5.0, metadata=bounds(0.0, 10_000.0))
 
 
 @dataclass(frozen=True)
@@ -147,31 +160,51 @@ def preset_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
-def load_env_config(config: EnvConfig | Mapping[str, Any] | str | Path | None) -> EnvConfig:
+def base_config_of(env_id: str) -> str | None:
+    """The preset an env id's defaults come from (its class's ``base_config``; v0: None)."""
+    import importlib
+
+    import gymnasium as gym
+
+    module, _, name = str(gym.spec(env_id).entry_point).partition(":")
+    return getattr(getattr(importlib.import_module(module), name), "base_config", None)
+
+
+def _preset(name: str) -> dict[str, Any]:
+    overlay = resources.files("configs") / "env" / f"{name}.yaml"
+    with resources.as_file(overlay) as overlay_path:
+        return load_yaml(overlay_path)
+
+
+def load_env_config(
+    config: EnvConfig | Mapping[str, Any] | str | Path | None, base: str | None = None
+) -> EnvConfig:
     """Resolve the ``config`` argument of the envs.
 
     Args:
-        config: None (defaults), an EnvConfig, a mapping laid over the defaults, a preset name
-            shipped in ``configs/env/`` (e.g. ``"paper"``, ``"noisy"``) or a YAML file path.
+        config: None (the defaults), an EnvConfig (taken as it is), a mapping laid over the
+            defaults, a preset name shipped in ``configs/env/`` (e.g. ``"paper"``,
+            ``"noisy"``) or a YAML file path, laid over the defaults too.
+        base: a preset that is the defaults (an env version's, e.g. ``"v1"``); None: the
+            code's defaults.
 
     Raises:
         ConfigError: unknown preset or file, unknown key, value out of range.
     """
+    defaults = EnvConfig() if base is None else EnvConfig().merged(_preset(base))
     if config is None:
-        return EnvConfig()
+        return defaults
     if isinstance(config, EnvConfig):
         return config
     if isinstance(config, Mapping):
-        return EnvConfig().merged(config)
+        return defaults.merged(config)
     if isinstance(config, (str, Path)):
         path = Path(config)
         if path.suffix in (".yaml", ".yml"):
-            return EnvConfig().merged(load_yaml(path))
+            return defaults.merged(load_yaml(path))
         name = str(config)
         if name in preset_names():
-            overlay = resources.files("configs") / "env" / f"{name}.yaml"
-            with resources.as_file(overlay) as overlay_path:
-                return EnvConfig().merged(load_yaml(overlay_path))
+            return defaults.merged(_preset(name))
         raise ConfigError(
             f"config={name!r} is neither a YAML file nor a preset; presets: "
             f"{', '.join(preset_names())}"

@@ -25,6 +25,27 @@ suction            suction command (1 on, 0 off)
 cup1/2_contact     each cup touches something
 attached           the object is held by both cups
 =================  =======================================================================
+
+With ``goal=True`` (the v1 envs) two blocks follow, in the action's frame (the camera's axes
+at the cups' centre: x right, y down in the image), so that an action along +x reduces a
+positive ``goal_dx``:
+
+=================  =======================================================================
+goal_known         1 once the object's centre has been estimated this episode
+goal_visible       1 when it was estimated from this step's corners
+goal_age           time since the last estimate, tanh(age / 1 s) mapped to [-1, 1]
+goal_dx/_dy        object centre minus cups' centre (m) over 0.5 m; when not visible, the
+                   last estimate carried along by the arm's own motion (forward kinematics)
+goal_dx/_dy_fine   the same, tanh(offset / 1 cm): millimetres near the goal
+goal_angle         rotation about the cups' axis onto the nearest grasp direction / 90 deg
+last_vx/_vy/_vz/   the previous action's twist (each over its maximum speed)
+last_wz
+elapsed            time since reset, tanh(t / 10 s) mapped to [-1, 1]
+=================  =======================================================================
+
+The goal block is perception's estimate: the centre of the circle through the corners (or
+their mean when none fits) back-projected at the nominal object depth, and the far-corner
+rotation of the paper's alignment (`ebvs_gym.perception.polygon`).
 """
 
 from __future__ import annotations
@@ -33,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FeatureLayout"]
+__all__ = ["GOAL", "MOTION", "PROPRIOCEPTION", "FeatureLayout"]
 
 PERCEPTION_HEAD = (
     "centroid_x",
@@ -44,6 +65,11 @@ PERCEPTION_HEAD = (
     "desired_y",
 )
 PERCEPTION_TAIL = ("tracking", "contiguity", "n_switch")
+GOAL = (
+    "goal_known", "goal_visible", "goal_age", "goal_dx", "goal_dy",
+    "goal_dx_fine", "goal_dy_fine", "goal_angle",
+)  # fmt: skip
+MOTION = ("last_vx", "last_vy", "last_vz", "last_wz", "elapsed")
 PROPRIOCEPTION = (
     "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
     "suction", "cup1_contact", "cup2_contact", "attached",
@@ -52,15 +78,26 @@ PROPRIOCEPTION = (
 
 @dataclass(frozen=True)
 class FeatureLayout:
-    """Names and slices of the features vector for K corners."""
+    """Names and slices of the features vector for K corners, with or without the goal."""
 
     max_corners: int = 8
+    goal: bool = False  # the v1 blocks: goal estimate and motion
+
+    @classmethod
+    def of_size(cls, size: int) -> FeatureLayout:
+        """The layout whose vector has ``size`` entries (the two kinds never share a size)."""
+        for goal in (False, True):
+            fixed = cls(0, goal).size
+            if size >= fixed + 3 and (size - fixed) % 3 == 0:
+                return cls((size - fixed) // 3, goal)
+        raise ValueError(f"features of size {size} do not match any FeatureLayout")
 
     @property
     def names(self) -> tuple[str, ...]:
         corners = tuple(f"corner{i}_{c}" for i in range(self.max_corners) for c in ("x", "y"))
         mask = tuple(f"corner{i}_valid" for i in range(self.max_corners))
-        return PERCEPTION_HEAD + corners + mask + PERCEPTION_TAIL + PROPRIOCEPTION
+        extra = GOAL + MOTION if self.goal else ()
+        return PERCEPTION_HEAD + corners + mask + PERCEPTION_TAIL + PROPRIOCEPTION + extra
 
     @property
     def size(self) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from ebvs_gym.envs.base import EBVSEnv
 from ebvs_gym.envs.task import PickTask
 
-__all__ = ["EBVSPickEnv"]
+__all__ = ["EBVSPickEnv", "EBVSPickV1Env"]
 
 
 class EBVSPickEnv(EBVSEnv):
@@ -104,3 +104,47 @@ class EBVSPickEnv(EBVSEnv):
     """
 
     task_class = PickTask
+
+
+class EBVSPickV1Env(EBVSPickEnv):
+    """
+    ## Description
+
+    `EBVSPick-v0` made learnable (same scene, sensor, perception and task), with the
+    defaults of `configs/env/v1.yaml`; every difference is listed under Version History.
+
+    ## Action Space
+
+    As `EBVSReachV1Env`: v0's, about the cups' centre, held for 0.1 s.
+
+    ## Observation Space
+
+    As `EBVSReachV1Env` (v0's with the goal and motion blocks).
+
+    ## Rewards
+
+    Dense (`reward_scheme: cost`), never paying for not finishing: before the cups attach a
+    step costs `stage` (-0.2) plus `distance`, `precision`, `alignment` (as Reach-v1) and
+    `height` (-0.05 x min(h / 0.1 m, 3), h the cups' height over the top face); once
+    attached it costs only `stage`, -0.1 x the share of the 10 cm lift still to go, so
+    attaching always pays. Success pays +10, a failure costs 300 (more than any episode of
+    step costs). Sparse: 1 on success.
+
+    ## Episode End
+
+    As v0 (held by both cups and lifted 10 cm), except that a cup on the table is no failure.
+    Truncates after 300 steps (30 s).
+
+    ## Arguments
+
+    As v0; `config` is laid over the v1 defaults.
+
+    ## Version History
+
+    - v1: 0.1 s control period (300 steps); twist about the cups; goal and motion blocks in
+      the observations; cost-only staged dense reward with a failure dearer than any
+      search; a cup touching the table is not a failure.
+    - v0: initial release.
+    """
+
+    base_config = "v1"

@@ -5,7 +5,7 @@ from __future__ import annotations
 from ebvs_gym.envs.base import EBVSEnv
 from ebvs_gym.envs.task import ReachTask
 
-__all__ = ["EBVSReachEnv"]
+__all__ = ["EBVSReachEnv", "EBVSReachV1Env"]
 
 
 class EBVSReachEnv(EBVSEnv):
@@ -55,3 +55,55 @@ class EBVSReachEnv(EBVSEnv):
     """
 
     task_class = ReachTask
+
+
+class EBVSReachV1Env(EBVSReachEnv):
+    """
+    ## Description
+
+    `EBVSReach-v0` made learnable (same scene, sensor, perception and task), with the
+    defaults of `configs/env/v1.yaml`; every difference is listed under Version History.
+
+    ## Action Space
+
+    `Box(-1, 1, (5,), float32)` as v0, but the twist is about the cups' centre (turning does
+    not move them) and held for a 0.1 s control period.
+
+    ## Observation Space
+
+    As v0, with `config.observation.goal` on: `"features"` is `Box(-1, 1, (55,), float32)`,
+    v0's 42 entries then the goal block (the object's centre relative to the cups in the
+    action's frame and the rotation onto a grasp direction, estimated from the corners and
+    remembered while out of view; see `ebvs_gym.envs.features`) and the motion block (the
+    previous action, the elapsed time). `"state"` is `Box(-5, 5, (24,), float32)`: the same
+    goal block from ground truth, the cups' height over the top face, the object's size,
+    proprioception and the motion block (`ebvs_gym.envs.base.STATE_NAMES_GOAL`).
+
+    ## Rewards
+
+    Dense (`reward_scheme: cost`): every step costs `distance` (-0.1 x min(d / 0.1 m, 3)),
+    `precision` (-0.1 x tanh(d / 1 cm)) and `alignment` (-0.1 x angle / 45 deg); success
+    pays +10, a failure costs 300 (more than any whole episode of step costs). Sparse: 1 on
+    success.
+
+    ## Episode End
+
+    Terminates on success: the cups' centre within 10 mm of the top-face centre and the cup
+    axis within 10 deg of a grasp direction, held for 0.2 s (the region where a straight
+    descent grasps, `bench/bench_grasp_tolerance.py`); or on failure as v0, except that a cup
+    on the table is none. Truncates after 150 steps (15 s).
+
+    ## Arguments
+
+    As v0; `config` is laid over the v1 defaults.
+
+    ## Version History
+
+    - v1: 0.1 s control period (150 steps); twist about the cups; goal and motion blocks in
+      the observations; cost-only dense reward with a failure dearer than any search;
+      success tolerance 10 mm / 10 deg held 0.2 s (v0: 5 mm / 5 deg, 0.5 s); a cup touching
+      the table is not a failure.
+    - v0: initial release.
+    """
+
+    base_config = "v1"

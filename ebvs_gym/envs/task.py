@@ -100,9 +100,24 @@ class Task:
             return "object_left_workspace"
         if self.scene.object_toppled():
             return "object_toppled"
-        if self.scene.arm_touches_table():
+        if self.scene.arm_touches_table(cups_included=self.config.cups_touching_table_fail):
             return "arm_hit_table"
         return None
+
+    def pose_cost_terms(self) -> dict[str, float]:
+        """The "cost" scheme's planar terms (<= 0): distance, precision and alignment."""
+        cfg, distance = self.config, self.cups_to_top_xy_m()
+        return {
+            "distance": -cfg.distance_weight * min(distance / 0.1, 3.0),
+            "precision": -cfg.precision_weight * float(np.tanh(distance / 0.01)),
+            "alignment": -cfg.alignment_weight * self.alignment_error_rad() / (np.pi / 4),
+        }
+
+    def max_step_cost(self) -> float:
+        """The most a step can cost under the "cost" scheme (a failure must cost more than a
+        whole episode of them)."""
+        cfg = self.config
+        return 3.0 * cfg.distance_weight + cfg.precision_weight + 2.0 * cfg.alignment_weight
 
     def record_grasp(self) -> None:
         """The paper's e_grasp, taken when the cups first attach: cups' centre to centroid."""
@@ -133,14 +148,34 @@ class PickTask(Task):
         contacts = scene.cup_contacts()
         attached = scene.attached()
         lift = float(scene.object_pose()[0][2]) - self._initial_height if attached else 0.0
-        terms = {
-            "distance": -cfg.distance_weight * distance / 0.1,
-            "alignment": -cfg.alignment_weight * self.alignment_error_rad() / (np.pi / 4),
-            "contact": cfg.contact_weight * (contacts[0] + contacts[1]) / 2,
-            "lift": cfg.lift_weight * float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0)),
-        }
+        lifted = float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0))
+        if cfg.reward_scheme == "cost":
+            terms = self._cost_terms(attached, lifted, cups[2] - top[2])
+        else:
+            terms = {
+                "distance": -cfg.distance_weight * distance / 0.1,
+                "alignment": -cfg.alignment_weight * self.alignment_error_rad() / (np.pi / 4),
+                "contact": cfg.contact_weight * (contacts[0] + contacts[1]) / 2,
+                "lift": cfg.lift_weight * lifted,
+            }
         success = attached and lift >= cfg.lift_height_m
         return self._finish(success, None if success else self.failure(), terms)
+
+    def _cost_terms(self, attached: bool, lifted: float, height_m: float) -> dict[str, float]:
+        """Two stages: before attaching, the pose and height costs plus 2 x stage_weight;
+        attached, stage_weight x the share of the lift still to go (always less)."""
+        cfg = self.config
+        if attached:
+            return {"stage": -cfg.stage_weight * (1.0 - lifted)}
+        return {
+            "stage": -2.0 * cfg.stage_weight,
+            **self.pose_cost_terms(),
+            "height": -cfg.height_weight * float(np.clip(height_m / 0.1, 0.0, 3.0)),
+        }
+
+    def max_step_cost(self) -> float:
+        cfg = self.config
+        return super().max_step_cost() + 2.0 * cfg.stage_weight + 3.0 * cfg.height_weight
 
 
 class ReachTask(Task):
@@ -159,9 +194,12 @@ class ReachTask(Task):
             and np.degrees(angle) <= cfg.reach_angle_tolerance_deg
         )
         self._held_s = self._held_s + dt_s if inside else 0.0
-        terms = {
-            "distance": -cfg.distance_weight * distance / 0.1,
-            "alignment": -cfg.alignment_weight * angle / (np.pi / 4),
-        }
+        if cfg.reward_scheme == "cost":
+            terms = self.pose_cost_terms()
+        else:
+            terms = {
+                "distance": -cfg.distance_weight * distance / 0.1,
+                "alignment": -cfg.alignment_weight * angle / (np.pi / 4),
+            }
         success = self._held_s >= cfg.reach_hold_s - 1e-9
         return self._finish(success, None if success else self.failure(), terms)

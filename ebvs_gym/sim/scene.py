@@ -469,10 +469,13 @@ class Scene:
         """Suction on and both cups touching the object (the adhesion is acting)."""
         return self._suction and all(self.cup_contacts())
 
-    def arm_touches_table(self) -> bool:
-        """Whether any robot geom (links, gripper, cups, camera) touches the table."""
+    def arm_touches_table(self, cups_included: bool = True) -> bool:
+        """Whether any robot geom (links, gripper, camera, and the cups unless excluded)
+        touches the table."""
         geoms = self._contact_geoms()
         robot = self._robot_geom[geoms]
+        if not cups_included:
+            robot &= ~np.isin(geoms, self._cup_geoms)
         table = geoms == self._table_geom
         return bool(np.any((robot[:, 0] & table[:, 1]) | (robot[:, 1] & table[:, 0])))
 

@@ -1,0 +1,21 @@
+# The defaults of the v1 envs (EBVSReach-v1, EBVSPick-v1): what the learners of v0 lacked,
+# as measured (README, Learning baselines). Other presets and a user's config are laid over it.
+control_period_s: 0.1          # a decision every 0.1 s: 150 (Reach) or 300 (Pick) per episode
+action:
+  reference: cups              # turning about the cups does not move them
+observation:
+  goal: true                   # the goal in the action's frame, the last action, the time
+task:
+  cups_touching_table_fail: false   # a compliant cup on the table is a missed descent, no crash
+  reward_scheme: cost
+  distance_weight: 0.1
+  precision_weight: 0.1
+  alignment_weight: 0.1
+  height_weight: 0.05
+  stage_weight: 0.1
+  success_bonus: 10.0
+  failure_penalty: 300.0       # more than any episode of step costs (at most 0.95 x 300 steps)
+  # Reach's success: inside the pose tolerance where a descent grasps (bench_grasp_tolerance)
+  reach_position_tolerance_m: 0.01
+  reach_angle_tolerance_deg: 10.0
+  reach_hold_s: 0.2

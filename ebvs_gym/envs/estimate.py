@@ -1,0 +1,99 @@
+"""The goal of the v1 observations: where the object is relative to the cups, from events.
+
+The estimate is perception's (corners, their circle's centre, the far-corner rotation)
+back-projected at the nominal object depth, and kept in the world frame by the arm's own
+forward kinematics while the object is out of view: the memory a search needs, computed from
+nothing a real robot would not know.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ebvs_gym.perception import PerceptionFeatures
+from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
+
+__all__ = ["GoalEstimate", "GoalEstimator", "goal_block"]
+
+CIRCLE_RESIDUAL_PX = 3.0  # as the scripted controller's circle_residual_px
+FAR_CORNER_RATIO = 0.85  # as its farthest_corner_ratio
+MIN_CORNERS = 3  # a polygon has at least three
+
+
+@dataclass(frozen=True)
+class GoalEstimate:
+    """The goal relative to the cups, in the action's frame (camera axes at the cups)."""
+
+    known: bool
+    visible: bool
+    age_s: float
+    offset_m: np.ndarray  # object centre minus cups' centre, camera x and y (m)
+    rotation_rad: float  # camera rotation about its z onto the nearest grasp direction
+
+
+def goal_block(goal: GoalEstimate) -> np.ndarray:
+    """The observation entries of ``features.GOAL``, in order, each in about [-1, 1]."""
+    dx, dy = goal.offset_m
+    return np.array([
+        float(goal.known), float(goal.visible), 2.0 * np.tanh(goal.age_s / 1.0) - 1.0,
+        dx / 0.5, dy / 0.5, np.tanh(dx / 0.01), np.tanh(dy / 0.01),
+        goal.rotation_rad / (np.pi / 2),
+    ])  # fmt: skip
+
+
+class GoalEstimator:
+    """Turns each step's perception into a goal estimate, remembered in the world frame.
+
+    Args:
+        focal_px: the camera's focal length (px).
+        cup_axis_image_angle_rad: direction of the line through both cups in the image.
+    """
+
+    def __init__(self, focal_px: float, cup_axis_image_angle_rad: float):
+        self.focal_px = focal_px
+        self.axis_angle = cup_axis_image_angle_rad
+        self.reset()
+
+    def reset(self) -> None:
+        self._world_xy: np.ndarray | None = None  # the object centre (m, world)
+        self._world_yaw = 0.0  # the camera yaw that aligns the cups (rad, world, mod π)
+        self._seen_s = 0.0
+
+    def update(
+        self,
+        feats: PerceptionFeatures,
+        desired_px: np.ndarray,
+        depth_m: float,
+        camera_rotation: np.ndarray,
+        cups_xy: np.ndarray,
+        camera_yaw: float,
+        time_s: float,
+    ) -> GoalEstimate:
+        """The estimate after this step's perception.
+
+        Args:
+            feats: perception's output.
+            desired_px: p_cc, where the cups' centre projects at ``depth_m``.
+            depth_m: the nominal object top's depth along the optical axis.
+            camera_rotation: R_wc (3, 3), the camera's axes as columns (forward kinematics).
+            cups_xy: the cups' centre in the world plane (m).
+            camera_yaw: heading of the camera's x axis in the world plane (rad).
+            time_s: simulation time now.
+        """
+        corners = np.asarray(feats.corners, dtype=np.float64).reshape(-1, 2)
+        visible = feats.centroid is not None and len(corners) >= MIN_CORNERS
+        if visible:
+            fitted = circumcentre(corners, CIRCLE_RESIDUAL_PX)
+            centre = corners.mean(axis=0) if fitted is None else fitted
+            offset_cam = (centre - desired_px) * depth_m / self.focal_px
+            self._world_xy = cups_xy + camera_rotation[:2, :2] @ offset_cam
+            theta = rotation_to_far_corner(corners, centre, self.axis_angle, FAR_CORNER_RATIO)
+            self._world_yaw = camera_yaw - theta  # the camera's z points down
+            self._seen_s = time_s
+        if self._world_xy is None:
+            return GoalEstimate(False, False, time_s, np.zeros(2), 0.0)
+        offset = camera_rotation[:2, :2].T @ (self._world_xy - cups_xy)
+        rotation = (camera_yaw - self._world_yaw + np.pi / 2) % np.pi - np.pi / 2
+        return GoalEstimate(True, visible, time_s - self._seen_s, offset, float(rotation))

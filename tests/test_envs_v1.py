@@ -1,0 +1,130 @@
+"""The learnable v1 envs: defaults, the goal block, the cost reward, and v0 left as it was."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from ebvs_gym.envs import FeatureLayout
+from ebvs_gym.envs.base import STATE_NAMES_GOAL
+from ebvs_gym.envs.config import base_config_of
+
+PICK_V1, REACH_V1 = "ebvs_gym/EBVSPick-v1", "ebvs_gym/EBVSReach-v1"
+STATE = {name: i for i, name in enumerate(STATE_NAMES_GOAL)}
+
+
+def still(env) -> np.ndarray:
+    return np.array([0, 0, 0, 0, -1], np.float32)
+
+
+def test_v1_defaults_and_spaces(make_env):
+    env = make_env(REACH_V1, obs_mode="features")
+    cfg = env.unwrapped.config
+    assert (cfg.control_period_s, cfg.action.reference, cfg.task.reward_scheme) == (
+        0.1,
+        "cups",
+        "cost",
+    )
+    assert env.observation_space.shape == (FeatureLayout(8, goal=True).size,) == (55,)
+    assert make_env(PICK_V1, obs_mode="state").observation_space.shape == (24,)
+    assert gym.spec(REACH_V1).max_episode_steps == 150
+    assert gym.spec(PICK_V1).max_episode_steps == 300
+    assert base_config_of("ebvs_gym/EBVSReach-v0") is None
+
+
+def test_a_user_config_is_laid_over_the_v1_defaults(make_env):
+    env = make_env(REACH_V1, obs_mode="state", config="noisy")
+    assert env.unwrapped.config.control_period_s == 0.1  # v1's, kept
+    assert env.unwrapped.config.dvs.shot_noise_rate_hz == 5.0  # the preset's
+    env = make_env(REACH_V1, obs_mode="state", config={"task": {"reach_hold_s": 0.5}})
+    assert env.unwrapped.config.task.reach_hold_s == 0.5
+    assert env.unwrapped.config.observation.goal
+
+
+def test_the_state_goal_is_the_truth_in_the_action_frame(make_env):
+    env = make_env(REACH_V1, obs_mode="state")
+    obs, _ = env.reset(seed=4)
+    scene = env.unwrapped.scene
+    rotation, _ = scene.camera_pose()
+    truth = rotation.T @ (scene.object_top_center() - scene.cups_center())
+    offset = 0.5 * obs[[STATE["goal_dx"], STATE["goal_dy"]]]
+    np.testing.assert_allclose(offset, truth[:2], atol=1e-5)
+    # +vx for one 0.1 s step (0.15 m/s) takes 15 mm off goal_dx and leaves goal_dy.
+    after, *_ = env.step(np.array([1, 0, 0, 0, -1], np.float32))
+    moved = offset - 0.5 * after[[STATE["goal_dx"], STATE["goal_dy"]]]
+    assert moved[0] == pytest.approx(0.015, abs=0.004)
+    assert abs(moved[1]) < 0.002
+
+
+def test_turning_about_the_cups_reduces_the_goal_angle_and_keeps_them_in_place(make_env):
+    env = make_env(REACH_V1, obs_mode="state")
+    obs, _ = env.reset(seed=4)
+    angle, cups = obs[STATE["goal_angle"]] * np.pi / 2, env.unwrapped.scene.cups_center()
+    turn = np.array([0, 0, 0, np.sign(angle), -1], np.float32)  # 0.6 rad/s for 0.1 s
+    after, *_ = env.step(turn)
+    turned = abs(angle) - abs(after[STATE["goal_angle"]] * np.pi / 2)
+    assert turned == pytest.approx(0.06, abs=0.015)
+    assert np.linalg.norm(env.unwrapped.scene.cups_center()[:2] - cups[:2]) < 0.002
+
+
+def test_cost_reward_never_pays_and_a_failure_costs_more_than_any_episode(make_env):
+    for env_id in (REACH_V1, PICK_V1):
+        env = make_env(env_id, obs_mode="state")
+        env.reset(seed=1)
+        rewards = [env.step(env.action_space.sample())[1] for _ in range(10)]
+        assert max(rewards) <= 0.0
+        task, steps = env.unwrapped.task, gym.spec(env_id).max_episode_steps
+        assert task.config.failure_penalty > task.max_step_cost() * steps
+        assert -min(rewards) <= task.max_step_cost() + 1e-9
+
+
+def test_pick_v1_attaching_always_pays(make_env):
+    task = make_env(PICK_V1, obs_mode="state").unwrapped.task
+    attached = sum(task._cost_terms(True, 0.0, 0.0).values())
+    # Before attaching, even with the cups on the goal the stage term alone costs more.
+    assert task._cost_terms(False, 0.0, 0.0)["stage"] < attached < 0.0
+    assert sum(task._cost_terms(True, 1.0, 0.0).values()) == 0.0
+
+
+@pytest.mark.parametrize(("env_id", "fails"), [("ebvs_gym/EBVSPick-v0", True), (PICK_V1, False)])
+def test_a_cup_on_the_table_fails_v0_only(make_env, env_id, fails):
+    env = make_env(env_id, obs_mode="state")
+    for seed in range(20):  # an object well away from the cups' path down
+        env.reset(seed=seed)
+        scene = env.unwrapped.scene
+        if np.linalg.norm(scene.object_top_center()[:2] - scene.cups_center()[:2]) > 0.25:
+            break
+    down = np.array([0, 0, 1, 0, -1], np.float32)
+    failure = ""
+    for _ in range(gym.spec(env_id).max_episode_steps):
+        _, _, terminated, truncated, info = env.step(down)
+        failure = info["failure"]
+        if terminated or truncated or any(scene.arm_touches_table() for _ in [0]):
+            break
+    assert scene.arm_touches_table()  # the cups reached the table
+    assert (failure == "arm_hit_table") == fails
+
+
+def test_the_estimated_goal_follows_the_true_one_under_the_expert(make_env):
+    from train.agents import load_policy
+
+    env = make_env(REACH_V1, obs_mode="features")
+    layout = env.unwrapped.layout
+    policy = load_policy("ebvs", env)
+    obs, _ = env.reset(seed=2)
+    errors, start = [], np.ones(1, bool)
+    for _ in range(150):
+        action, _ = policy.predict(obs, episode_start=start)
+        start[:] = False
+        obs, _, terminated, truncated, info = env.step(action)
+        named = dict(zip(layout.names, obs, strict=True))
+        if named["goal_visible"] > 0.5:
+            scene = env.unwrapped.scene
+            rotation, _ = scene.camera_pose()
+            truth = (rotation.T @ (scene.object_top_center() - scene.cups_center()))[:2]
+            errors.append(
+                np.linalg.norm(0.5 * np.array([named["goal_dx"], named["goal_dy"]]) - truth)
+            )
+        if terminated or truncated:
+            break
+    assert info["is_success"]
+    assert len(errors) >= 10 and np.median(errors) < 0.006  # within a few pixels (1.8 mm each)
