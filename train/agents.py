@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+import pickle
 from pathlib import Path
 from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["PolicyPredictor", "algorithm_class", "load_policy", "policy_obs_mode"]
+__all__ = [
+    "NormalizedPolicy",
+    "PolicyPredictor",
+    "algorithm_class",
+    "load_policy",
+    "normalizer_path",
+    "policy_obs_mode",
+]
 
 
 class PolicyPredictor(Protocol):
@@ -68,17 +76,48 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
     if spec == "ebvs":
         from policies import EBVSPolicy, EBVSPolicyConfig, ServoGeometry
 
-        unwrapped: Any = env.unwrapped
+        config = env.unwrapped.config
         return EBVSPolicy(
             env.observation_space,
             env.action_space,
-            EBVSPolicyConfig(control_period_s=unwrapped.config.control_period_s),
-            ServoGeometry.nominal(),
+            EBVSPolicyConfig(control_period_s=config.control_period_s),
+            ServoGeometry.nominal(config),
         )
     algo, path = _split(spec)
     if not Path(path).exists():
         raise FileNotFoundError(f"no trained model at {path} (from --policy {spec})")
-    return algorithm_class(algo).load(path, device="cpu")
+    model = algorithm_class(algo).load(path, device="cpu")
+    stats = normalizer_path(Path(path))
+    if not stats.exists():
+        return model
+    with open(stats, "rb") as fh:  # VecNormalize pickles itself without its envs
+        return NormalizedPolicy(model, pickle.load(fh))
+
+
+def normalizer_path(model_path: Path) -> Path:
+    """Where the VecNormalize statistics of a saved model live: ``NAME_vecnormalize.pkl``
+    beside ``NAME.zip`` (SB3's checkpoints: ``model_vecnormalize_N_steps.pkl``)."""
+    name = model_path.name
+    if name.startswith("model_") and name.endswith("_steps.zip"):
+        return model_path.with_name(name.replace("model_", "model_vecnormalize_", 1)[:-4] + ".pkl")
+    return model_path.with_name(f"{model_path.stem}_vecnormalize.pkl")
+
+
+class NormalizedPolicy:
+    """A trained model that sees observations as its training envs' VecNormalize showed them."""
+
+    def __init__(self, model: Any, normalizer: Any):
+        self.model, self.normalizer = model, normalizer
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        normalized = self.normalizer.normalize_obs(observation)
+        return self.model.predict(normalized, state, episode_start, deterministic)
 
 
 def _split(spec: str) -> tuple[str, str]:

@@ -10,9 +10,16 @@ from typing import Any
 import yaml
 
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
-from ebvs_gym.envs.config import EnvConfig, load_env_config
+from ebvs_gym.envs.config import EnvConfig, base_config_of, load_env_config
 
-__all__ = ["EvalConfig", "TrainConfig", "apply_overrides", "load_train_config"]
+__all__ = [
+    "EvalConfig",
+    "NormalizeConfig",
+    "PretrainConfig",
+    "TrainConfig",
+    "apply_overrides",
+    "load_train_config",
+]
 
 
 @dataclass(frozen=True)
@@ -22,6 +29,40 @@ class EvalConfig(Config):
     freq_steps: int = field(default=20_000, metadata=bounds(1, None))  # env steps, all envs
     episodes: int = field(default=10, metadata=bounds(1, 10_000))
     seed: int = 10_000  # the evaluation scenes: seeds seed, seed + 1, ... at every evaluation
+
+
+@dataclass(frozen=True)
+class NormalizeConfig(Config):
+    """SB3's VecNormalize around the training envs, saved beside every model it trained.
+
+    Raw observations mix metres, pixels and flags, and dense rewards of a few hundredths a
+    step; running standardisation of both is what SB3's zoo does for such tasks.
+    """
+
+    observations: bool = True
+    rewards: bool = True
+    clip_obs: float = field(default=10.0, metadata=bounds(0.1, 1000.0))
+
+
+@dataclass(frozen=True)
+class PretrainConfig(Config):
+    """Behaviour cloning of the config's SB3 policy from a Minari dataset, before any RL."""
+
+    dataset: str = ""  # a Minari dataset id, e.g. ebvs/reach-v1-expert-v0
+    data_path: str | None = None  # where the dataset lives; None: Minari's default
+    epochs: int = field(default=30, metadata=bounds(1, 10_000))
+    batch_size: int = field(default=256, metadata=bounds(1, 1_000_000))
+    learning_rate: float = field(default=1e-3, metadata=bounds(1e-7, 1.0))
+    validation_fraction: float = field(default=0.1, metadata=bounds(0.0, 0.9))
+    # DAgger: rounds of the learner acting while the expert labels the states it visits.
+    dagger_rounds: int = field(default=0, metadata=bounds(0, 100))
+    dagger_episodes: int = field(default=10, metadata=bounds(1, 10_000))
+    expert: str = "ebvs"  # the labelling policy for DAgger (a --policy spec)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.dataset:
+            raise ConfigError("PretrainConfig.dataset must name a Minari dataset id")
 
 
 @dataclass(frozen=True)
@@ -50,6 +91,8 @@ class TrainConfig(Config):
     checkpoint_freq_steps: int = field(default=50_000, metadata=bounds(1, None))
     seed: int = 0
     eval: EvalConfig = field(default_factory=EvalConfig)
+    normalize: NormalizeConfig | None = None  # None: raw observations and rewards
+    pretrain: PretrainConfig | None = None  # None: reinforcement learning from scratch
     runs_dir: str = "runs"
 
     @property
@@ -57,12 +100,20 @@ class TrainConfig(Config):
         return Path(self.runs_dir) / self.name
 
     def resolved_env_config(self) -> EnvConfig:
-        """The envs' config: ``env_config`` laid over ``env_preset``.
+        """The envs' config: ``env_config`` laid over ``env_preset``, over the id's defaults.
 
         Raises:
-            ConfigError: unknown preset, unknown key, value out of range.
+            ConfigError: unknown preset, unknown key, value out of range, unknown env id.
         """
-        return load_env_config(self.env_preset).merged(self.env_config)
+        import gymnasium as gym
+
+        import ebvs_gym  # noqa: F401  (registers the ids)
+
+        try:
+            base = base_config_of(self.env_id.split(":")[-1])
+        except gym.error.Error as exc:
+            raise ConfigError(f"env_id={self.env_id!r}: {exc}") from None
+        return load_env_config(self.env_preset, base=base).merged(self.env_config)
 
 
 def _parse_override(text: str) -> tuple[list[str], Any]:

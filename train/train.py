@@ -10,6 +10,8 @@ the loop, and the learning curve. Everything goes to ``runs/NAME/``::
     runs/NAME/eval/              evaluations.npz (success rate, grasp error per evaluation)
     runs/NAME/best_model.zip     the best evaluated model
     runs/NAME/final_model.zip    the model at the end
+    runs/NAME/*_vecnormalize.pkl the normalisation statistics of each model (with `normalize`)
+    runs/NAME/pretrain*          behaviour cloning's losses and curve (with `pretrain`)
     runs/NAME/learning_curve.png
     runs/NAME/summary.json       steps trained, wall time
 
@@ -32,7 +34,7 @@ import numpy as np
 import yaml
 
 from ebvs_gym.config import ConfigError
-from train.agents import algorithm_class
+from train.agents import algorithm_class, normalizer_path
 from train.config import TrainConfig, load_train_config
 
 __all__ = ["build_model", "check_config", "main", "train"]
@@ -119,8 +121,12 @@ def check_config(cfg: TrainConfig) -> type:
 
 
 # -- 2. the environments ----------------------------------------------------------------------
-def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str):
-    """SB3's make_vec_env with Monitor recording success and grasp error."""
+def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str, training: bool = True):
+    """SB3's make_vec_env with Monitor recording success, frame stacking and normalisation.
+
+    Evaluation envs (``training=False``) normalise observations with the statistics the
+    training envs learn (SB3's EvalCallback copies them before each evaluation), not rewards.
+    """
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecFrameStack
 
@@ -146,7 +152,35 @@ def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str):
         env_kwargs=env_kwargs,
         monitor_kwargs={"info_keywords": ("is_success",)},
     )
-    return VecFrameStack(envs, cfg.frame_stack) if cfg.frame_stack > 1 else envs
+    if cfg.frame_stack > 1:
+        envs = VecFrameStack(envs, cfg.frame_stack)
+    return normalized(envs, cfg, training)
+
+
+def normalized(envs, cfg: TrainConfig, training: bool):
+    """``envs`` in SB3's VecNormalize as ``cfg.normalize`` asks (images are left as they are)."""
+    from gymnasium import spaces
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    norm = cfg.normalize
+    if norm is None:
+        return envs
+    space = envs.observation_space
+    keys = (
+        [k for k, b in space.spaces.items() if b.dtype != np.uint8]
+        if isinstance(space, spaces.Dict)
+        else None
+    )
+    observations = norm.observations and space.dtype != np.uint8 if keys is None else bool(keys)
+    return VecNormalize(
+        envs,
+        training=training,
+        norm_obs=observations,
+        norm_reward=norm.rewards and training,
+        norm_obs_keys=keys,
+        clip_obs=norm.clip_obs,
+        gamma=float(cfg.algo_kwargs.get("gamma", 0.99)),
+    )
 
 
 # -- 3. the algorithm --------------------------------------------------------------------------
@@ -167,6 +201,11 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
         checkpoint = latest_checkpoint(run_dir)
         if checkpoint is None:
             raise FileNotFoundError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+        stats = normalizer_path(checkpoint)
+        if hasattr(envs, "obs_rms") and stats.exists():
+            from stable_baselines3.common.vec_env import VecNormalize
+
+            envs = VecNormalize.load(str(stats), envs.venv)
         model = algo.load(checkpoint, env=envs, device="cpu", tensorboard_log=str(run_dir / "tb"))
         buffer = checkpoint.with_name(
             checkpoint.name.replace("model_", "model_replay_buffer_").replace(".zip", ".pkl")
@@ -187,7 +226,19 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
 
 # -- 4. the callbacks -------------------------------------------------------------------------
 def make_callbacks(cfg: TrainConfig, eval_envs):
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import (
+        BaseCallback,
+        CallbackList,
+        CheckpointCallback,
+        EvalCallback,
+    )
+
+    class SaveNormalizer(BaseCallback):
+        """Saves the training envs' normalisation beside each new best model."""
+
+        def _on_step(self) -> bool:
+            save_normalizer(self.training_env, cfg.run_dir / "best_model.zip")
+            return True
 
     class SeededEvalCallback(EvalCallback):
         """SB3's EvalCallback on the same scenes every time, logging the paper's grasp error."""
@@ -218,6 +269,7 @@ def make_callbacks(cfg: TrainConfig, eval_envs):
             save_path=str(cfg.run_dir / "checkpoints"),
             name_prefix="model",
             save_replay_buffer=True,
+            save_vecnormalize=True,
         ),
         SeededEvalCallback(
             eval_envs,
@@ -226,8 +278,17 @@ def make_callbacks(cfg: TrainConfig, eval_envs):
             best_model_save_path=str(cfg.run_dir),
             log_path=str(cfg.run_dir / "eval"),
             deterministic=True,
+            callback_on_new_best=SaveNormalizer(),
         ),
     ])  # fmt: skip
+
+
+def save_normalizer(envs, model_path: Path) -> None:
+    """Write the VecNormalize statistics of ``envs`` (if any) beside ``model_path``."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if isinstance(envs, VecNormalize):
+        envs.save(str(normalizer_path(model_path)))
 
 
 # -- 5. the learning curve ----------------------------------------------------------------------
@@ -285,7 +346,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True):
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
     envs = make_envs(cfg, cfg.n_envs, cfg.seed, cfg.vec_env)
-    eval_envs = make_envs(cfg, 1, cfg.eval.seed, "dummy")
+    eval_envs = make_envs(cfg, 1, cfg.eval.seed, "dummy", training=False)
     try:
         model = build_model(cfg, algo, envs, resume)
         start, already = time.perf_counter(), model.num_timesteps
@@ -297,6 +358,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True):
             tb_log_name="tb",
         )
         model.save(run_dir / "final_model.zip")
+        save_normalizer(model.get_env(), run_dir / "final_model.zip")
         summary = {
             "env_steps": int(model.num_timesteps),
             "wall_s": time.perf_counter() - start,
