@@ -16,25 +16,50 @@ FAST = ["total_steps=128", "max_episode_steps=24", "n_envs=1", "vec_env=dummy",
         "checkpoint_freq_steps=64", "eval.freq_steps=64", "eval.episodes=1"]  # fmt: skip
 
 
-def fast_overrides(path: Path, tmp_path: Path) -> list[str]:
-    algo = load_train_config(path).algo
+@pytest.fixture(scope="module")
+def datasets(tmp_path_factory):
+    """Two short expert episodes per (env id, obs mode) a pretraining config reads."""
+    from train.record import record
+
+    path = tmp_path_factory.mktemp("datasets")
+    made: dict[tuple[str, str], str] = {}
+
+    def dataset(env_id: str, obs_mode: str) -> tuple[str, str]:
+        if (env_id, obs_mode) not in made:
+            name = f"ebvs/test-{len(made)}-v0"
+            record("ebvs", env_id, 2, obs_mode, name, max_episode_steps=24, data_path=path,
+                   progress=False)  # fmt: skip
+            made[env_id, obs_mode] = name
+        return made[env_id, obs_mode], str(path)
+
+    return dataset
+
+
+def fast_overrides(path: Path, tmp_path: Path, datasets=None) -> list[str]:
+    cfg = load_train_config(path)
     on_policy = ["algo_kwargs.n_steps=64", "algo_kwargs.batch_size=32", "algo_kwargs.n_epochs=1"]
     off_policy = ["algo_kwargs.learning_starts=32", "algo_kwargs.buffer_size=1000"]
-    small = {"ppo": on_policy, "recurrentppo": on_policy, "sac": off_policy}[algo]
+    small = {"ppo": on_policy, "recurrentppo": on_policy, "sac": off_policy}[cfg.algo]
+    if cfg.pretrain is not None:
+        name, data_path = datasets(cfg.env_id, cfg.obs_mode)
+        small += [f"pretrain.dataset={name}", f"pretrain.data_path={data_path}",
+                  "pretrain.epochs=2", "pretrain.dagger_episodes=1",
+                  f"pretrain.dagger_rounds={min(cfg.pretrain.dagger_rounds, 1)}"]  # fmt: skip
     return [*FAST, *small, f"runs_dir={tmp_path}"]
 
 
 def test_every_config_is_shipped():
     names = {p.stem for p in CONFIGS}
     assert {"ppo_reach_features", "ppo_reach_surfaces", "recurrent_ppo_pick_features",
-            "sac_pick_features", "ppo_reach_state", "ppo_pick_state"} <= names  # fmt: skip
+            "sac_pick_features", "ppo_reach_state", "ppo_pick_state", "ppo_reach_v1_state",
+            "bc_reach_v1_features", "sac_her_reach_v1_state"} <= names  # fmt: skip
 
 
 @pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.stem)
-def test_config_trains_saves_reloads_and_evaluates(path, tmp_path):
+def test_config_trains_saves_reloads_and_evaluates(path, tmp_path, datasets):
     from stable_baselines3.common.evaluation import evaluate_policy
 
-    cfg = load_train_config(path, fast_overrides(path, tmp_path))
+    cfg = load_train_config(path, fast_overrides(path, tmp_path, datasets))
     model = train(cfg, progress=False)
     run = cfg.run_dir
     for name in (
@@ -50,6 +75,11 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path):
     assert len(training_returns(run)[0]) >= 1  # the curve's training episodes
     if cfg.obs_mode == "surfaces":
         assert model.observation_space.shape == (3, 48, 64)  # downsampled for the CNN
+    if cfg.normalize is not None:  # the statistics travel with every model
+        for name in ("best_model", "final_model"):
+            assert (run / f"{name}_vecnormalize.pkl").exists(), name
+    if cfg.pretrain is not None:
+        assert (run / "pretrain" / "pretrain.csv").exists()
     reloaded = algorithm_class(cfg.algo).load(run / "final_model.zip", device="cpu")
     envs = train_module.make_envs(cfg, 1, seed=1, vec_env="dummy")
     try:
@@ -131,10 +161,44 @@ def test_env_config_is_laid_over_the_preset():
 
     learning = load_env_config("learning").task
     assert learning.failure_penalty > load_env_config(None).task.failure_penalty
+    v1 = load_env_config(None, base="v1")
     for path in CONFIGS:
-        assert load_train_config(path).resolved_env_config().task == learning, path.stem
+        cfg = load_train_config(path)
+        expected = v1.task if cfg.env_id.endswith("-v1") else learning
+        assert cfg.resolved_env_config().task == expected, path.stem
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_surfaces")]
     cfg = load_train_config(path, ["env_config.task.failure_penalty=7"])
     resolved = cfg.resolved_env_config()
     assert resolved.observation.surface_size == (64, 48)
     assert resolved.task.failure_penalty == 7 and resolved.task.distance_weight == 0.1
+
+
+def test_a_run_shorter_than_the_evaluation_interval_still_has_a_best_model(tmp_path):
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
+    overrides = [*fast_overrides(path, tmp_path), "total_steps=64", "eval.freq_steps=100000"]
+    cfg = load_train_config(path, overrides)
+    train(cfg, progress=False)
+    evaluations = np.load(cfg.run_dir / "eval" / "evaluations.npz")
+    assert list(evaluations["timesteps"]) == [64]  # the one evaluation, at the end
+    assert (cfg.run_dir / "best_model.zip").exists()
+    assert (cfg.run_dir / "learning_curve.png").exists()
+
+
+def test_evaluation_sees_what_training_saw_through_the_saved_normalisation(tmp_path):
+    import gymnasium as gym
+
+    from train.agents import NormalizedPolicy, load_policy
+
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
+    cfg = load_train_config(path, fast_overrides(path, tmp_path))
+    model = train(cfg, progress=False)
+    env = gym.make(cfg.env_id, obs_mode=cfg.obs_mode)
+    policy = load_policy(f"ppo:{cfg.run_dir / 'final_model.zip'}", env)
+    assert isinstance(policy, NormalizedPolicy)
+    obs, _ = env.reset(seed=0)
+    normalizer = model.get_vec_normalize_env()
+    expected, _ = model.predict(normalizer.normalize_obs(obs), deterministic=True)
+    np.testing.assert_allclose(policy.predict(obs, deterministic=True)[0], expected, atol=1e-6)
+    raw, _ = model.predict(obs, deterministic=True)
+    assert not np.allclose(raw, expected)  # without the statistics the agent acts otherwise
+    env.close()

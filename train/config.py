@@ -87,9 +87,15 @@ class TrainConfig(Config):
     n_envs: int = field(default=2, metadata=bounds(1, 256))
     vec_env: str = field(default="subproc", metadata=choices("subproc", "dummy"))
     frame_stack: int = field(default=1, metadata=bounds(1, 64))
-    total_steps: int = field(default=1_000_000, metadata=bounds(1, None))
+    # ebvs_gym.envs.goal_conditioned: observation / achieved_goal / desired_goal, for HER
+    # (algo_kwargs.replay_buffer_class: HerReplayBuffer, policy MultiInputPolicy).
+    goal_conditioned: bool = False
+    total_steps: int = field(default=1_000_000, metadata=bounds(0, None))  # 0: pretrain only
     checkpoint_freq_steps: int = field(default=50_000, metadata=bounds(1, None))
     seed: int = 0
+    # PyTorch's intra-op threads: one, so that the envs' processes keep the other cores
+    # (small MLPs gain nothing from more, and threads that spin against busy cores lose).
+    torch_threads: int = field(default=1, metadata=bounds(1, 256))
     eval: EvalConfig = field(default_factory=EvalConfig)
     normalize: NormalizeConfig | None = None  # None: raw observations and rewards
     pretrain: PretrainConfig | None = None  # None: reinforcement learning from scratch

@@ -34,6 +34,7 @@ import numpy as np
 import yaml
 
 from ebvs_gym.config import ConfigError
+from ebvs_gym.envs.goal_conditioned import GoalConditionedEnv
 from train.agents import algorithm_class, normalizer_path
 from train.config import TrainConfig, load_train_config
 
@@ -64,6 +65,23 @@ def resolve_policy_kwargs(policy_kwargs: dict[str, Any]) -> dict[str, Any]:
             "silu": nn.SiLU,
         }
         kwargs["activation_fn"] = classes[name]
+    return kwargs
+
+
+def resolve_algo_kwargs(algo_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """Turn a replay buffer's name in YAML into its class (only SB3's own are known)."""
+    kwargs = dict(algo_kwargs)
+    name = kwargs.get("replay_buffer_class")
+    if name is not None:
+        from stable_baselines3 import HerReplayBuffer
+        from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+
+        known = {c.__name__: c for c in (HerReplayBuffer, DictReplayBuffer, ReplayBuffer)}
+        if name not in known:
+            raise ConfigError(
+                f"algo_kwargs.replay_buffer_class={name!r} is not one of {', '.join(known)}"
+            )
+        kwargs["replay_buffer_class"] = known[name]
     return kwargs
 
 
@@ -102,6 +120,8 @@ def check_config(cfg: TrainConfig) -> type:
     needs = {"surfaces": "Cnn", "dict": "MultiInput", "features": "Mlp", "state": "Mlp"}[
         cfg.obs_mode
     ]
+    if cfg.goal_conditioned:
+        needs = "MultiInput"
     if not cfg.policy.startswith(needs) and not (image and cfg.policy.startswith("Cnn")):
         raise ConfigError(
             f"policy {cfg.policy!r} cannot take obs_mode={cfg.obs_mode!r}: use a {needs}... policy "
@@ -109,6 +129,7 @@ def check_config(cfg: TrainConfig) -> type:
         )
     cfg.resolved_env_config()
     resolve_policy_kwargs(cfg.policy_kwargs)
+    resolve_algo_kwargs(cfg.algo_kwargs)
     needed = _replay_buffer_bytes(cfg, algo)
     available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") * MEMORY_FRACTION
     if needed > available:
@@ -130,6 +151,24 @@ def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str, training: 
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecFrameStack
 
+    vec_cls = SubprocVecEnv if vec_env == "subproc" and n_envs > 1 else DummyVecEnv
+    env_id, env_kwargs = env_arguments(cfg)
+    envs = make_vec_env(
+        env_id,
+        n_envs=n_envs,
+        seed=seed,
+        vec_env_cls=vec_cls,
+        env_kwargs=env_kwargs,
+        monitor_kwargs={"info_keywords": ("is_success",)},
+        wrapper_class=GoalConditionedEnv if cfg.goal_conditioned else None,
+    )
+    if cfg.frame_stack > 1:
+        envs = VecFrameStack(envs, cfg.frame_stack)
+    return normalized(envs, cfg, training)
+
+
+def env_arguments(cfg: TrainConfig) -> tuple[str, dict[str, Any]]:
+    """The id and keyword arguments of ``gym.make`` for one training env."""
     env_kwargs = {
         "shape": cfg.shape,
         "obs_mode": cfg.obs_mode,
@@ -141,20 +180,43 @@ def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str, training: 
     }
     if cfg.max_episode_steps is not None:
         env_kwargs["max_episode_steps"] = cfg.max_episode_steps
-    vec_cls = SubprocVecEnv if vec_env == "subproc" and n_envs > 1 else DummyVecEnv
     # Workers start fresh (forkserver): "module:id" makes gym.make import the package there.
-    env_id = cfg.env_id if ":" in cfg.env_id else f"ebvs_gym:{cfg.env_id}"
-    envs = make_vec_env(
-        env_id,
-        n_envs=n_envs,
-        seed=seed,
-        vec_env_cls=vec_cls,
-        env_kwargs=env_kwargs,
-        monitor_kwargs={"info_keywords": ("is_success",)},
-    )
-    if cfg.frame_stack > 1:
-        envs = VecFrameStack(envs, cfg.frame_stack)
-    return normalized(envs, cfg, training)
+    return (cfg.env_id if ":" in cfg.env_id else f"ebvs_gym:{cfg.env_id}"), env_kwargs
+
+
+def pretrain(cfg: TrainConfig, model, progress: bool) -> None:
+    """Behaviour cloning (and DAgger rounds) of ``model``'s policy before any RL."""
+    import gymnasium as gym
+
+    from train.pretrain import behaviour_clone, dagger
+
+    normalizer = model.get_vec_normalize_env()  # None without cfg.normalize
+    log_dir = cfg.run_dir / "pretrain"
+    if cfg.pretrain.dagger_rounds:
+        env_id, env_kwargs = env_arguments(cfg)
+        dagger(
+            model,
+            cfg.pretrain,
+            lambda: gym.make(env_id, **env_kwargs),
+            log_dir,
+            vec_normalize=normalizer,
+            progress=progress,
+        )
+    else:
+        behaviour_clone(model, cfg.pretrain, log_dir, normalizer, progress)
+
+
+def evaluate_now(callbacks) -> None:
+    """One evaluation at the end through SB3's own EvalCallback (its log, its best model),
+    unless its last one was at this step: every finished run has a best model and a curve."""
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    callback = next(c for c in callbacks.callbacks if isinstance(c, EvalCallback))
+    done = callback.evaluations_timesteps
+    if done and done[-1] == callback.model.num_timesteps:
+        return
+    callback.n_calls, callback.eval_freq = 0, 1  # on_step counts this call: 1 % 1 == 0
+    callback.on_step()
 
 
 def normalized(envs, cfg: TrainConfig, training: bool):
@@ -220,7 +282,7 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
         device="cpu",
         tensorboard_log=str(run_dir / "tb"),
         policy_kwargs=resolve_policy_kwargs(cfg.policy_kwargs),
-        **cfg.algo_kwargs,
+        **resolve_algo_kwargs(cfg.algo_kwargs),
     )
 
 
@@ -341,22 +403,30 @@ def plot_learning_curve(run_dir: Path) -> Path | None:
 # -- the program -----------------------------------------------------------------------------------
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True):
     """Train (or resume) one run; returns the model."""
+    import torch
+
     algo = check_config(cfg)
+    torch.set_num_threads(cfg.torch_threads)
     run_dir = cfg.run_dir
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
     envs = make_envs(cfg, cfg.n_envs, cfg.seed, cfg.vec_env)
     eval_envs = make_envs(cfg, 1, cfg.eval.seed, "dummy", training=False)
     try:
+        start = time.perf_counter()
         model = build_model(cfg, algo, envs, resume)
-        start, already = time.perf_counter(), model.num_timesteps
+        already = model.num_timesteps
+        if cfg.pretrain is not None and not resume:  # a checkpoint holds the cloned policy
+            pretrain(cfg, model, progress)
+        callbacks = make_callbacks(cfg, eval_envs)
         model.learn(
             total_timesteps=max(cfg.total_steps - already, 0),
-            callback=make_callbacks(cfg, eval_envs),
+            callback=callbacks,
             progress_bar=progress,
             reset_num_timesteps=not resume,
             tb_log_name="tb",
         )
+        evaluate_now(callbacks)
         model.save(run_dir / "final_model.zip")
         save_normalizer(model.get_env(), run_dir / "final_model.zip")
         summary = {

@@ -15,7 +15,8 @@ task:
   stage_weight: 0.1
   success_bonus: 10.0
   failure_penalty: 300.0       # more than any episode of step costs (at most 0.95 x 300 steps)
-  # Reach's success: inside the pose tolerance where a descent grasps (bench_grasp_tolerance)
-  reach_position_tolerance_m: 0.01
-  reach_angle_tolerance_deg: 10.0
+  # Reach's success: the pose region where a straight descent grasps >= 95 % of the time on
+  # every shape (bench/bench_grasp_tolerance.py, 2026-12-17: 100 % up to 15 mm and 30 deg)
+  reach_position_tolerance_m: 0.015
+  reach_angle_tolerance_deg: 30.0
   reach_hold_s: 0.2

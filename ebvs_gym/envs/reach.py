@@ -88,10 +88,11 @@ class EBVSReachV1Env(EBVSReachEnv):
 
     ## Episode End
 
-    Terminates on success: the cups' centre within 10 mm of the top-face centre and the cup
-    axis within 10 deg of a grasp direction, held for 0.2 s (the region where a straight
-    descent grasps, `bench/bench_grasp_tolerance.py`); or on failure as v0, except that a cup
-    on the table is none. Truncates after 150 steps (15 s).
+    Terminates on success: the cups' centre within 15 mm of the top-face centre and the cup
+    axis within 30 deg of a grasp direction, held for 0.2 s (the region where a straight
+    descent with suction grasps and lifts every shape, 100 % of 864 trials in
+    `bench/bench_grasp_tolerance.py`); or on failure as v0, except that a cup on the table is
+    none. Truncates after 150 steps (15 s).
 
     ## Arguments
 
@@ -101,7 +102,7 @@ class EBVSReachV1Env(EBVSReachEnv):
 
     - v1: 0.1 s control period (150 steps); twist about the cups; goal and motion blocks in
       the observations; cost-only dense reward with a failure dearer than any search;
-      success tolerance 10 mm / 10 deg held 0.2 s (v0: 5 mm / 5 deg, 0.5 s); a cup touching
+      success tolerance 15 mm / 30 deg held 0.2 s (v0: 5 mm / 5 deg, 0.5 s); a cup touching
       the table is not a failure.
     - v0: initial release.
     """

@@ -1,0 +1,116 @@
+"""A goal-conditioned view of the v1 envs for Hindsight Experience Replay (SB3's HER).
+
+Gymnasium-Robotics' convention (Fetch, panda-gym): the observation is a dict of
+``observation``, ``achieved_goal`` and ``desired_goal``, and ``compute_reward`` is vectorised
+so that HER can relabel stored transitions with goals achieved later. Here the achieved goal
+is where the object is relative to the cups, as the agent observes it (the goal block:
+perception's estimate in "features", the truth in "state"): its offset in the action's frame
+(m) and the rotation onto a grasp direction (rad). The desired goal is (0, 0, 0), the object
+centred under the cups and aligned; HER's relabelled goals ask for the object at another
+offset and angle, skills the reach is made of.
+"""
+
+from __future__ import annotations
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ebvs_gym.envs.base import STATE_NAMES_GOAL
+
+__all__ = ["GoalConditionedEnv"]
+
+UNKNOWN_OFFSET_M = 1.0  # the achieved goal before the object was ever seen: far from any goal
+GOAL_BOUND = 5.0  # offsets (m) and rotations (rad) are well inside
+
+
+class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
+    """``observation / achieved_goal / desired_goal`` over a v1 env's vector observation.
+
+    Args:
+        env: an env with ``config.observation.goal`` (the v1 ids) and obs mode "features" or
+            "state".
+        position_tolerance_m, angle_tolerance_deg: a goal is achieved inside both; None: the
+            task's Reach tolerance.
+
+    The reward is 0 when the achieved goal is within tolerance of the desired one, else -1.
+    Episodes end as the wrapped env's do.
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        position_tolerance_m: float | None = None,
+        angle_tolerance_deg: float | None = None,
+    ):
+        gym.utils.RecordConstructorArgs.__init__(
+            self,
+            position_tolerance_m=position_tolerance_m,
+            angle_tolerance_deg=angle_tolerance_deg,
+        )
+        gym.Wrapper.__init__(self, env)
+        base: Any = env.unwrapped
+        if not base.config.observation.goal or base.obs_mode not in ("features", "state"):
+            raise ValueError(
+                "GoalConditionedEnv needs a v1 env (config.observation.goal) with obs_mode "
+                f"'features' or 'state', got obs_mode={base.obs_mode!r} and "
+                f"goal={base.config.observation.goal}"
+            )
+        names = base.feature_names if base.obs_mode == "features" else STATE_NAMES_GOAL
+        self._index = {n: names.index(n) for n in ("goal_known", "goal_dx", "goal_dy")}
+        self._index["goal_angle"] = names.index("goal_angle")
+        task = base.config.task
+        self.position_tolerance_m = position_tolerance_m or task.reach_position_tolerance_m
+        self.angle_tolerance_rad = np.radians(angle_tolerance_deg or task.reach_angle_tolerance_deg)
+        goal = spaces.Box(-GOAL_BOUND, GOAL_BOUND, (3,), np.float32)
+        self.observation_space = spaces.Dict(
+            {"observation": env.observation_space, "achieved_goal": goal, "desired_goal": goal}
+        )
+        self.desired_goal = np.zeros(3, np.float32)
+
+    def achieved_goal(self, observation: np.ndarray) -> np.ndarray:
+        """(dx, dy) (m) and the rotation (rad) the observation's goal block holds."""
+        i = self._index
+        if observation[i["goal_known"]] < 0.5:
+            return np.array([UNKNOWN_OFFSET_M, UNKNOWN_OFFSET_M, 0.0], np.float32)
+        return np.array(
+            [
+                0.5 * observation[i["goal_dx"]],  # the block holds offset / 0.5 m
+                0.5 * observation[i["goal_dy"]],
+                observation[i["goal_angle"]] * np.pi / 2,  # and rotation / 90 deg
+            ],
+            np.float32,
+        )
+
+    def compute_reward(
+        self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any
+    ) -> np.ndarray | float:
+        """0 where the achieved goal is within tolerance of the desired one, else -1; takes
+        batches (leading axes) as HER does."""
+        achieved, desired = np.asarray(achieved_goal), np.asarray(desired_goal)
+        offset = np.linalg.norm(achieved[..., :2] - desired[..., :2], axis=-1)
+        turn = np.abs((achieved[..., 2] - desired[..., 2] + np.pi / 2) % np.pi - np.pi / 2)
+        inside = (offset <= self.position_tolerance_m) & (turn <= self.angle_tolerance_rad)
+        reward = inside.astype(np.float32) - 1.0
+        return float(reward) if reward.ndim == 0 else reward
+
+    def _goal_observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
+        return {
+            "observation": observation,
+            "achieved_goal": self.achieved_goal(observation),
+            "desired_goal": self.desired_goal.copy(),
+        }
+
+    def reset(self, **kwargs: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        observation, info = self.env.reset(**kwargs)
+        return self._goal_observation(observation), info
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[dict[str, np.ndarray], SupportsFloat, bool, bool, dict[str, Any]]:
+        observation, _, terminated, truncated, info = self.env.step(action)
+        goal_obs = self._goal_observation(observation)
+        reward = self.compute_reward(goal_obs["achieved_goal"], self.desired_goal, info)
+        return goal_obs, reward, terminated, truncated, info

@@ -1,0 +1,43 @@
+"""ebvs-sweep: runs over seeds and grid values, gathered into one table and one PNG."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from ebvs_gym.config import ConfigError
+from train.sweep import main, parse_seeds, trials
+
+CONFIG = Path(__file__).parents[1] / "configs" / "train" / "ppo_reach_v1_state.yaml"
+
+
+def test_seeds_and_grid_expand_into_every_combination():
+    assert parse_seeds("0-2") == [0, 1, 2] and parse_seeds("3,7") == [3, 7]
+    runs = trials("x", [0, 1], ["algo_kwargs.gamma=0.9,0.99"])
+    assert [r.name for r in runs] == [
+        "x-seed0-algo_kwargs.gamma=0.9",
+        "x-seed1-algo_kwargs.gamma=0.9",
+        "x-seed0-algo_kwargs.gamma=0.99",
+        "x-seed1-algo_kwargs.gamma=0.99",
+    ]
+    assert runs[1].overrides == ("algo_kwargs.gamma=0.9", "seed=1", f"name={runs[1].name}")
+    assert len({r.group for r in runs}) == 2
+    with pytest.raises(ConfigError, match="--seeds"):
+        parse_seeds("a-b")
+    with pytest.raises(ConfigError, match="key=value"):
+        trials("x", [0], ["gamma"])
+
+
+def test_a_two_seed_sweep_trains_both_and_gathers_them(tmp_path, capsys):
+    fast = ["total_steps=64", "max_episode_steps=16", "n_envs=1", "algo_kwargs.n_steps=32",
+            "algo_kwargs.batch_size=32", "algo_kwargs.n_epochs=1", "eval.episodes=1",
+            "eval.freq_steps=32", "checkpoint_freq_steps=32", f"runs_dir={tmp_path}"]  # fmt: skip
+    assert main([str(CONFIG), "--seeds", "0-1", "--workers", "2", "--set", *fast]) == 0
+    for seed in (0, 1):
+        assert (tmp_path / f"ppo_reach_v1_state-seed{seed}" / "best_model.zip").exists()
+        assert (tmp_path / f"ppo_reach_v1_state-seed{seed}.log").exists()
+    summary = json.loads((tmp_path / "ppo_reach_v1_state-sweep" / "summary.json").read_text())
+    (row,) = summary.values()
+    assert row["seeds"] == [0, 1] and row["env_steps"] == 64
+    assert (tmp_path / "ppo_reach_v1_state-sweep" / "curves.png").exists()
+    assert "± " in capsys.readouterr().out

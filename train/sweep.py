@@ -1,0 +1,205 @@
+"""``ebvs-sweep CONFIG.yaml --seeds 0-2 [key=v1,v2 ...]``: one ebvs-train run per combination.
+
+Learning results are reported over training seeds, not as one best run: every combination of
+the seeds and the comma-separated override values is an ``ebvs-train`` run with its own
+folder (``runs/NAME-seedK[-key=value...]``, its log beside it), run in local worker
+processes; the runs' evaluation curves are then gathered into one table (mean and spread of
+the final success over seeds) and one PNG with the curves of all seeds::
+
+    runs/NAME-sweep/summary.md    per combination: seeds, final success mean ± std, steps, wall
+    runs/NAME-sweep/summary.json
+    runs/NAME-sweep/curves.png    evaluation success against env steps, one line per seed
+
+``--gather`` only gathers runs that exist (for example after an interrupted sweep).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from ebvs_gym.config import ConfigError
+from train.config import load_train_config
+
+__all__ = ["Trial", "gather", "main", "parse_seeds", "plot_curves", "trials"]
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One run of the sweep: its overrides and the combination it belongs to."""
+
+    name: str
+    group: str  # the combination without the seed
+    seed: int
+    overrides: tuple[str, ...]
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"0-4"`` or ``"0,3,7"`` as a list of seeds."""
+    try:
+        if "-" in text:
+            low, high = (int(v) for v in text.split("-", 1))
+            seeds = list(range(low, high + 1))
+        else:
+            seeds = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise ConfigError(f"--seeds {text!r} must be a range (0-4) or a list (0,3,7)") from None
+    if not seeds:
+        raise ConfigError(f"--seeds {text!r} names no seed")
+    return seeds
+
+
+def trials(name: str, seeds: list[int], grid: list[str]) -> list[Trial]:
+    """Every combination of the seeds and the grid's ``key=v1,v2`` values."""
+    axes = []
+    for item in grid:
+        key, sep, values = item.partition("=")
+        if not sep or not values:
+            raise ConfigError(f"grid entry {item!r} must be key=value[,value...]")
+        axes.append([f"{key}={v}" for v in values.split(",")])
+    out = []
+    for combo in itertools.product(*axes):
+        group = "-".join([name, *combo]).replace("/", "_")
+        for seed in seeds:
+            run = f"{name}-seed{seed}" + "".join(f"-{c}" for c in combo).replace("/", "_")
+            out.append(Trial(run, group, seed, (*combo, f"seed={seed}", f"name={run}")))
+    return out
+
+
+def _run(config: Path, trial: Trial, extra: list[str], resume: bool, runs_dir: Path) -> int:
+    command = [sys.executable, "-m", "train.train", str(config), *trial.overrides, *extra]
+    command += ["--no-progress"] + (["--resume"] if resume else [])
+    log = runs_dir / f"{trial.name}.log"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with open(log, "w") as fh:
+        return subprocess.call(command, stdout=fh, stderr=subprocess.STDOUT)
+
+
+def _curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    log = run_dir / "eval" / "evaluations.npz"
+    if not log.exists():
+        return None
+    data = np.load(log)
+    return data["timesteps"], data["successes"].mean(axis=1)
+
+
+def gather(runs_dir: Path, groups: dict[str, list[Trial]]) -> dict[str, dict]:
+    """Per combination: the seeds' final evaluation success, its mean and spread."""
+    rows = {}
+    for group, members in groups.items():
+        finals, steps, walls, seeds = [], [], [], []
+        for trial in members:
+            curve = _curve(runs_dir / trial.name)
+            if curve is None:
+                continue
+            summary = runs_dir / trial.name / "summary.json"
+            info = json.loads(summary.read_text()) if summary.exists() else {}
+            finals.append(float(curve[1][-1]))
+            steps.append(int(curve[0][-1]))
+            walls.append(float(info.get("wall_s", np.nan)))
+            seeds.append(trial.seed)
+        if finals:
+            rows[group] = {
+                "seeds": seeds,
+                "final_success": finals,
+                "mean": float(np.mean(finals)),
+                "std": float(np.std(finals)),
+                "env_steps": int(np.median(steps)),
+                "mean_wall_s": float(np.nanmean(walls)),
+            }
+    return rows
+
+
+def plot_curves(runs_dir: Path, groups: dict[str, list[Trial]], path: Path) -> None:
+    """Evaluation success against env steps, every seed of every combination."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for colour, (group, members) in enumerate(groups.items()):
+        for k, trial in enumerate(members):
+            curve = _curve(runs_dir / trial.name)
+            if curve is not None:
+                label = group if k == 0 else None
+                ax.plot(*curve, "o-", ms=3, color=f"C{colour}", alpha=0.8, label=label)
+    ax.set(xlabel="env steps", ylabel="evaluation success rate", ylim=(-0.05, 1.05))
+    ax.set_title("one line per training seed", fontsize=9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), fontsize=8, frameon=False)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+
+def format_summary(rows: dict[str, dict]) -> str:
+    lines = [
+        "| runs | seeds | final success, mean ± std | per seed | env steps | mean wall (min) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for group, r in rows.items():
+        per_seed = ", ".join(f"{v:.0%}" for v in r["final_success"])
+        lines.append(
+            f"| {group} | {len(r['seeds'])} | {r['mean']:.0%} ± {r['std']:.0%} | {per_seed} "
+            f"| {r['env_steps']:,} | {r['mean_wall_s'] / 60:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="ebvs-sweep",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument("config", type=Path, help="a training YAML (configs/train/)")
+    parser.add_argument("grid", nargs="*", help="key=v1,v2 overrides; each value a combination")
+    parser.add_argument("--seeds", default="0-2", help="training seeds: 0-4 or 0,3,7")
+    parser.add_argument("--workers", type=int, default=1, help="runs at once (local processes)")
+    parser.add_argument("--set", nargs="*", default=[], help="key=value for every run")
+    parser.add_argument("--resume", action="store_true", help="resume each run's checkpoint")
+    parser.add_argument("--gather", action="store_true", help="only gather existing runs")
+    args = parser.parse_args(argv)
+    try:
+        cfg = load_train_config(args.config, args.set)
+        todo = trials(cfg.name, parse_seeds(args.seeds), args.grid)
+        if args.workers < 1:
+            raise ConfigError("--workers must be at least 1")
+    except ConfigError as exc:
+        parser.error(str(exc))
+    runs_dir = Path(cfg.runs_dir)
+    if not args.gather:
+        with ThreadPoolExecutor(args.workers) as pool, tqdm(total=len(todo), unit="run") as bar:
+            jobs = [
+                pool.submit(_run, args.config, t, args.set, args.resume, runs_dir) for t in todo
+            ]
+            for trial, job in zip(todo, jobs, strict=True):
+                if job.result() != 0:
+                    tqdm.write(f"{trial.name} failed: see {runs_dir / trial.name}.log")
+                bar.update()
+    groups: dict[str, list[Trial]] = {}
+    for trial in todo:
+        groups.setdefault(trial.group, []).append(trial)
+    out = runs_dir / f"{cfg.name}-sweep"
+    rows = gather(runs_dir, groups)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(rows, indent=2))
+    (out / "summary.md").write_text(format_summary(rows) + "\n")
+    plot_curves(runs_dir, groups, out / "curves.png")
+    print(format_summary(rows))
+    print(f"\ncurves of every seed: {out / 'curves.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
