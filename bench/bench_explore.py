@@ -6,7 +6,7 @@ when the object's centre first lies in the view of the table at the working heig
 strategies on the same placements, uniform over the sampling region:
 
 * the paper's: random virtual targets drawn uniformly over the region;
-* ours: the lanes of :class:`policies.exploration.SweepPlan`.
+* ours: the lanes of :class:`ebvs_gym.envs.search.SweepPlan`.
 
 Prints median, 95th percentile and maximum over the placements (an episode lasts 30 s, of
 which reach, align, descend and lift take about 10 s)::
@@ -24,8 +24,8 @@ import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is 
 import numpy as np
 from common import machine_line
 
+from ebvs_gym.envs.search import SweepPlan
 from policies import EBVSPolicyConfig, ServoGeometry
-from policies.exploration import SweepPlan
 
 
 def time_to_see(

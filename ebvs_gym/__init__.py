@@ -50,3 +50,13 @@ def register_envs() -> None:
 
 
 register_envs()
+
+
+def __getattr__(name: str):
+    """The stages as attributes (``ebvs_gym.envs.EBVSPickEnv``), imported on first use: a bare
+    ``import ebvs_gym`` stays light (it only registers the ids)."""
+    if name in ("camera", "envs", "events", "perception", "sim"):
+        import importlib
+
+        return importlib.import_module(f"ebvs_gym.{name}")
+    raise AttributeError(f"module 'ebvs_gym' has no attribute {name!r}")

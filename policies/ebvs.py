@@ -15,6 +15,7 @@ from gymnasium import spaces
 
 from ebvs_gym.config import Config, bounds, choices
 from ebvs_gym.envs.features import FeatureLayout
+from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
 from policies.control_law import (
     ibvs_twist,
@@ -22,7 +23,6 @@ from policies.control_law import (
     saturate,
     wrap_to_period,
 )
-from policies.exploration import SweepPlan
 from policies.geometry import ServoGeometry
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
@@ -44,7 +44,7 @@ class EBVSPolicyConfig(Config):
 
     control_period_s: float = field(default=0.02, metadata=bounds(0.001, 1.0))
     # Explore: the paper drives toward random virtual targets p_vr (impl at 0.03 m/s); we sweep
-    # the region in lanes as wide as the view (policies.exploration), faster, so an object
+    # the region in lanes as wide as the view (ebvs_gym.envs.search), faster, so an object
     # anywhere is found within 15 s, slowing once the heat-map shows a peak.
     explore_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
@@ -102,6 +102,8 @@ class EBVSPolicy:
         action_space: the env's action space (free axes plus suction).
         config: gains and speeds.
         geometry: camera intrinsics, cup offset, workspace; by default the nominal scene's.
+        layout: the features' layout (``env.unwrapped.layout``); by default v0's for the
+            space's size.
     """
 
     def __init__(
@@ -110,6 +112,7 @@ class EBVSPolicy:
         action_space: spaces.Box,
         config: EBVSPolicyConfig | None = None,
         geometry: ServoGeometry | None = None,
+        layout: FeatureLayout | None = None,
     ):
         if isinstance(observation_space, spaces.Dict):
             if "features" not in observation_space.spaces:
@@ -127,7 +130,10 @@ class EBVSPolicy:
         self.action_space = action_space
         self.config = config or EBVSPolicyConfig()
         self.geometry = geometry or ServoGeometry.nominal()
-        self.layout = FeatureLayout.of_size(feature_space.shape[0])
+        size = feature_space.shape[0]
+        self.layout = layout or FeatureLayout((size - FeatureLayout(0).size) // 3)
+        if self.layout.size != size:
+            raise ValueError(f"features of size {size} do not match the layout {self.layout}")
         if action_space.shape != (len(self.geometry.free_axes) + 1,):
             raise ValueError(
                 f"action space {action_space.shape} does not match the free axes "
@@ -199,16 +205,19 @@ class EBVSPolicy:
         if obs["centroid_valid"] > 0.5 and contiguity >= cfg.contiguity_threshold - 1e-6:
             st.phase, st.lost_s, st.centred_steps = Phase.REACH, 0.0, 0
             return self._reach(st, obs)
+        # Evidence is a heat-map peak, not any corner event: a noisy sensor's stray corner
+        # events would keep the sweep at the slow speed while nothing is in view.
+        evidence = obs["centroid_valid"] > 0.5
+        speed = cfg.explore_slow_speed_m_s if evidence else cfg.explore_speed_m_s
+        if "search_dx" in obs:  # v1: the env's sweep, the waypoints a learner sees too
+            heading = np.array([obs["search_dx"], obs["search_dy"], 0.0])
+            return np.append(heading / max(np.linalg.norm(heading), 1e-9) * speed, [0.0] * 3)
         position = geo.camera_xy(obs)  # the view is centred on the camera, not the cups
         if st.waypoints and np.linalg.norm(st.waypoints[0] - position) < cfg.target_reached_m:
             st.waypoints.pop(0)
         if not st.waypoints:  # a new sweep, from where the camera is
             view = geo.view_half_extent_m(geo.object_depth_m(obs))
             st.waypoints = self._sweep.waypoints(position, geo.camera_yaw(obs), view)
-        # Evidence is a heat-map peak, not any corner event: a noisy sensor's stray corner
-        # events would keep the sweep at the slow speed while nothing is in view.
-        evidence = obs["centroid_valid"] > 0.5
-        speed = cfg.explore_slow_speed_m_s if evidence else cfg.explore_speed_m_s
         world_velocity = saturate(st.waypoints[0] - position, 1.0)
         world_velocity = world_velocity / max(np.linalg.norm(world_velocity), 1e-9) * speed
         return geo.camera_twist_from_world(world_velocity, obs)

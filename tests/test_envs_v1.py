@@ -24,7 +24,7 @@ def test_v1_defaults_and_spaces(make_env):
         "cups",
         "cost",
     )
-    assert env.observation_space.shape == (FeatureLayout(8, goal=True).size,) == (55,)
+    assert env.observation_space.shape == (FeatureLayout(8, goal=True).size,) == (57,)
     assert make_env(PICK_V1, obs_mode="state").observation_space.shape == (24,)
     assert gym.spec(REACH_V1).max_episode_steps == 150
     assert gym.spec(PICK_V1).max_episode_steps == 300

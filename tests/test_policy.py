@@ -7,9 +7,9 @@ import pytest
 from gymnasium import spaces
 
 from ebvs_gym.envs.features import FeatureLayout
+from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre
 from policies import EBVSPolicy, EBVSPolicyConfig, Phase, ServoGeometry
-from policies.exploration import SweepPlan
 
 LAYOUT = FeatureLayout(8)
 GEOMETRY = ServoGeometry(
@@ -262,10 +262,8 @@ def test_align_about_the_cups_needs_no_translation():
 
 def test_the_policy_reads_the_v0_part_of_v1_features():
     layout = FeatureLayout(8, goal=True)
-    policy = EBVSPolicy(
-        spaces.Box(-1, 1, (layout.size,), np.float32), spaces.Box(-1, 1, (5,), np.float32)
-    )
+    space = spaces.Box(-1, 1, (layout.size,), np.float32)
+    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), layout=layout)
     assert policy.layout == layout
-    assert FeatureLayout.of_size(FeatureLayout(5).size) == FeatureLayout(5)
-    with pytest.raises(ValueError, match="size 41"):
-        FeatureLayout.of_size(41)
+    with pytest.raises(ValueError, match="do not match the layout"):
+        EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), layout=FeatureLayout(8))

@@ -82,6 +82,7 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
             env.action_space,
             EBVSPolicyConfig(control_period_s=config.control_period_s),
             ServoGeometry.nominal(config),
+            env.unwrapped.layout,
         )
     algo, path = _split(spec)
     if not Path(path).exists():

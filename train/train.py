@@ -194,7 +194,7 @@ def pretrain(cfg: TrainConfig, model, progress: bool) -> None:
     log_dir = cfg.run_dir / "pretrain"
     if cfg.pretrain.dagger_rounds:
         env_id, env_kwargs = env_arguments(cfg)
-        dagger(
+        summary = dagger(
             model,
             cfg.pretrain,
             lambda: gym.make(env_id, **env_kwargs),
@@ -202,8 +202,11 @@ def pretrain(cfg: TrainConfig, model, progress: bool) -> None:
             vec_normalize=normalizer,
             progress=progress,
         )
+        for r in summary["rounds"]:
+            print(f"DAgger round {r['round']}: the student succeeded in {r['success_rate']:.0%}")
     else:
-        behaviour_clone(model, cfg.pretrain, log_dir, normalizer, progress)
+        summary = behaviour_clone(model, cfg.pretrain, log_dir, normalizer, progress)
+    (log_dir / "summary.json").write_text(json.dumps(summary, indent=2))
 
 
 def evaluate_now(callbacks) -> None:

@@ -20,6 +20,7 @@ from ebvs_gym.envs.config import AXES, EnvConfig, load_env_config
 from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, goal_block
 from ebvs_gym.envs.features import GOAL, MOTION, PROPRIOCEPTION, FeatureLayout
 from ebvs_gym.envs.render import composite_view
+from ebvs_gym.envs.search import SweepPlan, SweepProgress
 from ebvs_gym.envs.sensor import EventSensor
 from ebvs_gym.envs.task import SHAPE_CHOICES, Task, signed_alignment_rad
 from ebvs_gym.events import empty_events
@@ -116,7 +117,12 @@ class EBVSEnv(gym.Env, EzPickle):
         f, _, _ = self.scene.intrinsics
         axis_angle = (self.scene.camera_yaw() - self.scene.cup_axis_yaw() + np.pi / 2) % np.pi
         self.goal_estimator = GoalEstimator(f, axis_angle - np.pi / 2)
+        region = self.scene.sampling_region
+        self.search = SweepProgress(
+            SweepPlan((region.x_min, region.y_min), (region.x_max, region.y_max))
+        )
         self._goal = GoalEstimate(False, False, 0.0, np.zeros(2), 0.0)
+        self._waypoint = np.zeros(2)
         self._last_twist = np.zeros(6)
         self._free = np.array([AXES.index(a) for a in cfg.action.free_axes])
         self._scales = np.array(cfg.action.scales)
@@ -146,11 +152,12 @@ class EBVSEnv(gym.Env, EzPickle):
         self.scene.step(round(SETTLE_S / self.scene.model.opt.timestep))
         self.perception.reset()
         self.goal_estimator.reset()
+        self.search.reset()
         self._last_twist = np.zeros(6)
         if self.senses:
             self.sensor.reset(seed=int(self._sensor_rng.integers(2**63)))
             self.perception.process(self.sensor.collect(), until_us=self._time_us())
-            self._estimate_goal()
+            self._update_memory()
         self._last_events = self.sensor.collect() if self.senses else empty_events()
         return self._observation(), self._info(0, {}, success=False, failure=None)
 
@@ -246,12 +253,19 @@ class EBVSEnv(gym.Env, EzPickle):
         self.perception.set_desired_point(self._desired_point())
         # Events are known up to the sensor's last frame (at most a pixel of motion ago).
         self.perception.process(events, until_us=self.sensor.time_us, motion=motion)
-        self._estimate_goal()
+        self._update_memory()
 
-    def _estimate_goal(self) -> None:
+    def _update_memory(self) -> None:
+        """The v1 blocks' memory: the goal estimate and the search's next waypoint."""
         if not self.config.observation.goal:
             return
-        rotation, _ = self.scene.camera_pose()
+        rotation, centre = self.scene.camera_pose()  # the camera looks straight down
+        f, _, _ = self.scene.intrinsics
+        size = np.array([self.sensor.width, self.sensor.height], dtype=np.float64)
+        half_extent = self._depth_m() * size / (2.0 * f)
+        self._waypoint = self.search.next_waypoint(
+            centre[:2], self.scene.camera_yaw(), half_extent
+        )
         self._goal = self.goal_estimator.update(
             self.perception.features(),
             desired_px=self._desired_point(),
@@ -313,7 +327,7 @@ class EBVSEnv(gym.Env, EzPickle):
         vec[tail + 3 : tail + 3 + len(PROPRIOCEPTION)] = self._proprioception()
         if self.layout.goal:
             vec[tail + 3 + len(PROPRIOCEPTION) :] = np.concatenate(
-                [goal_block(self._goal), self._motion()]
+                [goal_block(self._goal), self._motion(), self._search()]
             )
         # p_cc leaves the sensor close to contact and the gripper may leave the workspace:
         # both saturate at the edge of [-1, 1].
@@ -338,6 +352,11 @@ class EBVSEnv(gym.Env, EzPickle):
         twist = self._last_twist
         elapsed = 2.0 * np.tanh(self.scene.time_s / ELAPSED_SCALE_S) - 1.0
         return np.array([*(twist[:3] / scales), twist[5] / act.max_angular_speed_rad_s, elapsed])
+
+    def _search(self) -> np.ndarray:
+        """The sweep's next waypoint relative to the view's centre, in the action's frame."""
+        rotation, centre = self.scene.camera_pose()  # the camera looks straight down
+        return rotation[:2, :2].T @ (self._waypoint - centre[:2]) / 0.5
 
     def _state(self) -> np.ndarray:
         """Privileged state: true object pose relative to the cups (upper-bound baselines)."""

@@ -26,7 +26,7 @@ cup1/2_contact     each cup touches something
 attached           the object is held by both cups
 =================  =======================================================================
 
-With ``goal=True`` (the v1 envs) two blocks follow, in the action's frame (the camera's axes
+With ``goal=True`` (the v1 envs) three blocks follow, in the action's frame (the camera's axes
 at the cups' centre: x right, y down in the image), so that an action along +x reduces a
 positive ``goal_dx``:
 
@@ -41,6 +41,9 @@ goal_angle         rotation about the cups' axis onto the nearest grasp directio
 last_vx/_vy/_vz/   the previous action's twist (each over its maximum speed)
 last_wz
 elapsed            time since reset, tanh(t / 10 s) mapped to [-1, 1]
+search_dx/_dy      the search's next waypoint minus the view's centre (m) over 0.5 m: the
+                   lanes of `ebvs_gym.envs.search.SweepPlan` the scripted controller sweeps
+                   (a memory of where the camera has looked, from the arm's own motion)
 =================  =======================================================================
 
 The goal block is perception's estimate: the centre of the circle through the corners (or
@@ -54,7 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GOAL", "MOTION", "PROPRIOCEPTION", "FeatureLayout"]
+__all__ = ["GOAL", "MOTION", "PROPRIOCEPTION", "SEARCH", "FeatureLayout"]
 
 PERCEPTION_HEAD = (
     "centroid_x",
@@ -70,6 +73,7 @@ GOAL = (
     "goal_dx_fine", "goal_dy_fine", "goal_angle",
 )  # fmt: skip
 MOTION = ("last_vx", "last_vy", "last_vz", "last_wz", "elapsed")
+SEARCH = ("search_dx", "search_dy")
 PROPRIOCEPTION = (
     "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
     "suction", "cup1_contact", "cup2_contact", "attached",
@@ -83,20 +87,11 @@ class FeatureLayout:
     max_corners: int = 8
     goal: bool = False  # the v1 blocks: goal estimate and motion
 
-    @classmethod
-    def of_size(cls, size: int) -> FeatureLayout:
-        """The layout whose vector has ``size`` entries (the two kinds never share a size)."""
-        for goal in (False, True):
-            fixed = cls(0, goal).size
-            if size >= fixed + 3 and (size - fixed) % 3 == 0:
-                return cls((size - fixed) // 3, goal)
-        raise ValueError(f"features of size {size} do not match any FeatureLayout")
-
     @property
     def names(self) -> tuple[str, ...]:
         corners = tuple(f"corner{i}_{c}" for i in range(self.max_corners) for c in ("x", "y"))
         mask = tuple(f"corner{i}_valid" for i in range(self.max_corners))
-        extra = GOAL + MOTION if self.goal else ()
+        extra = GOAL + MOTION + SEARCH if self.goal else ()
         return PERCEPTION_HEAD + corners + mask + PERCEPTION_TAIL + PROPRIOCEPTION + extra
 
     @property

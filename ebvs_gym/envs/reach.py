@@ -71,11 +71,12 @@ class EBVSReachV1Env(EBVSReachEnv):
 
     ## Observation Space
 
-    As v0, with `config.observation.goal` on: `"features"` is `Box(-1, 1, (55,), float32)`,
+    As v0, with `config.observation.goal` on: `"features"` is `Box(-1, 1, (57,), float32)`,
     v0's 42 entries then the goal block (the object's centre relative to the cups in the
     action's frame and the rotation onto a grasp direction, estimated from the corners and
     remembered while out of view; see `ebvs_gym.envs.features`) and the motion block (the
-    previous action, the elapsed time). `"state"` is `Box(-5, 5, (24,), float32)`: the same
+    previous action, the elapsed time) and the search block (the next waypoint of the sweep
+    the scripted controller makes). `"state"` is `Box(-5, 5, (24,), float32)`: the same
     goal block from ground truth, the cups' height over the top face, the object's size,
     proprioception and the motion block (`ebvs_gym.envs.base.STATE_NAMES_GOAL`).
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SweepPlan"]
+__all__ = ["SweepPlan", "SweepProgress"]
 
 
 class SweepPlan:
@@ -79,3 +79,30 @@ class SweepPlan:
             pair[:, along] = (lo, hi)
             ends.append(pair)
         return n * (hi - lo) + (n - 1) * 2.0 * u, ends
+
+
+class SweepProgress:
+    """Where a sweep of the region stands: the next waypoint for the view's centre.
+
+    The v1 observations carry it (the search block), so that an agent without memory of its
+    own knows where the search goes on; the scripted controller follows the same waypoints.
+    A waypoint counts as reached within ``reached_m``; a finished sweep starts again from
+    where the view is.
+    """
+
+    def __init__(self, plan: SweepPlan, reached_m: float = 0.03):
+        self.plan, self.reached_m = plan, reached_m
+        self.reset()
+
+    def reset(self) -> None:
+        self._waypoints: list[np.ndarray] = []
+
+    def next_waypoint(
+        self, view_xy: np.ndarray, yaw_rad: float, half_extent_m: np.ndarray
+    ) -> np.ndarray:
+        """The waypoint to head for (m, world), after dropping one the view has reached."""
+        if self._waypoints and np.linalg.norm(self._waypoints[0] - view_xy) < self.reached_m:
+            self._waypoints.pop(0)
+        if not self._waypoints:
+            self._waypoints = self.plan.waypoints(view_xy, yaw_rad, half_extent_m)
+        return self._waypoints[0]

@@ -1,0 +1,24 @@
+# Imitation from events only: behaviour cloning of the scripted EBVS controller on
+# EBVSPick-v1 from the perception features (no ground truth at any time), with DAgger
+# rounds in which the expert labels the states the student visits. The student is PPO's
+# MLP policy, so `ebvs-eval --policy ppo:...` loads it and PPO can fine-tune it.
+# The demonstrations: ebvs-record --policy ebvs --env ebvs_gym/EBVSPick-v1 --episodes 50
+#   --shape all --obs-mode features --seed 100000 --out pick-v1-expert-features
+env_id: ebvs_gym/EBVSPick-v1
+obs_mode: features
+algo: ppo
+policy: MlpPolicy
+policy_kwargs: {net_arch: [256, 256], activation_fn: tanh}
+normalize: {}
+pretrain:
+  dataset: ebvs/pick-v1-expert-features-v0
+  epochs: 40
+  batch_size: 256
+  learning_rate: 1.0e-3
+  validation_fraction: 0.1
+  dagger_rounds: 3
+  dagger_episodes: 20
+n_envs: 1
+vec_env: dummy
+total_steps: 0               # imitation only
+eval: {freq_steps: 10000, episodes: 30, seed: 10000}
