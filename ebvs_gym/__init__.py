@@ -29,11 +29,6 @@ ENV_IDS = (
 )
 
 
-# v0 is the paper's task, kept as published, not outdated by v1 (the learnable variant):
-# Gymnasium's "is out of date" warning on making it would mislead.
-warnings.filterwarnings("ignore", message=r".*ebvs_gym/EBVS\w+-v0 is out of date")
-
-
 def register_envs() -> None:
     """Register the environment ids with Gymnasium (idempotent; runs on import)."""
     import gymnasium as gym
@@ -42,7 +37,7 @@ def register_envs() -> None:
         "ebvs_gym/EBVSPick-v0": ("ebvs_gym.envs.pick:EBVSPickEnv", 1500),  # 30 s at 20 ms
         "ebvs_gym/EBVSReach-v0": ("ebvs_gym.envs.reach:EBVSReachEnv", 750),  # 15 s
         "ebvs_gym/EBVSPick-v1": ("ebvs_gym.envs.pick:EBVSPickV1Env", 300),  # 30 s at 0.1 s
-        "ebvs_gym/EBVSReach-v1": ("ebvs_gym.envs.reach:EBVSReachV1Env", 150),  # 15 s
+        "ebvs_gym/EBVSReach-v1": ("ebvs_gym.envs.reach:EBVSReachV1Env", 200),  # 20 s
     }
     for env_id, (entry_point, max_steps) in specs.items():
         if env_id not in gym.registry:
@@ -50,6 +45,10 @@ def register_envs() -> None:
 
 
 register_envs()
+# v0 is the paper's task, kept as published, not outdated by v1 (the learnable variant):
+# Gymnasium's "is out of date" warning on making it would mislead. (After Gymnasium's import,
+# whose own filter for its deprecations would otherwise come first.)
+warnings.filterwarnings("ignore", message=r".*ebvs_gym/EBVS\w+-v0 is out of date")
 
 
 def __getattr__(name: str):

@@ -24,9 +24,9 @@ def test_v1_defaults_and_spaces(make_env):
         "cups",
         "cost",
     )
-    assert env.observation_space.shape == (FeatureLayout(8, goal=True).size,) == (57,)
+    assert env.observation_space.shape == (FeatureLayout(8, goal=True).size,) == (58,)
     assert make_env(PICK_V1, obs_mode="state").observation_space.shape == (24,)
-    assert gym.spec(REACH_V1).max_episode_steps == 150
+    assert gym.spec(REACH_V1).max_episode_steps == 200
     assert gym.spec(PICK_V1).max_episode_steps == 300
     assert base_config_of("ebvs_gym/EBVSReach-v0") is None
 
@@ -112,7 +112,7 @@ def test_the_estimated_goal_follows_the_true_one_under_the_expert(make_env):
     policy = load_policy("ebvs", env)
     obs, _ = env.reset(seed=2)
     errors, start = [], np.ones(1, bool)
-    for _ in range(150):
+    for _ in range(200):
         action, _ = policy.predict(obs, episode_start=start)
         start[:] = False
         obs, _, terminated, truncated, info = env.step(action)

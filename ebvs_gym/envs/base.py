@@ -356,7 +356,9 @@ class EBVSEnv(gym.Env, EzPickle):
     def _search(self) -> np.ndarray:
         """The sweep's next waypoint relative to the view's centre, in the action's frame."""
         rotation, centre = self.scene.camera_pose()  # the camera looks straight down
-        return rotation[:2, :2].T @ (self._waypoint - centre[:2]) / 0.5
+        offset = rotation[:2, :2].T @ (self._waypoint - centre[:2])
+        distance = float(np.linalg.norm(offset))
+        return np.append(offset / max(distance, 1e-9), distance / 1.5)
 
     def _state(self) -> np.ndarray:
         """Privileged state: true object pose relative to the cups (upper-bound baselines)."""

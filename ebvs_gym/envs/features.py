@@ -41,9 +41,11 @@ goal_angle         rotation about the cups' axis onto the nearest grasp directio
 last_vx/_vy/_vz/   the previous action's twist (each over its maximum speed)
 last_wz
 elapsed            time since reset, tanh(t / 10 s) mapped to [-1, 1]
-search_dx/_dy      the search's next waypoint minus the view's centre (m) over 0.5 m: the
-                   lanes of `ebvs_gym.envs.search.SweepPlan` the scripted controller sweeps
-                   (a memory of where the camera has looked, from the arm's own motion)
+search_dx/_dy      the direction (unit vector) from the view's centre to the search's next
+                   waypoint: the lanes of `ebvs_gym.envs.search.SweepPlan` the scripted
+                   controller sweeps (a memory of where the camera has looked, kept from the
+                   arm's own motion)
+search_distance    the distance to that waypoint (m) over 1.5 m
 =================  =======================================================================
 
 The goal block is perception's estimate: the centre of the circle through the corners (or
@@ -73,7 +75,7 @@ GOAL = (
     "goal_dx_fine", "goal_dy_fine", "goal_angle",
 )  # fmt: skip
 MOTION = ("last_vx", "last_vy", "last_vz", "last_wz", "elapsed")
-SEARCH = ("search_dx", "search_dy")
+SEARCH = ("search_dx", "search_dy", "search_distance")
 PROPRIOCEPTION = (
     "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
     "suction", "cup1_contact", "cup2_contact", "attached",

@@ -119,7 +119,7 @@ class EBVSPickV1Env(EBVSPickEnv):
 
     ## Observation Space
 
-    As `EBVSReachV1Env` (v0's with the goal and motion blocks).
+    As `EBVSReachV1Env` (v0's with the goal, motion and search blocks).
 
     ## Rewards
 
@@ -141,8 +141,8 @@ class EBVSPickV1Env(EBVSPickEnv):
 
     ## Version History
 
-    - v1: 0.1 s control period (300 steps); twist about the cups; goal and motion blocks in
-      the observations; cost-only staged dense reward with a failure dearer than any
+    - v1: 0.1 s control period (300 steps); twist about the cups; goal, motion and search
+      blocks in the observations; cost-only staged dense reward with a failure dearer than any
       search; a cup touching the table is not a failure.
     - v0: initial release.
     """

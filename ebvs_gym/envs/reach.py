@@ -71,7 +71,7 @@ class EBVSReachV1Env(EBVSReachEnv):
 
     ## Observation Space
 
-    As v0, with `config.observation.goal` on: `"features"` is `Box(-1, 1, (57,), float32)`,
+    As v0, with `config.observation.goal` on: `"features"` is `Box(-1, 1, (58,), float32)`,
     v0's 42 entries then the goal block (the object's centre relative to the cups in the
     action's frame and the rotation onto a grasp direction, estimated from the corners and
     remembered while out of view; see `ebvs_gym.envs.features`) and the motion block (the
@@ -93,7 +93,8 @@ class EBVSReachV1Env(EBVSReachEnv):
     axis within 30 deg of a grasp direction, held for 0.2 s (the region where a straight
     descent with suction grasps and lifts every shape, 100 % of 864 trials in
     `bench/bench_grasp_tolerance.py`); or on failure as v0, except that a cup on the table is
-    none. Truncates after 150 steps (15 s).
+    none. Truncates after 200 steps (20 s: a sweep of the whole region from home takes up to
+    15 s, `bench/bench_explore.py`).
 
     ## Arguments
 
@@ -101,9 +102,9 @@ class EBVSReachV1Env(EBVSReachEnv):
 
     ## Version History
 
-    - v1: 0.1 s control period (150 steps); twist about the cups; goal and motion blocks in
-      the observations; cost-only dense reward with a failure dearer than any search;
-      success tolerance 15 mm / 30 deg held 0.2 s (v0: 5 mm / 5 deg, 0.5 s); a cup touching
+    - v1: 0.1 s control period, 200 steps (20 s; v0: 15 s); twist about the cups; goal,
+      motion and search blocks in the observations; cost-only dense reward with a failure
+      dearer than any search; success tolerance 15 mm / 30 deg held 0.2 s (v0: 5 mm / 5 deg, 0.5 s); a cup touching
       the table is not a failure.
     - v0: initial release.
     """
