@@ -202,3 +202,16 @@ def test_evaluation_sees_what_training_saw_through_the_saved_normalisation(tmp_p
     raw, _ = model.predict(obs, deterministic=True)
     assert not np.allclose(raw, expected)  # without the statistics the agent acts otherwise
     env.close()
+
+
+def test_a_run_folder_holds_one_run(tmp_path):
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
+    cfg = load_train_config(path, [*fast_overrides(path, tmp_path), "total_steps=64"])
+    with pytest.raises(ConfigError, match="no checkpoint"):  # before any env is built
+        train(cfg, resume=True, progress=False)
+    train(cfg, progress=False)
+    with pytest.raises(ConfigError, match="holds a run already: --resume"):
+        train(cfg, progress=False)
+    (cfg.run_dir / "stale.txt").write_text("from the earlier run")
+    train(cfg, progress=False, overwrite=True)
+    assert not (cfg.run_dir / "stale.txt").exists() and (cfg.run_dir / "best_model.zip").exists()

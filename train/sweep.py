@@ -77,7 +77,7 @@ def trials(name: str, seeds: list[int], grid: list[str]) -> list[Trial]:
 
 def _run(config: Path, trial: Trial, extra: list[str], resume: bool, runs_dir: Path) -> int:
     command = [sys.executable, "-m", "train.train", str(config), *trial.overrides, *extra]
-    command += ["--no-progress"] + (["--resume"] if resume else [])
+    command += ["--no-progress", "--resume" if resume else "--overwrite"]
     log = runs_dir / f"{trial.name}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
     with open(log, "w") as fh:
@@ -167,7 +167,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0-2", help="training seeds: 0-4 or 0,3,7")
     parser.add_argument("--workers", type=int, default=1, help="runs at once (local processes)")
     parser.add_argument("--set", nargs="*", default=[], help="key=value for every run")
-    parser.add_argument("--resume", action="store_true", help="resume each run's checkpoint")
+    parser.add_argument(
+        "--resume", action="store_true", help="resume each run's checkpoint (else: rerun it)"
+    )
     parser.add_argument("--gather", action="store_true", help="only gather existing runs")
     args = parser.parse_args(argv)
     try:

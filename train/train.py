@@ -26,6 +26,7 @@ import inspect
 import json
 import os
 import re
+import shutil
 import time
 from pathlib import Path
 from typing import Any
@@ -263,9 +264,7 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
     """A new model, or the newest checkpoint's when resuming."""
     run_dir = cfg.run_dir
     if resume:
-        checkpoint = latest_checkpoint(run_dir)
-        if checkpoint is None:
-            raise FileNotFoundError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+        checkpoint = latest_checkpoint(run_dir)  # there is one: prepare_run_dir checked
         stats = normalizer_path(checkpoint)
         if hasattr(envs, "obs_rms") and stats.exists():
             from stable_baselines3.common.vec_env import VecNormalize
@@ -404,14 +403,41 @@ def plot_learning_curve(run_dir: Path) -> Path | None:
 
 
 # -- the program -----------------------------------------------------------------------------------
-def train(cfg: TrainConfig, resume: bool = False, progress: bool = True):
-    """Train (or resume) one run; returns the model."""
+def prepare_run_dir(run_dir: Path, resume: bool, overwrite: bool) -> None:
+    """A run folder holds one run: a new run needs an empty (or no) folder, a resumed one a
+    checkpoint.
+
+    Raises:
+        ConfigError: the folder holds a run and neither ``resume`` nor ``overwrite`` is set,
+            or ``resume`` finds no checkpoint.
+    """
+    if resume:
+        if latest_checkpoint(run_dir) is None:
+            raise ConfigError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+        return
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not overwrite:
+            raise ConfigError(
+                f"{run_dir} holds a run already: --resume continues it, --overwrite replaces "
+                "it, name=NEW starts another"
+            )
+        shutil.rmtree(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+
+
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, overwrite: bool = False):
+    """Train (or resume) one run; returns the model.
+
+    Raises:
+        ConfigError: a bad config, or a run folder that holds another run (see
+            `prepare_run_dir`), before any env is built.
+    """
     import torch
 
     algo = check_config(cfg)
     torch.set_num_threads(cfg.torch_threads)
     run_dir = cfg.run_dir
-    run_dir.mkdir(parents=True, exist_ok=True)
+    prepare_run_dir(run_dir, resume, overwrite)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
     envs = make_envs(cfg, cfg.n_envs, cfg.seed, cfg.vec_env)
     eval_envs = make_envs(cfg, 1, cfg.eval.seed, "dummy", training=False)
@@ -458,11 +484,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--resume", action="store_true", help="continue from the run's newest checkpoint"
     )
+    parser.add_argument(
+        "--overwrite", action="store_true", help="replace the run folder's earlier run"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_intermixed_args(argv)  # overrides may follow --resume
     try:
         cfg = load_train_config(args.config, args.overrides)
-        train(cfg, resume=args.resume, progress=not args.no_progress)
+        train(cfg, resume=args.resume, progress=not args.no_progress, overwrite=args.overwrite)
     except ConfigError as exc:
         parser.error(str(exc))
     print(f"run saved in {cfg.run_dir}")

@@ -1,0 +1,21 @@
+# Pure RL from events on EBVSReach-v1: PPO from the perception features (no ground truth, no
+# demonstrations), with VecNormalize; the budget beside imitation's is 60 min of this machine.
+env_id: ebvs_gym/EBVSReach-v1
+obs_mode: features
+algo: ppo
+policy: MlpPolicy
+algo_kwargs:
+  n_steps: 512           # per env: 1024 transitions per update with 2 envs
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 3.0e-4
+  gamma: 0.98
+  gae_lambda: 0.95
+  clip_range: 0.2
+policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -0.5}
+n_envs: 2
+vec_env: subproc
+normalize: {}
+total_steps: 60000
+checkpoint_freq_steps: 10000
+eval: {freq_steps: 10000, episodes: 15, seed: 10000}
