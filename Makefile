@@ -17,7 +17,7 @@ setup: $(BIN)/activate
 EPISODES ?= 5
 eval: setup
 	$(BIN)/ebvs-eval --policy ebvs --episodes $(EPISODES) --shape all --seed 0 \
-		--out out/eval --video out/eval/episode.mp4 --plot out/eval/path.png
+		--out out/eval --video out/eval/episode.mp4 --plot out/eval/path.png --overwrite
 
 test: setup
 	$(BIN)/ruff check .

@@ -3,8 +3,17 @@
 import json
 import math
 
+import pytest
+
+import ebvs_gym
+from train import compare
 from train.compare import markdown, policy_label, table_rows, training_steps
 from train.evaluate import EpisodeResult
+
+REACH_V1 = ebvs_gym.ENV_IDS[3]
+# The script on one short episode of Reach-v1 (an override may follow: argparse takes the last).
+SHORT = ["--policy", "ebvs", "--env", REACH_V1, "--shape", "triangle", "--episodes", "1",
+         "--max-episode-steps", "2"]  # fmt: skip
 
 
 def result(shape, success, error_mm, n_switch=0):
@@ -32,3 +41,58 @@ def test_rows_give_success_errors_and_training_steps(tmp_path):
 def test_plot_labels_name_the_run():
     assert policy_label("ebvs") == "ebvs"
     assert policy_label("ppo:runs/ppo_reach_state/best_model.zip") == "ppo ppo_reach_state"
+
+
+def one_line_error(capsys, argv: list[str]) -> str:
+    """ebvs-compare's stderr for ``argv``, checked to be one line with exit status 2."""
+    with pytest.raises(SystemExit) as exit_info:
+        compare.main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("ebvs-compare: error: "), err
+    return err
+
+
+ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder
+    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs' or 'ALGO:PATH'"),
+    (["--policy", "ppo:{tmp}/missing.zip"], "no trained model at {tmp}/missing.zip"),
+    (["--config", "nonsense"], "neither a YAML file nor a preset; presets: dim"),
+    (["--episodes", "0"], "argument --episodes: must be at least 1 (an integer), got '0'"),
+    (["--env", "ebvs_gym/EBVSFly-v0"], "argument --env: invalid choice: 'ebvs_gym/EBVSFly-v0'"),
+    (["--out", "{tmp}/past"], "--out {tmp}/past is not empty (a folder holds one run): pass --"),
+    (["--out", "{tmp}", "--overwrite"], "--out {tmp} holds no compare.md, so no past run"),
+]
+
+
+@pytest.mark.parametrize(("extra", "says"), ERRORS, ids=[" ".join(e[0]) for e in ERRORS])
+def test_user_errors_are_one_line_before_any_episode(tmp_path, capsys, extra, says):
+    """A bad second --policy fails before the first one's episodes, and nothing is written."""
+    (tmp_path / "notes.txt").write_text("not a comparison\n")
+    (tmp_path / "past").mkdir()
+    (tmp_path / "past" / "compare.md").write_text("| policy |\n")
+    before = sorted(tmp_path.rglob("*"))
+    argv = [*SHORT, "--out", str(tmp_path / "out"), *(a.format(tmp=tmp_path) for a in extra)]
+    assert says.format(tmp=tmp_path) in one_line_error(capsys, argv)
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+def test_a_comparison_folder_holds_one_comparison(tmp_path, capsys):
+    out = tmp_path / "compare"
+    argv = [*SHORT, "--out", str(out)]
+    assert compare.main(argv) == 0
+    capsys.readouterr()
+    (out / "old.png").write_bytes(b"a past run's")
+    assert "--overwrite" in one_line_error(capsys, argv)
+    assert (out / "old.png").exists()
+    assert compare.main([*argv, "--overwrite"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["compare.md", "compare.png"]
+    assert "| ebvs | EBVSReach-v1 | triangle | 1 |" in (out / "compare.md").read_text()
+
+
+def test_help_shows_every_default(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        compare.main(["--help"])
+    assert exit_info.value.code == 0
+    shown = " ".join(capsys.readouterr().out.split())
+    for default in ("ebvs_gym/EBVSPick-v0 and ebvs_gym/EBVSReach-v0", "10", "out/compare"):
+        assert f"(default: {default})" in shown

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import inspect
+import json
 import pickle
+import zipfile
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -11,12 +14,20 @@ import numpy as np
 
 __all__ = [
     "NormalizedPolicy",
+    "PolicyError",
     "PolicyPredictor",
     "algorithm_class",
     "load_policy",
     "normalizer_path",
     "policy_obs_mode",
+    "saved_algorithm",
 ]
+
+MODEL_HINT = "a .zip saved by ebvs-train, e.g. runs/NAME/best_model.zip"
+
+
+class PolicyError(ValueError):
+    """A ``--policy`` that names no loadable policy, or one that cannot drive the env."""
 
 
 class PolicyPredictor(Protocol):
@@ -38,18 +49,7 @@ def algorithm_class(name: str) -> type:
         ValueError: no such algorithm.
         ImportError: the training extras are not installed.
     """
-    try:
-        import sb3_contrib
-        import stable_baselines3
-    except ImportError as exc:
-        raise ImportError("training needs the extras: pip install -e '.[train]'") from exc
-    algorithms = {
-        cls_name.lower(): getattr(module, cls_name)
-        for module in (stable_baselines3, sb3_contrib)
-        for cls_name in getattr(module, "__all__", [])
-        if isinstance(getattr(module, cls_name, None), type)
-        and hasattr(getattr(module, cls_name), "learn")
-    }
+    algorithms = _algorithms()
     try:
         return algorithms[name.lower()]
     except KeyError:
@@ -58,25 +58,63 @@ def algorithm_class(name: str) -> type:
         ) from None
 
 
+def _algorithms() -> dict[str, type]:
+    """SB3's and sb3-contrib's algorithm classes by lower-case name."""
+    try:
+        import sb3_contrib
+        import stable_baselines3
+    except ImportError as exc:
+        raise ImportError("training needs the extras: pip install -e '.[train]'") from exc
+    return {
+        cls_name.lower(): getattr(module, cls_name)
+        for module in (stable_baselines3, sb3_contrib)
+        for cls_name in getattr(module, "__all__", [])
+        if isinstance(getattr(module, cls_name, None), type)
+        and hasattr(getattr(module, cls_name), "learn")
+    }
+
+
 def policy_obs_mode(spec: str) -> str | None:
-    """The obs mode a policy spec needs: the run's config for agents, "features" for ebvs."""
+    """The obs mode a policy spec needs: the run's config for agents, "features" for ebvs.
+
+    Raises:
+        PolicyError: a spec that is neither ``ebvs`` nor ``ALGO:PATH``, an unreadable
+            ``config.yaml`` beside the model.
+    """
     if spec == "ebvs":
         return "features"
     _, path = _split(spec)
     run_config = Path(path).parent / "config.yaml"
-    if run_config.exists():
-        import yaml
+    if not run_config.exists():
+        return None
+    import yaml
 
+    try:
         return yaml.safe_load(run_config.read_text()).get("obs_mode")
-    return None
+    except (yaml.YAMLError, AttributeError):
+        raise PolicyError(
+            f"--policy {spec}: {run_config} beside the model is not a run's config (a YAML "
+            "mapping with obs_mode, as ebvs-train writes it)"
+        ) from None
 
 
 def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
-    """The policy named by ``spec``: ``ebvs`` or ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``)."""
+    """The policy named by ``spec``: ``ebvs`` or ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``).
+
+    Raises:
+        PolicyError: a spec of neither form, an unknown algorithm, no model file, a zip saved
+            by another algorithm, a policy whose observations or actions are not ``env``'s.
+    """
     if spec == "ebvs":
         from policies import EBVSPolicy, EBVSPolicyConfig, ServoGeometry
 
         config = env.unwrapped.config
+        obs_mode = env.unwrapped.obs_mode
+        if obs_mode not in ("features", "dict"):
+            raise PolicyError(
+                f"--policy ebvs reads the 'features' observation: use --obs-mode features or "
+                f"dict, not {obs_mode}"
+            )
         return EBVSPolicy(
             env.observation_space,
             env.action_space,
@@ -84,15 +122,83 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
             ServoGeometry.nominal(config),
             env.unwrapped.layout,
         )
-    algo, path = _split(spec)
-    if not Path(path).exists():
-        raise FileNotFoundError(f"no trained model at {path} (from --policy {spec})")
-    model = algorithm_class(algo).load(path, device="cpu")
+    algo_name, path = _split(spec)
+    try:
+        algo = algorithm_class(algo_name)
+    except (ValueError, ImportError) as exc:
+        raise PolicyError(f"--policy {spec}: {exc}") from None
+    if not Path(path).is_file():
+        raise PolicyError(f"no trained model at {path} (from --policy {spec}): give {MODEL_HINT}")
+    saved = saved_algorithm(Path(path))
+    # Algorithms that share their policy classes (A2C, PPO, TRPO) load each other's zips.
+    if saved is not None and set(saved.policy_aliases.values()).isdisjoint(
+        algo.policy_aliases.values()
+    ):
+        raise PolicyError(
+            f"{path} was saved by {saved.__name__}, not {algo.__name__}: use --policy "
+            f"{saved.__name__.lower()}:{path}"
+        )
+    model = algo.load(path, device="cpu")
+    _check_spaces(spec, model, env)
     stats = normalizer_path(Path(path))
     if not stats.exists():
         return model
     with open(stats, "rb") as fh:  # VecNormalize pickles itself without its envs
         return NormalizedPolicy(model, pickle.load(fh))
+
+
+def saved_algorithm(path: Path) -> type | None:
+    """The algorithm class a Stable-Baselines3 zip was saved by; None for a custom policy class.
+
+    Its policy class names the algorithms that could have saved it; the hyperparameters saved
+    with it tell those apart (A2C, PPO, TRPO share theirs; DDPG, a TD3, shows as TD3).
+
+    Raises:
+        PolicyError: ``path`` is no zip holding SB3's ``data``.
+    """
+    from stable_baselines3.common.save_util import json_to_data
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, KeyError, ValueError):  # no zip, no "data", no JSON in it
+        raise PolicyError(
+            f"{path} is not a model saved by Stable-Baselines3: give {MODEL_HINT}"
+        ) from None
+    serialized = {"policy_class": data.get("policy_class")}  # only it: SB3's load does the rest
+    policy_class = json_to_data(json.dumps(serialized)).get("policy_class")
+    candidates = [
+        cls
+        for cls in _algorithms().values()
+        if policy_class in getattr(cls, "policy_aliases", {}).values()
+    ]
+
+    def fit(cls: type) -> tuple[int, int]:  # most saved keys among its arguments, fewest unsaved
+        arguments = set(inspect.signature(cls.__init__).parameters)
+        return len(arguments & data.keys()), -len(arguments - data.keys())
+
+    return max(candidates, key=fit, default=None)
+
+
+def _check_spaces(spec: str, model: Any, env: gym.Env) -> None:
+    """Raise PolicyError where ``model`` takes other observations or actions than ``env``'s."""
+    for kind, takes, given in (
+        ("observations", model.observation_space, env.observation_space),
+        ("actions", model.action_space, env.action_space),
+    ):
+        if _shapes(takes) != _shapes(given):
+            raise PolicyError(
+                f"--policy {spec} takes {kind} of shape {_shapes(takes)} but "
+                f"{getattr(env.spec, 'id', 'the env')} in obs mode {env.unwrapped.obs_mode} "
+                f"has {_shapes(given)}: use the --env, --obs-mode and --config it was trained with"
+            )
+
+
+def _shapes(space: gym.Space) -> Any:
+    """A space's shape, or a Dict space's shapes by key."""
+    if isinstance(space, gym.spaces.Dict):
+        return {key: _shapes(sub) for key, sub in space.spaces.items()}
+    return space.shape
 
 
 def normalizer_path(model_path: Path) -> Path:
@@ -122,8 +228,13 @@ class NormalizedPolicy:
 
 
 def _split(spec: str) -> tuple[str, str]:
+    """``ALGO:PATH`` -> (ALGO, PATH).
+
+    Raises:
+        PolicyError: no colon in ``spec``.
+    """
     if ":" not in spec:
-        raise ValueError(
+        raise PolicyError(
             f"--policy {spec!r} must be 'ebvs' or 'ALGO:PATH' (e.g. ppo:runs/x/best_model.zip)"
         )
     algo, path = spec.split(":", 1)

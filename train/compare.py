@@ -1,5 +1,8 @@
 """``ebvs-compare``: the scripted controller and trained agents on the same seeds, one table.
 
+Every policy is checked on every env before any episode runs. An ``--out`` folder holds one
+comparison: a past one is refused, or with ``--overwrite`` cleared first.
+
 Example::
 
     ebvs-compare --policy ebvs --policy ppo:runs/ppo_reach_features/best_model.zip \\
@@ -9,14 +12,30 @@ Example::
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 from pathlib import Path
 
 import ebvs_gym
 from ebvs_gym.sim import SHAPES
-from train.evaluate import EpisodeResult, evaluate, format_value, summarise
+from train.evaluate import (
+    EpisodeResult,
+    EvaluationError,
+    OneLineParser,
+    check_output,
+    check_policy,
+    clear_output,
+    evaluate,
+    format_value,
+    non_negative_int,
+    positive_int,
+    summarise,
+)
 
-__all__ = ["main", "training_steps"]
+__all__ = ["build_parser", "main", "training_steps"]
+
+DEFAULT_ENV_IDS = ebvs_gym.ENV_IDS[:2]  # the v0 tasks
+COMPARISON_MARKER = "compare.md"  # every comparison folder holds it (written at the end)
 
 COLUMNS = ("policy", "task", "shape", "trials", "success", "mean e_grasp (mm)", "max e_grasp (mm)",
            "mean time (s)", "max N_switch", "train steps")  # fmt: skip
@@ -83,35 +102,68 @@ def plot(rows: list[list[str]], path: Path) -> None:
     plt.close(fig)
 
 
+def build_parser() -> argparse.ArgumentParser:
+    """The ``ebvs-compare`` command line."""
+    parser = OneLineParser(prog="ebvs-compare", description=__doc__.split("\n\n")[0])
+    add = parser.add_argument
+    # No defaults shown for the two repeated options: --policy is required, --env says its own.
+    add(
+        "--policy",
+        action="append",
+        required=True,
+        default=argparse.SUPPRESS,
+        help="'ebvs' or ALGO:PATH; repeat",
+    )
+    add(
+        "--env",
+        action="append",
+        choices=ebvs_gym.ENV_IDS,
+        default=argparse.SUPPRESS,
+        help=f"repeat (default: {' and '.join(DEFAULT_ENV_IDS)})",
+    )
+    add("--episodes", type=positive_int, default=10, help="episodes per shape")
+    add("--shape", default="all", choices=[*SHAPES, "all"], help="all: every shape in turn")
+    add("--seed", type=non_negative_int, default=0, help="episode i is reset with seed + i")
+    add("--config", help="env config over the env ids': preset name or YAML path")
+    add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
+    add("--out", metavar="DIR", default="out/compare", help="for compare.md and compare.png")
+    add("--overwrite", action="store_true", help="clear a past comparison's --out")
+    return parser
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="ebvs-compare", description=__doc__.split("\n\n")[0])
-    parser.add_argument(
-        "--policy", action="append", required=True, help="'ebvs' or ALGO:PATH; repeat"
-    )
-    parser.add_argument(
-        "--env", action="append", choices=ebvs_gym.ENV_IDS, help="repeat; default: the v0 ids"
-    )
-    parser.add_argument("--episodes", type=int, default=10, help="episodes per shape")
-    parser.add_argument("--shape", default="all", choices=[*SHAPES, "all"])
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--config", default=None, help="env config: preset name or YAML path")
-    parser.add_argument("--out", default="out/compare")
+    """``ebvs-compare``: parse the command line, check every policy on every env, `evaluate`
+    each on the same seeds and write one table."""
+    parser = build_parser()
     args = parser.parse_args(argv)
+    env_ids = getattr(args, "env", DEFAULT_ENV_IDS)
+    runs = list(itertools.product(env_ids, args.policy))
+    shapes = list(SHAPES) if args.shape == "all" else [args.shape]
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     rows: list[list[str]] = []
-    for env_id in args.env or list(ebvs_gym.ENV_IDS[:2]):
-        for spec in args.policy:
-            run = argparse.Namespace(
-                policy=spec, env=env_id, episodes=args.episodes, shape=args.shape, seed=args.seed,
-                config=args.config, obs_mode=None, video=None, plot=None, out=None,
-            )  # fmt: skip
-            rows += table_rows(spec, env_id, evaluate(run))
+    try:
+        check_output("--out", out, args.overwrite, COMPARISON_MARKER)
+        for env_id, spec in runs:  # a bad policy fails now, not after the others' episodes
+            check_policy(spec, env_id, config=args.config)
+        clear_output(out, folder=True)
+        for env_id, spec in runs:
+            results = evaluate(
+                spec,
+                env_id,
+                shapes,
+                args.episodes,
+                seed=args.seed,
+                config=args.config,
+                max_episode_steps=args.max_episode_steps,
+            )
+            rows += table_rows(spec, env_id, results)
+    except EvaluationError as exc:
+        parser.error(str(exc))
     text = markdown(rows)
-    (out / "compare.md").write_text(text + "\n")
+    (out / COMPARISON_MARKER).write_text(text + "\n")
     plot(rows, out / "compare.png")
     print(text)
-    print(f"\nwritten: {out / 'compare.md'}, {out / 'compare.png'}")
+    print(f"\nwritten: {out / COMPARISON_MARKER}, {out / 'compare.png'}")
     return 0
 
 

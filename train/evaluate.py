@@ -3,6 +3,9 @@
 Every episode's reset is seeded explicitly (``seed + i``), so every policy meets the same
 scenes. Prints our Table II beside the paper's, writes every episode to JSON and CSV, and on
 request an MP4 of the first episode and a PNG of the camera's path with the phases coloured.
+The paper's numbers stand beside ours for its task, Pick (v0 and v1). An ``--out`` folder holds
+one evaluation: a past one is refused, or with ``--overwrite`` cleared first. `evaluate` is
+the same from Python.
 
 Example::
 
@@ -15,20 +18,37 @@ import argparse
 import csv
 import json
 import math
+import shutil
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
 import ebvs_gym
+from ebvs_gym.config import ConfigError
+from ebvs_gym.envs.base import OBS_MODES
+from ebvs_gym.envs.config import EnvConfig
 from ebvs_gym.sim import SHAPES
-from train.agents import load_policy, policy_obs_mode
+from train.agents import PolicyError, PolicyPredictor, load_policy, policy_obs_mode
 
-__all__ = ["PAPER_TABLE_II", "EpisodeResult", "main", "run_episode", "summarise"]
+__all__ = [
+    "PAPER_ENV_IDS",
+    "PAPER_TABLE_II",
+    "EpisodeResult",
+    "EvaluationError",
+    "check_output",
+    "check_policy",
+    "clear_output",
+    "evaluate",
+    "main",
+    "run_episode",
+    "summarise",
+]
 
 PAPER_COLUMNS = (
     "trials",
@@ -48,6 +68,10 @@ PAPER_TABLE_II = {
     }.items()
 }
 
+
+# The tasks of the paper's Table II (v1 is v0 made learnable: the same task and metrics).
+PAPER_ENV_IDS = ("ebvs_gym/EBVSPick-v0", "ebvs_gym/EBVSPick-v1")
+EVALUATION_MARKER = "episodes.json"  # every evaluation folder holds it (from the first episode)
 
 # The paper counts N_switch while servoing; in the descent the corners leave the view and
 # tracking is lost by design. Switches count while the cups stay above this share of their
@@ -71,6 +95,11 @@ class EpisodeResult:
     failure: str
     frames_rendered: int
     path: list[tuple[float, float, int]] = field(default_factory=list, repr=False)
+
+
+class EvaluationError(ValueError):
+    """A bad argument of `evaluate`: ``ebvs-eval`` and ``ebvs-compare`` print it as one line
+    and exit 2."""
 
 
 def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None) -> EpisodeResult:
@@ -251,61 +280,287 @@ def write_video(frames: list[np.ndarray], path: Path, fps: int) -> None:
     writer.release()
 
 
-def evaluate(args: argparse.Namespace) -> list[EpisodeResult]:
-    shapes = list(SHAPES) if args.shape == "all" else [args.shape]
-    obs_mode = args.obs_mode or policy_obs_mode(args.policy) or "features"
+def evaluate(
+    policy: str,
+    env_id: str,
+    shapes: Sequence[str],
+    episodes: int,
+    seed: int = 0,
+    config: EnvConfig | Mapping[str, Any] | str | Path | None = None,
+    obs_mode: str | None = None,
+    max_episode_steps: int | None = None,
+    out: str | Path | None = None,
+    video: str | Path | None = None,
+    plot: str | Path | None = None,
+    overwrite: bool = False,
+    progress: bool = True,
+) -> list[EpisodeResult]:
+    """Run ``policy`` on seeded episodes of every shape in turn and return their results.
+
+    Every argument is checked, and the policy loaded, before an output is touched or an
+    episode run. The errors name the command line's options (``ebvs-eval`` passes them on).
+
+    Args:
+        policy: ``ebvs`` (the scripted controller) or ``ALGO:PATH`` (a trained SB3 zip).
+        env_id: an EBVS env id, e.g. ``ebvs_gym/EBVSPick-v0``.
+        shapes: the shapes evaluated in turn, each of `ebvs_gym.sim.SHAPES`.
+        episodes: episodes per shape; episode ``i`` is reset with ``seed + i``.
+        seed: the first episode's seed for every shape.
+        config: a preset name, YAML path, mapping or EnvConfig, over the id's defaults.
+        obs_mode: the observations fed; None: the run's ``config.yaml``, else ``features``.
+        max_episode_steps: the time limit; None keeps the id's.
+        out: a folder for episodes.json/.csv and summary.json, written after every episode;
+            None: no files.
+        video: an MP4 of the first episode.
+        plot: a picture (PNG, PDF, ...) of the first episode's path.
+        overwrite: clear ``out`` (a past evaluation's) and replace ``video`` and ``plot``
+            instead of refusing them.
+        progress: show a progress bar with the running success rate.
+
+    Raises:
+        EvaluationError: a bad argument or policy, an output that exists without
+            ``overwrite``.
+    """
+    _check_arguments(shapes, episodes, seed, max_episode_steps)
+    out, video, plot = (None if p is None else Path(p) for p in (out, video, plot))
+    if video is not None and video.suffix.lower() != ".mp4":
+        raise EvaluationError(f"--video {video}: the video is an MP4, name it NAME.mp4")
+    if plot is not None:
+        _check_plot_format(plot)
+    named = (("--out", out, EVALUATION_MARKER), ("--video", video, None), ("--plot", plot, None))
+    outputs = [(option, path, marker) for option, path, marker in named if path is not None]
+    for option, path, marker in outputs:
+        check_output(option, path, overwrite, marker)
+    obs_mode = _obs_mode(policy, obs_mode)
+    render = "rgb_array" if video is not None else None
+
+    def open_env(shape: str) -> tuple[gym.Env, PolicyPredictor]:
+        return _open(policy, env_id, shape, config, obs_mode, max_episode_steps, render)
+
+    first = open_env(shapes[0])
+    for _, path, marker in outputs:  # only now that the arguments and the policy are good
+        clear_output(path, folder=marker is not None)
     results: list[EpisodeResult] = []
-    progress = tqdm(total=len(shapes) * args.episodes, desc="episodes", unit="ep")
-    for shape in shapes:
-        render = "rgb_array" if args.video else None
-        env = gym.make(
-            args.env, shape=shape, obs_mode=obs_mode, config=args.config, render_mode=render
-        )
-        policy = load_policy(args.policy, env)
-        for i in range(args.episodes):
-            frames = [] if (args.video and not results) else None
-            result = run_episode(env, policy, seed=args.seed + i, frames=frames)
-            results.append(result)
-            if args.out:  # after every episode: an interrupted evaluation keeps what it did
-                write_results(results, Path(args.out))
-            if frames:
-                write_video(frames, Path(args.video), fps=env.metadata["render_fps"])
-            if args.plot and len(results) == 1:
-                plot_path(result, env, Path(args.plot))
-            progress.set_postfix(
-                shape=shape, success=f"{np.mean([r.success for r in results]):.0%}"
-            )
-            progress.update()
-        env.close()
-    progress.close()
+    bar = tqdm(total=len(shapes) * episodes, desc="episodes", unit="ep", disable=not progress)
+    for k, shape in enumerate(shapes):
+        env, agent = first if k == 0 else open_env(shape)
+        try:
+            for i in range(episodes):
+                frames = [] if (video is not None and not results) else None
+                result = run_episode(env, agent, seed=seed + i, frames=frames)
+                results.append(result)
+                if out is not None:  # after every episode: an interrupted run keeps what it did
+                    write_results(results, out)
+                if frames:
+                    write_video(frames, video, fps=env.metadata["render_fps"])
+                if plot is not None and len(results) == 1:
+                    plot_path(result, env, plot)
+                success = np.mean([r.success for r in results])
+                bar.set_postfix(shape=shape, success=f"{success:.0%}")
+                bar.update()
+        finally:
+            env.close()
+    bar.close()
     return results
 
 
+def check_policy(
+    policy: str,
+    env_id: str,
+    config: EnvConfig | Mapping[str, Any] | str | Path | None = None,
+    obs_mode: str | None = None,
+) -> None:
+    """Raise the error `evaluate` would raise for ``policy`` on ``env_id``, running nothing.
+
+    Raises:
+        EvaluationError: a bad policy, env id, config or obs mode, or a policy that cannot
+            take the env's observations.
+    """
+    env, _ = _open(policy, env_id, SHAPES[0], config, _obs_mode(policy, obs_mode), None, None)
+    env.close()
+
+
+def _check_arguments(
+    shapes: Sequence[str], episodes: int, seed: int, max_episode_steps: int | None
+) -> None:
+    """Raise EvaluationError for shapes, counts or seeds that make no evaluation."""
+    if not shapes or not set(shapes) <= set(SHAPES):
+        raise EvaluationError(f"shapes {list(shapes)}: each must be one of {', '.join(SHAPES)}")
+    if episodes < 1:
+        raise EvaluationError(f"episodes must be at least 1, got {episodes}")
+    if seed < 0:
+        raise EvaluationError(f"seed must be at least 0, got {seed}")
+    if max_episode_steps is not None and max_episode_steps < 1:
+        raise EvaluationError(f"max_episode_steps must be at least 1, got {max_episode_steps}")
+
+
+def _check_plot_format(plot: Path) -> None:
+    """Raise EvaluationError where matplotlib cannot write ``plot``'s format."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if plot.suffix[1:].lower() not in formats:
+        raise EvaluationError(
+            f"--plot {plot}: matplotlib writes no {plot.suffix or 'suffix-less'} file; name it "
+            f"NAME.png (or {', '.join(f'.{f}' for f in sorted(formats) if f != 'png')})"
+        )
+
+
+def _obs_mode(policy: str, obs_mode: str | None) -> str:
+    """The obs mode given, else the one the policy needs, else "features"."""
+    try:
+        return obs_mode or policy_obs_mode(policy) or "features"
+    except PolicyError as exc:
+        raise EvaluationError(str(exc)) from None
+
+
+def _open(
+    policy: str,
+    env_id: str,
+    shape: str,
+    config: EnvConfig | Mapping[str, Any] | str | Path | None,
+    obs_mode: str,
+    max_episode_steps: int | None,
+    render_mode: str | None,
+) -> tuple[gym.Env, PolicyPredictor]:
+    """The env of one shape and the policy loaded for it."""
+    if env_id not in ebvs_gym.ENV_IDS:
+        raise EvaluationError(f"env {env_id!r} is not one of {', '.join(ebvs_gym.ENV_IDS)}")
+    if obs_mode not in OBS_MODES:
+        raise EvaluationError(f"obs mode {obs_mode!r} is not one of {', '.join(OBS_MODES)}")
+    try:
+        env = gym.make(
+            env_id,
+            shape=shape,
+            obs_mode=obs_mode,
+            config=config,
+            render_mode=render_mode,
+            max_episode_steps=max_episode_steps,
+        )
+    except ConfigError as exc:
+        named = isinstance(config, (str, Path)) and str(config) not in str(exc)
+        where = f"--config {config}: " if named else ""
+        raise EvaluationError(f"{where}{exc}") from None
+    try:
+        return env, load_policy(policy, env)
+    except PolicyError as exc:
+        env.close()
+        raise EvaluationError(str(exc)) from None
+
+
+def check_output(option: str, path: Path, overwrite: bool, marker: str | None = None) -> None:
+    """Refuse to replace a past run's output silently.
+
+    Args:
+        option: the command line's name for ``path``, e.g. ``--out``.
+        path: a file, or a folder where ``marker`` is given.
+        overwrite: allow replacing ``path``.
+        marker: the file every run writes into its folder; with ``overwrite``, a non-empty
+            folder holding none is no past run's and is refused too (clearing it could lose
+            other work).
+
+    Raises:
+        EvaluationError: ``path`` exists (as a non-empty folder) without ``overwrite``, is a
+            folder where a file goes or the other way round, or is no past run's folder.
+    """
+    folder = marker is not None
+    if not path.exists() or (folder and path.is_dir() and not any(path.iterdir())):
+        return
+    if folder and not path.is_dir():
+        raise EvaluationError(f"{option} {path} is a file: name a folder")
+    if not folder and path.is_dir():
+        raise EvaluationError(f"{option} {path} is a folder: name a file")
+    if not overwrite:
+        what = "is not empty (a folder holds one run)" if folder else "exists"
+        raise EvaluationError(
+            f"{option} {path} {what}: pass --overwrite to replace it, or choose another {option}"
+        )
+    if folder and not (path / marker).is_file():
+        raise EvaluationError(
+            f"{option} {path} holds no {marker}, so no past run: --overwrite does not clear "
+            f"it; choose an empty or new {option}"
+        )
+
+
+def clear_output(path: Path, folder: bool) -> None:
+    """Empty ``path`` (made where missing) if ``folder``, else remove it where it exists."""
+    if not folder:
+        path.unlink(missing_ok=True)
+        return
+    path.mkdir(parents=True, exist_ok=True)
+    for entry in path.iterdir():
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with every option's default in ``--help`` and errors on one line of stderr
+    (no usage block), exit status 2."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(formatter_class=argparse.ArgumentDefaultsHelpFormatter, **kwargs)
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: an integer of at least 1."""
+    if not text.strip().isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1 (an integer), got {text!r}")
+    return int(text)
+
+
+def non_negative_int(text: str) -> int:
+    """An argparse type: an integer of at least 0."""
+    if not text.strip().isdigit():
+        raise argparse.ArgumentTypeError(f"must be at least 0 (an integer), got {text!r}")
+    return int(text)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ebvs-eval", description=__doc__.split("\n\n")[0])
-    parser.add_argument(
-        "--policy", default="ebvs", help="'ebvs' or ALGO:PATH (e.g. ppo:runs/x/best_model.zip)"
-    )
-    parser.add_argument("--env", default="ebvs_gym/EBVSPick-v0", choices=ebvs_gym.ENV_IDS)
-    parser.add_argument("--episodes", type=int, default=20, help="episodes per shape")
-    parser.add_argument("--shape", default="all", choices=[*SHAPES, "all"])
-    parser.add_argument("--seed", type=int, default=0, help="episode i is reset with seed + i")
-    parser.add_argument("--config", default=None, help="env config: preset name or YAML path")
-    parser.add_argument("--obs-mode", default=None, help="override the obs mode the policy needs")
-    parser.add_argument(
-        "--out", default="out/eval", help="folder for episodes.json/.csv, summary.json"
-    )
-    parser.add_argument("--video", default=None, help="MP4 of the first episode")
-    parser.add_argument("--plot", default=None, help="PNG of the first episode's path")
+    """The ``ebvs-eval`` command line."""
+    parser = OneLineParser(prog="ebvs-eval", description=__doc__.split("\n\n")[0])
+    add = parser.add_argument
+    add("--policy", default="ebvs", help="'ebvs' or ALGO:PATH (e.g. ppo:runs/x/best_model.zip)")
+    add("--env", default=ebvs_gym.ENV_IDS[0], choices=ebvs_gym.ENV_IDS, help="the task")
+    add("--episodes", type=positive_int, default=20, help="episodes per shape")
+    add("--shape", default="all", choices=[*SHAPES, "all"], help="all: every shape in turn")
+    add("--seed", type=non_negative_int, default=0, help="episode i is reset with seed + i")
+    add("--config", help="env config over the env id's: preset name or YAML path")
+    add("--obs-mode", choices=OBS_MODES, help="None: the run's config.yaml's, else features")
+    add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
+    add("--out", metavar="DIR", default="out/eval", help="for episodes.json/.csv, summary.json")
+    add("--video", metavar="MP4", help="MP4 of the first episode")
+    add("--plot", metavar="FILE", help="PNG (or PDF, SVG, ...) of the first episode's path")
+    add("--overwrite", action="store_true", help="clear a past --out, replace --video, --plot")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    if args.episodes < 1:
-        raise SystemExit("--episodes must be at least 1")
-    results = evaluate(args)
-    print(format_table(summarise(results), with_paper=args.env.endswith("Pick-v0")))
+    """``ebvs-eval``: parse the command line, `evaluate`, print our Table II."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        results = evaluate(
+            args.policy,
+            args.env,
+            list(SHAPES) if args.shape == "all" else [args.shape],
+            args.episodes,
+            seed=args.seed,
+            config=args.config,
+            obs_mode=args.obs_mode,
+            max_episode_steps=args.max_episode_steps,
+            out=args.out,
+            video=args.video,
+            plot=args.plot,
+            overwrite=args.overwrite,
+        )
+    except EvaluationError as exc:
+        parser.error(str(exc))
+    print(format_table(summarise(results), with_paper=args.env in PAPER_ENV_IDS))
     print(f"\nper-episode results: {args.out}/episodes.json, {args.out}/episodes.csv")
     return 0
 
