@@ -215,3 +215,15 @@ def test_a_run_folder_holds_one_run(tmp_path):
     (cfg.run_dir / "stale.txt").write_text("from the earlier run")
     train(cfg, progress=False, overwrite=True)
     assert not (cfg.run_dir / "stale.txt").exists() and (cfg.run_dir / "best_model.zip").exists()
+
+
+def test_ebvs_eval_builds_the_env_the_agent_learned_on(tmp_path):
+    """A surfaces agent saw 64 x 48 surfaces: its run's env config comes with it."""
+    from train.evaluate import evaluate
+
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_surfaces")]
+    cfg = load_train_config(path, [*fast_overrides(path, tmp_path), "total_steps=64"])
+    train(cfg, progress=False)
+    spec = f"ppo:{cfg.run_dir / 'final_model.zip'}"
+    results = evaluate(spec, cfg.env_id, ["triangle"], 1, max_episode_steps=3, progress=False)
+    assert results[0].steps == 3

@@ -12,6 +12,9 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
+from ebvs_gym.config import ConfigError
+from ebvs_gym.envs.config import EnvConfig
+
 __all__ = [
     "NormalizedPolicy",
     "PolicyError",
@@ -20,6 +23,7 @@ __all__ = [
     "load_policy",
     "normalizer_path",
     "policy_obs_mode",
+    "run_env_config",
     "saved_algorithm",
 ]
 
@@ -74,6 +78,47 @@ def _algorithms() -> dict[str, type]:
     }
 
 
+def _run_config(spec: str) -> dict[str, Any] | None:
+    """The ``config.yaml`` that ebvs-train wrote beside an agent's model, or None."""
+    if spec == "ebvs":
+        return None
+    _, path = _split(spec)
+    run_config = Path(path).parent / "config.yaml"
+    if not run_config.exists():
+        return None
+    import yaml
+
+    try:
+        data = yaml.safe_load(run_config.read_text())
+    except yaml.YAMLError:
+        data = None
+    if not isinstance(data, dict):
+        raise PolicyError(
+            f"--policy {spec}: {run_config} beside the model is not a run's config (a YAML "
+            "mapping with obs_mode, as ebvs-train writes it)"
+        )
+    return data
+
+
+def run_env_config(spec: str) -> EnvConfig | None:
+    """The env config a trained agent learned on (its run's ``config.yaml``), or None (the
+    scripted controller, or a model with no run beside it): observation sizes, rewards and
+    presets an agent expects travel with it.
+
+    Raises:
+        PolicyError: as `policy_obs_mode`, or a run config that no longer loads.
+    """
+    data = _run_config(spec)
+    if data is None:
+        return None
+    from train.config import TrainConfig
+
+    try:
+        return TrainConfig.from_dict(data).resolved_env_config()
+    except ConfigError as exc:
+        raise PolicyError(f"--policy {spec}: its run's config.yaml: {exc}") from None
+
+
 def policy_obs_mode(spec: str) -> str | None:
     """The obs mode a policy spec needs: the run's config for agents, "features" for ebvs.
 
@@ -83,19 +128,8 @@ def policy_obs_mode(spec: str) -> str | None:
     """
     if spec == "ebvs":
         return "features"
-    _, path = _split(spec)
-    run_config = Path(path).parent / "config.yaml"
-    if not run_config.exists():
-        return None
-    import yaml
-
-    try:
-        return yaml.safe_load(run_config.read_text()).get("obs_mode")
-    except (yaml.YAMLError, AttributeError):
-        raise PolicyError(
-            f"--policy {spec}: {run_config} beside the model is not a run's config (a YAML "
-            "mapping with obs_mode, as ebvs-train writes it)"
-        ) from None
+    data = _run_config(spec)
+    return None if data is None else data.get("obs_mode")
 
 
 def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:

@@ -32,9 +32,15 @@ from tqdm import tqdm
 import ebvs_gym
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import OBS_MODES
-from ebvs_gym.envs.config import EnvConfig
+from ebvs_gym.envs.config import EnvConfig, load_env_config
 from ebvs_gym.sim import SHAPES
-from train.agents import PolicyError, PolicyPredictor, load_policy, policy_obs_mode
+from train.agents import (
+    PolicyError,
+    PolicyPredictor,
+    load_policy,
+    policy_obs_mode,
+    run_env_config,
+)
 
 __all__ = [
     "PAPER_ENV_IDS",
@@ -429,6 +435,9 @@ def _open(
     if obs_mode not in OBS_MODES:
         raise EvaluationError(f"obs mode {obs_mode!r} is not one of {', '.join(OBS_MODES)}")
     try:
+        trained_on = run_env_config(policy)  # an agent's sizes and presets travel with it
+        if trained_on is not None:
+            config = load_env_config(config, base=trained_on)
         env = gym.make(
             env_id,
             shape=shape,
@@ -441,6 +450,8 @@ def _open(
         named = isinstance(config, (str, Path)) and str(config) not in str(exc)
         where = f"--config {config}: " if named else ""
         raise EvaluationError(f"{where}{exc}") from None
+    except PolicyError as exc:
+        raise EvaluationError(str(exc)) from None
     try:
         return env, load_policy(policy, env)
     except PolicyError as exc:

@@ -177,7 +177,8 @@ def _preset(name: str) -> dict[str, Any]:
 
 
 def load_env_config(
-    config: EnvConfig | Mapping[str, Any] | str | Path | None, base: str | None = None
+    config: EnvConfig | Mapping[str, Any] | str | Path | None,
+    base: str | EnvConfig | None = None,
 ) -> EnvConfig:
     """Resolve the ``config`` argument of the envs.
 
@@ -185,13 +186,16 @@ def load_env_config(
         config: None (the defaults), an EnvConfig (taken as it is), a mapping laid over the
             defaults, a preset name shipped in ``configs/env/`` (e.g. ``"paper"``,
             ``"noisy"``) or a YAML file path, laid over the defaults too.
-        base: a preset that is the defaults (an env version's, e.g. ``"v1"``); None: the
-            code's defaults.
+        base: the defaults: a preset (an env version's, e.g. ``"v1"``), an EnvConfig (a
+            trained agent's), or None (the code's).
 
     Raises:
         ConfigError: unknown preset or file, unknown key, value out of range.
     """
-    defaults = EnvConfig() if base is None else EnvConfig().merged(_preset(base))
+    if isinstance(base, EnvConfig):
+        defaults = base
+    else:
+        defaults = EnvConfig() if base is None else EnvConfig().merged(_preset(base))
     if config is None:
         return defaults
     if isinstance(config, EnvConfig):
