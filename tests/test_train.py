@@ -227,3 +227,13 @@ def test_ebvs_eval_builds_the_env_the_agent_learned_on(tmp_path):
     spec = f"ppo:{cfg.run_dir / 'final_model.zip'}"
     results = evaluate(spec, cfg.env_id, ["triangle"], 1, max_episode_steps=3, progress=False)
     assert results[0].steps == 3
+
+
+def test_a_wall_clock_budget_stops_training_and_still_evaluates(tmp_path):
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
+    overrides = [*fast_overrides(path, tmp_path), "total_steps=10000000", "budget_minutes=0.1"]
+    cfg = load_train_config(path, overrides)
+    model = train(cfg, progress=False)
+    assert 0 < model.num_timesteps < 10_000_000
+    evaluations = np.load(cfg.run_dir / "eval" / "evaluations.npz")
+    assert evaluations["timesteps"][-1] == model.num_timesteps  # the evaluation at the end

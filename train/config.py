@@ -91,6 +91,9 @@ class TrainConfig(Config):
     # (algo_kwargs.replay_buffer_class: HerReplayBuffer, policy MultiInputPolicy).
     goal_conditioned: bool = False
     total_steps: int = field(default=1_000_000, metadata=bounds(0, None))  # 0: pretrain only
+    # A wall-clock budget (min, pretraining included): training stops there, evaluates and
+    # saves as at the end of its steps. None: no budget.
+    budget_minutes: float | None = field(default=None, metadata=bounds(0.1, None))
     checkpoint_freq_steps: int = field(default=50_000, metadata=bounds(1, None))
     seed: int = 0
     # PyTorch's intra-op threads: one, so that the envs' processes keep the other cores

@@ -289,13 +289,19 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
 
 
 # -- 4. the callbacks -------------------------------------------------------------------------
-def make_callbacks(cfg: TrainConfig, eval_envs):
+def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
     from stable_baselines3.common.callbacks import (
         BaseCallback,
         CallbackList,
         CheckpointCallback,
         EvalCallback,
     )
+
+    class StopAtBudget(BaseCallback):
+        """Ends training once the run's wall-clock budget is spent."""
+
+        def _on_step(self) -> bool:
+            return cfg.budget_minutes is None or time.perf_counter() < deadline
 
     class SaveNormalizer(BaseCallback):
         """Saves the training envs' normalisation beside each new best model."""
@@ -328,6 +334,7 @@ def make_callbacks(cfg: TrainConfig, eval_envs):
 
     per_env = max(cfg.n_envs, 1)
     return CallbackList([
+        StopAtBudget(),
         CheckpointCallback(
             save_freq=max(cfg.checkpoint_freq_steps // per_env, 1),
             save_path=str(cfg.run_dir / "checkpoints"),
@@ -447,7 +454,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, overwri
         already = model.num_timesteps
         if cfg.pretrain is not None and not resume:  # a checkpoint holds the cloned policy
             pretrain(cfg, model, progress)
-        callbacks = make_callbacks(cfg, eval_envs)
+        deadline = start + 60.0 * (cfg.budget_minutes or 0.0)
+        callbacks = make_callbacks(cfg, eval_envs, deadline)
         model.learn(
             total_timesteps=max(cfg.total_steps - already, 0),
             callback=callbacks,

@@ -16,6 +16,7 @@ policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -0.5}
 n_envs: 2
 vec_env: subproc
 normalize: {}
-total_steps: 60000
+total_steps: 2000000
+budget_minutes: 60          # the budget of the imitation runs, demonstrations included
 checkpoint_freq_steps: 10000
 eval: {freq_steps: 10000, episodes: 15, seed: 10000}
