@@ -97,16 +97,23 @@ def test_reach_servos_toward_centroid_and_falls_back_when_lost(policy):
     assert policy.phase() == Phase.EXPLORE
 
 
-def test_centred_then_align_then_descend(policy):
-    desired = (120 + 243 * 0.06 / 0.35, 90.0)
-    corners = [
-        (desired[0] + 30 * np.cos(a), desired[1] + 30 * np.sin(a))
-        for a in (0.3, 0.3 + 2.1, 0.3 + 4.2)
-    ]
+DESIRED = (120 + 243 * 0.06 / 0.35, 90.0)
+TRIANGLE = [
+    (DESIRED[0] + 30 * np.cos(a), DESIRED[1] + 30 * np.sin(a)) for a in (0.3, 0.3 + 2.1, 0.3 + 4.2)
+]
+
+
+def first_align_action(policy) -> np.ndarray:
+    """Centre a triangle on p_cc for the steps it takes to align; the first turn's action."""
     for _ in range(1 + 5):
-        act(policy, seen(desired, contiguity=4, corners=corners))
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
     assert policy.phase() == Phase.ALIGN
-    action = act(policy, seen(desired, contiguity=4, corners=corners))
+    return act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+
+
+def test_centred_then_align_then_descend(policy):
+    desired, corners = DESIRED, TRIANGLE
+    action = first_align_action(policy)
     # Farthest corners at 0.3 rad (mod 2π/3 and π): turn the camera by +0.3 rad about z, and
     # translate to keep the cups' centre (0.06, 0, 0.1) still: v = -ω × r = (0, -ω·0.06, 0).
     wz = action[3] * 0.6
@@ -247,15 +254,7 @@ def test_align_about_the_cups_needs_no_translation():
         EBVSPolicyConfig(),
         dataclasses.replace(GEOMETRY, reference="cups"),
     )
-    desired = (120 + 243 * 0.06 / 0.35, 90.0)
-    corners = [
-        (desired[0] + 30 * np.cos(a), desired[1] + 30 * np.sin(a))
-        for a in (0.3, 0.3 + 2.1, 0.3 + 4.2)
-    ]
-    for _ in range(1 + 5):
-        act(cups, seen(desired, contiguity=4, corners=corners))
-    assert cups.phase() == Phase.ALIGN
-    action = act(cups, seen(desired, contiguity=4, corners=corners))
+    action = first_align_action(cups)
     assert action[3] * 0.6 == pytest.approx(0.4, rel=1e-3)
     np.testing.assert_allclose(action[:3], 0.0, atol=1e-9)  # about the camera: vy = -ω·0.06
 
