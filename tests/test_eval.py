@@ -204,3 +204,18 @@ def test_help_shows_every_default(capsys):
     shown = " ".join(capsys.readouterr().out.split())
     for default in ("ebvs", "ebvs_gym/EBVSPick-v0", "20", "all", "0", "out/eval", "False"):
         assert f"(default: {default})" in shown
+
+
+AGENTS = sorted((Path(__file__).parents[1] / "docs" / "agents").glob("*/best_model.zip"))
+
+
+@pytest.mark.parametrize("model", AGENTS, ids=lambda p: p.parent.name)
+def test_the_committed_agents_load_and_act_on_their_env(model):
+    """The README's agents stay loadable: their observation layout and config still fit."""
+    import yaml
+
+    from train.evaluate import evaluate
+
+    env_id = yaml.safe_load((model.parent / "config.yaml").read_text())["env_id"]
+    results = evaluate(f"ppo:{model}", env_id, ["triangle"], 1, max_episode_steps=3, progress=False)
+    assert results[0].steps == 3 and not results[0].success  # nobody picks within 0.3 s

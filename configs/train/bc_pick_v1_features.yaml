@@ -1,7 +1,9 @@
 # Imitation from events only: behaviour cloning of the scripted EBVS controller on
-# EBVSPick-v1 from the perception features (no ground truth at any time), with DAgger
-# rounds in which the expert labels the states the student visits. The student is PPO's
-# MLP policy, so `ebvs-eval --policy ppo:...` loads it and PPO can fine-tune it.
+# EBVSPick-v1 from the perception features (no ground truth at any time). The student is
+# PPO's MLP policy, so `ebvs-eval --policy ppo:...` loads it and PPO can fine-tune it.
+# No DAgger here: the controller's descent is open loop, so shadowing a student that is off
+# centre labels "keep descending" where re-centring is right. Measured (2026-12-17): the
+# cloned student picked 90 % of 20 episodes, and after one and two DAgger rounds 5 % and 0 %.
 # The demonstrations: ebvs-record --policy ebvs --env ebvs_gym/EBVSPick-v1 --episodes 50
 #   --shape all --obs-mode features --seed 100000 --out pick-v1-expert-features
 env_id: ebvs_gym/EBVSPick-v1
@@ -16,8 +18,7 @@ pretrain:
   batch_size: 256
   learning_rate: 1.0e-3
   validation_fraction: 0.1
-  dagger_rounds: 3
-  dagger_episodes: 20
+  dagger_rounds: 0
 n_envs: 1
 vec_env: dummy
 total_steps: 0               # imitation only
