@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import textwrap
 from pathlib import Path
 
 import ebvs_gym
@@ -91,12 +92,14 @@ def plot(rows: list[list[str]], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     overall = [r for r in rows if r[2] == "all"]
-    labels = [f"{policy_label(r[0])}\n{r[1]}" for r in overall]
+    # Long run names wrap at their underscores.
+    labels = [f"{textwrap.fill(policy_label(r[0]).replace('_', ' '), 16)}\n{r[1]}" for r in overall]
     success = [float(r[4].rstrip("%")) for r in overall]
-    fig, ax = plt.subplots(figsize=(max(4, 1.6 * len(overall)), 3.5))
-    ax.bar(range(len(overall)), success, color="tab:blue")
+    fig, ax = plt.subplots(figsize=(max(4, 1.9 * len(overall)), 3.8))
+    bars = ax.bar(range(len(overall)), success, color="tab:blue")
+    ax.bar_label(bars, labels=[f"{v:.0f} %" for v in success], padding=2, fontsize=8)
     ax.set_xticks(range(len(overall)), labels, fontsize=7)
-    ax.set(ylabel="success rate (%)", ylim=(0, 105), title="same seeds, same scenes")
+    ax.set(ylabel="success rate (%)", ylim=(0, 112), title="same seeds, same scenes")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
