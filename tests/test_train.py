@@ -80,8 +80,8 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path, datasets):
             assert (run / f"{name}_vecnormalize.pkl").exists(), name
     if cfg.pretrain is not None:
         assert (run / "pretrain" / "pretrain.csv").exists()
-    reloaded = algorithm_class(cfg.algo).load(run / "final_model.zip", device="cpu")
     envs = train_module.make_envs(cfg, 1, seed=1, vec_env="dummy")
+    reloaded = algorithm_class(cfg.algo).load(run / "final_model.zip", env=envs, device="cpu")
     try:
         rewards, lengths = evaluate_policy(
             reloaded, envs, n_eval_episodes=1, return_episode_rewards=True
@@ -90,6 +90,11 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path, datasets):
         envs.close()
     assert lengths == [24] or lengths[0] < 24
     assert np.isfinite(rewards[0])
+    if cfg.goal_conditioned:  # ebvs-eval wraps the env as the agent learned on it
+        from train.evaluate import evaluate
+
+        spec = f"{cfg.algo}:{run / 'final_model.zip'}"
+        assert evaluate(spec, cfg.env_id, ["triangle"], 1, max_episode_steps=3, progress=False)
 
 
 def test_state_training_does_not_simulate_the_event_camera():

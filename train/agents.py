@@ -24,6 +24,7 @@ __all__ = [
     "normalizer_path",
     "policy_obs_mode",
     "run_env_config",
+    "run_is_goal_conditioned",
     "saved_algorithm",
 ]
 
@@ -119,6 +120,12 @@ def run_env_config(spec: str) -> EnvConfig | None:
         raise PolicyError(f"--policy {spec}: its run's config.yaml: {exc}") from None
 
 
+def run_is_goal_conditioned(spec: str) -> bool:
+    """Whether an agent learned on the goal-conditioned view (HER; its run's config.yaml)."""
+    data = _run_config(spec)
+    return bool(data and data.get("goal_conditioned"))
+
+
 def policy_obs_mode(spec: str) -> str | None:
     """The obs mode a policy spec needs: the run's config for agents, "features" for ebvs.
 
@@ -172,7 +179,9 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
             f"{path} was saved by {saved.__name__}, not {algo.__name__}: use --policy "
             f"{saved.__name__.lower()}:{path}"
         )
-    model = algo.load(path, device="cpu")
+    # For acting, a HER agent needs no replay buffer (HER's would demand a training env).
+    inference = {"replay_buffer_class": None, "replay_buffer_kwargs": {}}
+    model = algo.load(path, device="cpu", custom_objects=inference)
     _check_spaces(spec, model, env)
     stats = normalizer_path(Path(path))
     if not stats.exists():

@@ -33,6 +33,7 @@ import ebvs_gym
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import OBS_MODES
 from ebvs_gym.envs.config import EnvConfig, load_env_config
+from ebvs_gym.envs.goal_conditioned import GoalConditionedEnv
 from ebvs_gym.sim import SHAPES
 from train.agents import (
     PolicyError,
@@ -40,6 +41,7 @@ from train.agents import (
     load_policy,
     policy_obs_mode,
     run_env_config,
+    run_is_goal_conditioned,
 )
 
 __all__ = [
@@ -452,6 +454,8 @@ def _open(
         raise EvaluationError(f"{where}{exc}") from None
     except PolicyError as exc:
         raise EvaluationError(str(exc)) from None
+    if run_is_goal_conditioned(policy):
+        env = GoalConditionedEnv(env)
     try:
         return env, load_policy(policy, env)
     except PolicyError as exc:
