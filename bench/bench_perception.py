@@ -45,7 +45,7 @@ from ebvs_gym.perception.eharris import EHarrisDetector  # noqa: E402
 from ebvs_gym.perception.luvharris import LuvHarrisDetector  # noqa: E402
 
 CHUNK_US = 20_000  # one env step
-SENSOR_RATE_EV_PER_S = 12e6  # the DAVIS240C's bandwidth (issue 3)
+SENSOR_RATE_EV_PER_S = 12e6  # the DAVIS240C's bandwidth (the paper, Section III-A)
 
 
 def realistic_stream(seed: int = 0, duration_s: float = 2.0) -> np.ndarray:

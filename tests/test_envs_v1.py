@@ -128,3 +128,14 @@ def test_the_estimated_goal_follows_the_true_one_under_the_expert(make_env):
             break
     assert info["is_success"]
     assert len(errors) >= 10 and np.median(errors) < 0.006  # within a few pixels (1.8 mm each)
+
+
+@pytest.mark.parametrize("env_id", ["ebvs_gym/EBVSPick-v0", REACH_V1])
+@pytest.mark.parametrize("obs_mode", ["features", "state"])
+def test_the_manual_states_the_built_spaces(make_env, env_id, obs_mode):
+    """The docstrings' Observation Space entries match the spaces built, so they cannot drift."""
+    env = make_env(env_id, obs_mode=obs_mode)
+    box = env.observation_space
+    low, high = (int(v) for v in (box.low.flat[0], box.high.flat[0]))
+    documented = f"`Box({low}, {high}, {box.shape}, float32)`"
+    assert documented in " ".join(type(env.unwrapped).__doc__.split()), documented

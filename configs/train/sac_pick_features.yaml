@@ -1,5 +1,6 @@
-# SAC on EBVSPick-v0 from features. A 49-float observation costs 2 x 196 B per transition:
-# the 3 M-transition buffer takes about 1.3 GiB, well inside 24 GiB (checked before start).
+# SAC on EBVSPick-v0 from features. 42 floats stacked 4 times are 672 B, stored twice (obs
+# and next obs) per transition: the 3 M-transition buffer takes about 3.9 GiB, inside the
+# 24 GiB (checked before start).
 env_id: ebvs_gym/EBVSPick-v0
 obs_mode: features
 env_preset: learning        # the reward weights for learning (configs/env/learning.yaml)

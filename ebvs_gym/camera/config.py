@@ -1,6 +1,6 @@
 """Configuration of the event camera model and of adaptive frame sampling.
 
-Defaults are the reference values of DESIGN.md ("The event camera model"): v2e's DVS emulator
+Defaults are the reference values of v2e's DVS emulator
 for the pixel (contrast threshold, mismatch, refractory period, leak, shot noise, photoreceptor
 bandwidth, lin-log response) and ESIM for ``log_eps`` and the sampling criterion. Every noise
 rate is configurable and zero turns it off. Three presets (:meth:`DVSConfig.preset`):

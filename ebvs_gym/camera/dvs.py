@@ -1,6 +1,6 @@
 """The event camera model: linear-intensity frames in, DVS events out.
 
-Per pixel (DESIGN.md, "The event camera model"; v2e and ESIM):
+Per pixel (v2e and ESIM):
 
 1. Response: ``L = log(I + eps)`` above the lin-log knee ``I_k`` (``linlog_intensity``) and its
    tangent line below it, ``L = log(I_k + eps) + (I - I_k) / (I_k + eps)``: continuous, with a

@@ -1,7 +1,7 @@
 """Adaptive frame sampling: how many frames an interval needs (pure functions).
 
 The event model interpolates log intensity linearly between frames, which is faithful while
-no edge moves more than about a pixel between them (DESIGN.md). Two criteria, as in ESIM:
+no edge moves more than about a pixel between them. Two criteria, as in ESIM:
 
 - Motion: :func:`image_motion_bound_px_per_s` bounds the image speed anywhere on the sensor
   from the commanded camera twist, the depth range in view and the object's velocity (pushed,

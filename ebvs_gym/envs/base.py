@@ -291,7 +291,7 @@ class EBVSEnv(gym.Env, EzPickle):
         size = self.config.observation.surface_size
         if size is None:
             return surfaces
-        # Area averaging (DESIGN.md): every sensor pixel contributes, no aliasing of events.
+        # Area averaging: every sensor pixel contributes, no aliasing of events.
         resized = cv2.resize(
             np.ascontiguousarray(surfaces.transpose(1, 2, 0)), size, interpolation=cv2.INTER_AREA
         )

@@ -34,7 +34,7 @@ AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 @dataclass(frozen=True)
 class ActionConfig(Config):
-    """How a normalised action in [-1, 1] becomes a camera twist (DESIGN.md, Action)."""
+    """How a normalised action in [-1, 1] becomes a camera twist."""
 
     # The paper constrains the camera to the plane, rotation about and travel along the axis.
     free_axes: tuple[str, ...] = ("vx", "vy", "vz", "wz")
@@ -79,7 +79,7 @@ class ObservationConfig(Config):
     # Surfaces are downsampled by area averaging to (width, height); None keeps the sensor
     # resolution. SB3's NatureCNN needs at least 36 x 36.
     surface_size: tuple[int, int] | None = field(default=None, metadata=bounds(36, 4096))
-    max_corners: int = field(default=8, metadata=bounds(1, 16))  # K in DESIGN.md
+    max_corners: int = field(default=8, metadata=bounds(1, 16))  # K, the corners the features hold
     # Where the robot believes the cups' centre sits in the camera frame (m): the desired
     # point p_cc is computed from it. None: the true mount (a perfectly calibrated robot);
     # set it to the nominal mount when the scene's camera is misaligned on purpose.
@@ -100,10 +100,10 @@ class TaskConfig(Config):
         default=(0.05, 0.07), metadata=bounds(0.02, 0.2)
     )
     height_range_m: tuple[float, float] = field(default=(0.04, 0.06), metadata=bounds(0.01, 0.2))
-    # Pick success: held by both cups and lifted this high (issue 4).
+    # Pick success: held by both cups and lifted this high.
     lift_height_m: float = field(default=0.10, metadata=bounds(0.01, 0.5))
     # Reach success: cups' centre over the top-face centre and cup axis along a grasp direction,
-    # held this long (issue 4).
+    # held this long.
     reach_position_tolerance_m: float = field(default=0.005, metadata=bounds(0.0005, 0.1))
     reach_angle_tolerance_deg: float = field(default=5.0, metadata=bounds(0.1, 90.0))
     reach_hold_s: float = field(default=0.5, metadata=bounds(0.0, 5.0))

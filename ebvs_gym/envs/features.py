@@ -1,4 +1,4 @@
-"""The fixed layout of the "features" observation (DESIGN.md, Observation).
+"""The fixed layout of the "features" observation.
 
 Every entry is scaled to about [-1, 1]. Pixels are expressed relative to the principal
 point and divided by half the sensor width (x) or height (y), so (0, 0) is the image centre.

@@ -45,18 +45,18 @@ class EBVSPickEnv(EBVSEnv):
     - `"surfaces"`: `Box(0, 255, (3, H, W), uint8)`, channel first: the SAE time surface
       (exponential decay), the SACE corner heat-map and the SAVE (centroid's virtual events,
       desired point, corners). H x W is 180 x 240, or `config.observation.surface_size`.
-    - `"features"`: `Box(-inf, inf, (49,), float32)` with entries scaled to about [-1, 1],
+    - `"features"`: `Box(-1, 1, (42,), float32)` (entries scaled to [-1, 1], clipped),
       in the layout of `env.unwrapped.feature_names` (documented in
       `ebvs_gym.envs.features`): centroid and its validity, corner-evidence age, desired
       point, K = 8 corners ordered by angle about the centroid and their mask, tracking
       state, contiguity count, number of switches; then proprioception (cups' position in
       the workspace, cup-axis yaw, suction command, each cup's contact, attached).
     - `"dict"` (default): `Dict(surfaces=..., features=...)`.
-    - `"state"`: `Box(-inf, inf, (18,), float32)`, privileged ground truth (object position
+    - `"state"`: `Box(-5, 5, (18,), float32)`, privileged ground truth (object position
       relative to the cups, alignment, size, shape) plus proprioception: for upper-bound
-      baselines only. Nothing reads the event camera then, so it is not simulated (about
-      ten times faster; `info["n_events"]` and `info["frames_rendered"]` stay 0) unless
-      `render_mode` or `return_events` asks for it.
+      baselines only. Nothing reads the event camera then, so it is not simulated (4-6x
+      faster in training, `bench/RESULTS.md`; `info["n_events"]` and
+      `info["frames_rendered"]` stay 0) unless `render_mode` or `return_events` asks for it.
 
     Nothing but `"state"` carries ground truth about the object.
 

@@ -1,6 +1,6 @@
 """Configuration of the perception layers, one frozen dataclass per stage.
 
-Defaults are the paper's values (DESIGN.md, "The paper's parameters"); where the paper is
+Defaults are the paper's values (its Section II); where the paper is
 silent the authors' ROS implementation ("impl") or our own choice ("ours") is cited.
 """
 
@@ -25,7 +25,7 @@ __all__ = [
 
 @dataclass(frozen=True)
 class FilterConfig(Config):
-    """The noise filter ahead of every other stage (DESIGN.md: on by default).
+    """The noise filter ahead of every other stage (on by default).
 
     Attributes:
         enabled: run the filter at all.
@@ -147,7 +147,7 @@ class DetectorConfig(Config):
 
 @dataclass(frozen=True)
 class HeatMapConfig(Config):
-    """SACE: the corner heat-map (paper Eqs. 6-7, DESIGN.md table).
+    """SACE: the corner heat-map (paper Eqs. 6-7).
 
     Attributes:
         alpha: weight of one corner event's Gaussian splat (paper/impl 0.15).

@@ -2,7 +2,7 @@
 
 At v2e's noisy shot rate (5 Hz per pixel) a 240 x 180 sensor fires about 200 k noise events a
 second, each a lone pixel in space and time, and a hot pixel looks like a permanent corner to
-eHarris (DESIGN.md). Two per-event tests, compiled:
+eHarris. Two per-event tests, compiled:
 
 * hot-pixel mask: a pixel listed in the config, or one that fired more than
   ``hot_pixel_rate_hz`` times ``hot_pixel_window_us`` events in the current or the previous

@@ -1,7 +1,7 @@
 """SAVE, the surface of active virtual events (paper Sec. II-A, II-E).
 
 The virtual events are the object centroid p_voc, one per centroid update (every 10 ms of event
-time), and the desired point p_cc. The contiguity count (DESIGN.md) is the number of consecutive
+time), and the desired point p_cc. The contiguity count is the number of consecutive
 centroid updates in which p_voc stayed within 2 px of the previous one; it resets when p_voc
 jumps or is lost, and the centroid is valid from C_th = 3 on. With a motion hint the previous
 p_voc is first moved along the flow, so a centroid that moves as the hint predicts stays

@@ -3,7 +3,7 @@
 Each corner event moves the nearest tracked corner: p ← (1 - w) p + w p_hc, w = 0.1 (paper),
 when it lies within ``gate_px`` of it (ours: a stray corner event far from every corner would
 otherwise drag one across the image). Every 0.3 s of event time the tracked corners are compared
-with fresh heat-map peaks (DESIGN.md): the check fails when the two sets differ by more than the
+with fresh heat-map peaks: the check fails when the two sets differ by more than the
 threshold, that is when a tracked corner has no peak near it, or a strong peak (a fraction of
 the strongest) has no tracked corner near it, and also when a tracked corner was hardly
 updated since the previous check (ours); the threshold grows with image speed, and a check

@@ -1,7 +1,7 @@
 """Configuration of the MuJoCo scene: arm, flange camera, suction cups, table, object, rendering.
 
-Every default cites its source: the paper (``paper``), DESIGN.md (``design``), the UR10
-datasheet or ``ur_description`` (``UR``), MuJoCo Menagerie's UR10e model (``menagerie``), or
+Every default cites its source: the paper (``paper``), the project's brief (``design``), the
+UR10 datasheet or ``ur_description`` (``UR``), MuJoCo Menagerie's UR10e model (``menagerie``), or
 marks a choice of ours (``ours``). Frames: world z is up, the table top is the plane z = 0,
 the robot base axis passes through the world origin and the workspace lies in front of it,
 along +x (see :class:`TableConfig`).
