@@ -263,9 +263,7 @@ class EBVSEnv(gym.Env, EzPickle):
         f, _, _ = self.scene.intrinsics
         size = np.array([self.sensor.width, self.sensor.height], dtype=np.float64)
         half_extent = self._depth_m() * size / (2.0 * f)
-        self._waypoint = self.search.next_waypoint(
-            centre[:2], self.scene.camera_yaw(), half_extent
-        )
+        self._waypoint = self.search.next_waypoint(centre[:2], self.scene.camera_yaw(), half_extent)
         self._goal = self.goal_estimator.update(
             self.perception.features(),
             desired_px=self._desired_point(),
