@@ -216,6 +216,7 @@ def test_the_committed_agents_load_and_act_on_their_env(model):
 
     from train.evaluate import evaluate
 
-    env_id = yaml.safe_load((model.parent / "config.yaml").read_text())["env_id"]
-    results = evaluate(f"ppo:{model}", env_id, ["triangle"], 1, max_episode_steps=3, progress=False)
+    run = yaml.safe_load((model.parent / "config.yaml").read_text())
+    spec = f"{run['algo']}:{model}"
+    results = evaluate(spec, run["env_id"], ["triangle"], 1, max_episode_steps=3, progress=False)
     assert results[0].steps == 3 and not results[0].success  # nobody picks within 0.3 s
