@@ -17,10 +17,8 @@ the dataset and the policy learns from normalised observations, as it will see t
 from __future__ import annotations
 
 import csv
-import os
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -30,6 +28,7 @@ from gymnasium import spaces
 
 from ebvs_gym.config import ConfigError
 from train.config import PretrainConfig
+from train.record import datasets_root
 
 if TYPE_CHECKING:
     import torch as th
@@ -47,21 +46,6 @@ CSV_FIELDS = ("round", "epoch", "train_loss", "val_loss", "val_action_mse")
 
 
 # -- the dataset ------------------------------------------------------------------------------
-@contextmanager
-def _datasets_path(data_path: str | None) -> Iterator[None]:
-    """Point Minari's MINARI_DATASETS_PATH at ``data_path`` (when given) for the duration."""
-    old = os.environ.get("MINARI_DATASETS_PATH")
-    if data_path is not None:
-        os.environ["MINARI_DATASETS_PATH"] = str(Path(data_path).expanduser())
-    try:
-        yield
-    finally:
-        if old is None:
-            os.environ.pop("MINARI_DATASETS_PATH", None)
-        else:
-            os.environ["MINARI_DATASETS_PATH"] = old
-
-
 def _model_view(space: spaces.Space, vec_normalize: VecNormalize | None) -> spaces.Space:
     """The observation space a model built on ``vec_normalize`` has for a raw ``space``.
 
@@ -91,7 +75,7 @@ def _load_episodes(
     import minari
     from minari.storage import get_dataset_path
 
-    with _datasets_path(data_path):
+    with datasets_root(data_path):
         root = get_dataset_path()
         try:
             dataset = minari.load_dataset(dataset_id)

@@ -42,7 +42,15 @@ if TYPE_CHECKING:
     from minari import MinariDataset
     from minari.data_collector import EpisodeBuffer
 
-__all__ = ["RecordError", "build_parser", "dataset_id_for", "episode_metadata", "main", "record"]
+__all__ = [
+    "RecordError",
+    "build_parser",
+    "dataset_id_for",
+    "datasets_root",
+    "episode_metadata",
+    "main",
+    "record",
+]
 
 DEFAULT_NAMESPACE = "ebvs"
 # Written into every episode's Minari metadata (beside Minari's id, total_steps, rewards_*).
@@ -139,8 +147,9 @@ def dataset_id_for(name: str) -> str:
 
 
 @contextlib.contextmanager
-def _datasets_root(data_path: str | Path | None) -> Iterator[Path]:
-    """Minari's datasets folder: ``data_path`` (as MINARI_DATASETS_PATH) while inside."""
+def datasets_root(data_path: str | Path | None) -> Iterator[Path]:
+    """Minari's datasets folder: ``data_path`` (as MINARI_DATASETS_PATH) while inside; the
+    recorder and behaviour cloning read and write datasets through it."""
     from minari.storage.datasets_root_dir import get_dataset_path
 
     previous = os.environ.get("MINARI_DATASETS_PATH")
@@ -272,7 +281,7 @@ def record(
         gym.make, env_id, config=env_config.to_dict(), max_episode_steps=max_episode_steps
     )
 
-    with _datasets_root(data_path) as root:
+    with datasets_root(data_path) as root:
         if (root / dataset_id).exists() and not overwrite:
             raise RecordError(
                 f"dataset {dataset_id} already exists in {root}: pass --overwrite to replace "
