@@ -1,7 +1,8 @@
 """Benchmark: what a learner's env costs, by version and by who acts.
 
-For the "features" env of Reach v0 and v1, one process on one core, the same seeded
-episodes under three kinds of actions: uniform random ones (a new learner), the scripted
+For the "features" env of Reach v0 and v1 (and v1 rendering every frame, as v0 does:
+``sampling.skip_empty_views`` off), one process on one core, the same seeded episodes under
+three kinds of actions: uniform random ones (a new learner), the scripted
 expert's, and a trained agent's (``--agent ALGO:PATH``, optional). Prints env steps per
 second, simulated seconds per wall second, and frames and events per step: the event
 camera's cost grows with the motion an action makes (a frame per pixel of image motion)::
@@ -24,12 +25,21 @@ from common import machine_line
 
 from train.agents import load_policy
 
-IDS = ("ebvs_gym/EBVSReach-v0", "ebvs_gym/EBVSReach-v1")
+VARIANTS = {  # label: (env id, env config laid over the id's defaults)
+    "EBVSReach-v0": ("ebvs_gym/EBVSReach-v0", {}),
+    "EBVSReach-v1, every frame": (
+        "ebvs_gym/EBVSReach-v1",
+        {"sampling": {"skip_empty_views": False}},
+    ),
+    "EBVSReach-v1": ("ebvs_gym/EBVSReach-v1", {}),
+}
 
 
-def measure(env_id: str, actor: str, steps: int, agent: str | None) -> dict[str, float]:
+def measure(
+    env_id: str, config: dict, actor: str, steps: int, agent: str | None
+) -> dict[str, float]:
     """Steps/s, simulated s per wall s, frames and events per step over ``steps`` steps."""
-    env = gym.make(env_id, obs_mode="features")
+    env = gym.make(env_id, obs_mode="features", config=config)
     policy = None if actor == "random" else load_policy("ebvs" if actor == "expert" else agent, env)
     rng = np.random.default_rng(0)
     obs, _ = env.reset(seed=0)
@@ -71,12 +81,12 @@ def main(argv: list[str] | None = None) -> None:
     print(machine_line())
     print("| env | actions | env steps/s | simulated s / wall s | frames/step | events/step |")
     print("|---|---|---|---|---|---|")
-    for env_id in IDS:
+    for label, (env_id, config) in VARIANTS.items():
         actors = ["random", "expert"] + (["agent"] if args.agent and env_id.endswith("v1") else [])
         for actor in actors:
-            r = measure(env_id, actor, args.steps, args.agent)
+            r = measure(env_id, config, actor, args.steps, args.agent)
             print(
-                f"| {env_id.split('/')[1]} | {actor} | {r['steps_per_s']:.1f} "
+                f"| {label} | {actor} | {r['steps_per_s']:.1f} "
                 f"| {r['sim_s_per_wall_s']:.2f} | {r['frames_per_step']:.1f} "
                 f"| {r['events_per_step']:.0f} |"
             )

@@ -1,9 +1,12 @@
 """The learnable v1 envs: defaults, the goal block, the cost reward, and v0 left as it was."""
 
+import itertools
+
 import gymnasium as gym
 import numpy as np
 import pytest
 
+from ebvs_gym.camera.sampling import points_near_image
 from ebvs_gym.envs import FeatureLayout
 from ebvs_gym.envs.base import STATE_NAMES_GOAL
 from ebvs_gym.envs.config import base_config_of
@@ -139,3 +142,44 @@ def test_the_manual_states_the_built_spaces(make_env, env_id, obs_mode):
     low, high = (int(v) for v in (box.low.flat[0], box.high.flat[0]))
     documented = f"`Box({low}, {high}, {box.shape}, float32)`"
     assert documented in " ".join(type(env.unwrapped).__doc__.split()), documented
+
+
+def test_v1_skips_only_frames_identical_to_the_last(make_env):
+    """Where neither the object nor a table border can show, a frame repeats the last one
+    exactly (a matte, evenly lit table), so v1 skips it; v0 renders every frame."""
+    every = make_env(
+        REACH_V1, obs_mode="features", config={"sampling": {"skip_empty_views": False}}
+    )
+    sensor = every.unwrapped.sensor
+    plan, render = sensor.plan, sensor._render
+    frames, empty = [], []
+
+    def planned(n_substeps, twist):
+        chunks, rest = plan(n_substeps, twist)
+        margin = 2.0 * 500.0 * n_substeps * sensor.scene.model.opt.timestep + 1.0
+        scene = sensor.scene
+        empty.append(
+            not points_near_image(scene.project(scene.object_corners()), 240, 180, margin)
+            and sensor._table_fills_view(margin)
+        )
+        return chunks, rest
+
+    def rendered():
+        frames.append((len(empty), render().copy()))
+        return frames[-1][1]
+
+    sensor.plan, sensor._render = planned, rendered
+    skipping = make_env(REACH_V1, obs_mode="features")
+    actions = np.random.default_rng(3).uniform(-1, 1, (20, 5)).astype(np.float32)
+    counts = []
+    for env in (every, skipping):
+        env.reset(seed=0)  # the object out of view
+        counts.append([env.step(a)[4]["frames_rendered"] for a in actions][-1])
+    repeats = [
+        np.array_equal(frame, previous)
+        for (_, previous), (step, frame) in itertools.pairwise(frames)
+        if empty[step - 1]
+    ]
+    assert len(repeats) > 50 and all(repeats)
+    assert counts[1] < counts[0] / 5
+    assert not gym.make("ebvs_gym/EBVSReach-v0").unwrapped.config.sampling.skip_empty_views

@@ -7,10 +7,12 @@ import pytest
 
 from ebvs_gym.camera import SamplingConfig
 from ebvs_gym.camera.sampling import (
+    footprint_on_plane,
     frames_for_interval,
     image_motion_bound_px_per_s,
     log_change_exceeds,
     max_log_rate_per_s,
+    points_near_image,
 )
 
 F, W, H = 243.0, 240, 180  # DAVIS240C with a 4.5 mm lens (DESIGN)
@@ -144,3 +146,32 @@ def test_log_change_criteria() -> None:
         log_change_exceeds(before, after[:3], 0.2, config)
     with pytest.raises(ValueError, match="interval_s"):
         max_log_rate_per_s(before, after, 0.0)
+
+
+def test_points_near_image_uses_the_bounding_box_and_the_margin() -> None:
+    inside = np.array([[10.0, 10.0], [20.0, 30.0]])
+    right = inside + np.array([W + 50.0, 0.0])  # 50 px right of the last column, rows in view
+    assert points_near_image(inside, W, H, 0.0)
+    assert not points_near_image(right, W, H, 40.0)
+    assert points_near_image(right, W, H, 70.0)
+    # Every corner outside, but the body straddles the sensor: near.
+    around = np.array([[-100.0, -100.0], [W + 100.0, -100.0], [W + 100.0, H + 100.0]])
+    assert points_near_image(around, W, H, 0.0)
+    assert points_near_image(np.array([[np.nan, np.nan], [1e4, 1e4]]), W, H, 0.0)
+    with pytest.raises(ValueError, match="points_px"):
+        points_near_image(np.zeros((0, 2)), W, H, 0.0)
+
+
+def test_footprint_of_a_camera_looking_straight_down() -> None:
+    # OpenCV axes of a camera looking down: x along world x, y along -world y, z down.
+    down = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+    centre, margin = np.array([0.3, -0.2, 0.5]), 10.0
+    footprint = footprint_on_plane(down, centre, F, (CX, CY), W, H, margin)
+    half_x = (CX + margin) / F * 0.5  # the principal point is the sensor's centre
+    half_y = (CY + margin) / F * 0.5
+    xs, ys = np.unique(footprint[:, 0].round(9)), np.unique(footprint[:, 1].round(9))
+    np.testing.assert_allclose(xs, [0.3 - half_x, 0.3 + half_x - 1 / F * 0.5])
+    np.testing.assert_allclose(ys, [-0.2 - half_y + 1 / F * 0.5, -0.2 + half_y])
+    assert footprint_on_plane(-down, centre, F, (CX, CY), W, H, margin) is None  # looking up
+    below = np.array([0.3, -0.2, -0.1])
+    assert footprint_on_plane(down, below, F, (CX, CY), W, H, margin) is None

@@ -3,6 +3,8 @@
 control_period_s: 0.1          # a decision every 0.1 s: 200 (Reach) or 300 (Pick) per episode
 action:
   reference: cups              # turning about the cups does not move them
+sampling:
+  skip_empty_views: true       # no frames while neither the object nor a table border can show
 observation:
   goal: true                   # the goal in the action's frame, the last action, the time
 task:

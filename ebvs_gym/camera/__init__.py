@@ -11,10 +11,12 @@ from ebvs_gym.camera.config import DVSConfig, SamplingConfig
 from ebvs_gym.camera.dvs import EventSimulator, EventSimulatorStats, log_response
 from ebvs_gym.camera.frames import FrameRenderer
 from ebvs_gym.camera.sampling import (
+    footprint_on_plane,
     frames_for_interval,
     image_motion_bound_px_per_s,
     log_change_exceeds,
     max_log_rate_per_s,
+    points_near_image,
 )
 
 __all__ = [
@@ -23,9 +25,11 @@ __all__ = [
     "EventSimulatorStats",
     "FrameRenderer",
     "SamplingConfig",
+    "footprint_on_plane",
     "frames_for_interval",
     "image_motion_bound_px_per_s",
     "log_change_exceeds",
     "log_response",
     "max_log_rate_per_s",
+    "points_near_image",
 ]

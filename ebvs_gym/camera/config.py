@@ -126,8 +126,14 @@ class SamplingConfig(Config):
             consecutive frames, in units of the contrast threshold (ESIM: lambda_b = 0.5).
         min_frame_interval_us: frames are never closer than this, bounding the render cost of
             very fast motion (ours: 100 µs, 10 kHz).
+        skip_empty_views: render no frame while no edge can be in view: neither the object
+            nor the table top's border within the step's image motion of the sensor. The
+            table is matte and evenly lit, so such frames are identical and fire no events
+            (noise still fires); the motion bound then also uses the table's depth. Off by
+            default, so v0 keeps its published results; on in v1.
     """
 
     max_pixel_motion_per_frame: float = field(default=1.0, metadata=bounds(0.01, 100.0))
     max_log_change_per_frame_c: float = field(default=0.5, metadata=bounds(0.01, 100.0))
     min_frame_interval_us: int = field(default=100, metadata=bounds(1, 1_000_000))
+    skip_empty_views: bool = False

@@ -27,10 +27,12 @@ from numba import njit
 from ebvs_gym.camera.config import SamplingConfig
 
 __all__ = [
+    "footprint_on_plane",
     "frames_for_interval",
     "image_motion_bound_px_per_s",
     "log_change_exceeds",
     "max_log_rate_per_s",
+    "points_near_image",
 ]
 
 
@@ -144,6 +146,64 @@ def _max_abs_component(
                 value = r * (-va + a * vz) + a * b * wa - (1.0 + a * a) * wb + b * wc
                 best = max(best, abs(value))
     return best
+
+
+def points_near_image(points_px: np.ndarray, width: int, height: int, margin_px: float) -> bool:
+    """Whether a body whose corners project to ``points_px`` may show within ``margin_px`` of
+    the sensor: its corners' bounding box meets the sensor widened by the margin.
+
+    Args:
+        points_px: (N, 2) projected corners; NaN for a corner behind the camera, which counts
+            as near (the body may straddle the image plane).
+        width, height: sensor size in pixels.
+        margin_px: how far outside the sensor still counts (>= 0).
+    """
+    points = np.asarray(points_px, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0:
+        raise ValueError(f"points_px must have shape (N, 2) with N > 0, got {points.shape}")
+    if np.isnan(points).any():
+        return True
+    low, high = points.min(axis=0), points.max(axis=0)
+    return bool(
+        low[0] <= width - 1 + margin_px
+        and high[0] >= -margin_px
+        and low[1] <= height - 1 + margin_px
+        and high[1] >= -margin_px
+    )
+
+
+def footprint_on_plane(
+    rotation_wc: np.ndarray,
+    centre_w: np.ndarray,
+    focal_px: float,
+    principal_point_px: tuple[float, float],
+    width: int,
+    height: int,
+    margin_px: float,
+    plane_z: float = 0.0,
+) -> np.ndarray | None:
+    """Where the rays through the sensor's corners, widened by ``margin_px``, meet a
+    horizontal plane: the part of it in view, as a quadrilateral (4, 2) in world xy.
+
+    Args:
+        rotation_wc: camera axes (OpenCV: x right, y down, z forward) as columns, world.
+        centre_w: optical centre (3,), world.
+        focal_px, principal_point_px, width, height: the pinhole camera.
+        margin_px: how far outside the sensor to widen it (>= 0).
+        plane_z: the plane's height, world.
+
+    Returns:
+        The corners, or None when a ray does not meet the plane in front of the camera (the
+        view reaches the horizon).
+    """
+    cx, cy = principal_point_px
+    u = np.array([-margin_px, width - 1 + margin_px, width - 1 + margin_px, -margin_px])
+    v = np.array([-margin_px, -margin_px, height - 1 + margin_px, height - 1 + margin_px])
+    rays = np.column_stack([(u - cx) / focal_px, (v - cy) / focal_px, np.ones(4)]) @ rotation_wc.T
+    drop = plane_z - centre_w[2]
+    if drop >= 0.0 or np.any(rays[:, 2] >= 0.0):  # above the plane, every ray going down
+        return None
+    return centre_w[:2] + rays[:, :2] * (drop / rays[:, 2:3])
 
 
 def frames_for_interval(

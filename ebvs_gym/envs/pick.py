@@ -143,7 +143,8 @@ class EBVSPickV1Env(EBVSPickEnv):
 
     - v1: 0.1 s control period (300 steps); twist about the cups; goal, motion and search
       blocks in the observations; cost-only staged dense reward with a failure dearer than any
-      search; a cup touching the table is not a failure.
+      search; a cup touching the table is not a failure; no frames rendered while neither
+      the object nor a table border can be in view (`sampling.skip_empty_views`).
     - v0: initial release.
     """
 

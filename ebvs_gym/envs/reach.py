@@ -105,7 +105,9 @@ class EBVSReachV1Env(EBVSReachEnv):
     - v1: 0.1 s control period, 200 steps (20 s; v0: 15 s); twist about the cups; goal,
       motion and search blocks in the observations; cost-only dense reward with a failure
       dearer than any search; success tolerance 15 mm / 30 deg held 0.2 s (v0: 5 mm /
-      5 deg, 0.5 s); a cup touching the table is not a failure.
+      5 deg, 0.5 s); a cup touching the table is not a failure; no frames rendered while
+      neither the object nor a table border can be in view (`sampling.skip_empty_views`:
+      such frames are identical, so the events are v0's but for noise draws).
     - v0: initial release.
     """
 

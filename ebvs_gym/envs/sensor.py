@@ -15,7 +15,9 @@ from ebvs_gym.camera import (
     EventSimulator,
     FrameRenderer,
     SamplingConfig,
+    footprint_on_plane,
     image_motion_bound_px_per_s,
+    points_near_image,
 )
 from ebvs_gym.events import empty_events
 from ebvs_gym.sim import Scene
@@ -77,20 +79,33 @@ class EventSensor:
         twist = np.maximum(np.abs(commanded_twist), np.abs(scene.camera_twist()))
         object_velocity = scene.object_velocity()[:3]
         moving_object = bool(np.any(np.abs(object_velocity) > RESTING_SPEED_M_S))
-        speed = image_motion_bound_px_per_s(
-            twist[:3],
-            twist[3:],
-            min_depth_m=max(scene.camera_height_m() - scene.object_top_center()[2], 0.05),
-            focal_px=f,
-            width=self.width,
-            height=self.height,
-            principal_point_px=(cx, cy),
-            object_velocity_m_s=scene.camera_pose()[0].T @ object_velocity
-            if moving_object
-            else None,
-        )
-        per_substep = speed * scene.model.opt.timestep
+
+        def bound(nearest_m: float, object_moves: bool) -> float:
+            return image_motion_bound_px_per_s(
+                twist[:3],
+                twist[3:],
+                min_depth_m=max(nearest_m, 0.05),
+                focal_px=f,
+                width=self.width,
+                height=self.height,
+                principal_point_px=(cx, cy),
+                object_velocity_m_s=scene.camera_pose()[0].T @ object_velocity
+                if object_moves
+                else None,
+            )
+
+        speed = bound(scene.camera_height_m() - scene.object_top_center()[2], moving_object)
         limit = self.sampling.max_pixel_motion_per_frame
+        if self.sampling.skip_empty_views:
+            # Twice the step's motion: a bound over the sensor, a little low just outside it.
+            margin = 2.0 * speed * n_substeps * scene.model.opt.timestep + limit
+            if not points_near_image(
+                scene.project(scene.object_corners()), self.width, self.height, margin
+            ):
+                speed = (
+                    0.0 if self._table_fills_view(margin) else bound(scene.camera_height_m(), False)
+                )
+        per_substep = speed * scene.model.opt.timestep
         if per_substep * n_substeps < STILL_FRACTION * limit:
             if self._motion_px > 0.0:  # it has just stopped: close the motion with a frame
                 self._motion_px = 0.0
@@ -138,6 +153,15 @@ class EventSensor:
 
     def close(self) -> None:
         self.renderer.close()
+
+    def _table_fills_view(self, margin_px: float) -> bool:
+        """The table top covers the view widened by ``margin_px``: no border of it shows."""
+        scene = self.scene
+        f, cx, cy = scene.intrinsics
+        footprint = footprint_on_plane(
+            *scene.camera_pose(), f, (cx, cy), self.width, self.height, margin_px
+        )
+        return footprint is not None and bool(np.all(scene.table_top.contains(footprint)))
 
     def _render(self) -> np.ndarray:
         self.frames_rendered += 1

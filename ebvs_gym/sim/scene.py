@@ -148,6 +148,7 @@ class Scene:
         home_qpos: arm joint angles (6,) of the ``home`` keyframe.
         workspace: the paper's 1.2 m x 1.0 m rectangle (world xy).
         sampling_region: the part of it that objects' centres are drawn from (reachable).
+        table_top: the table's top face (z = 0), the workspace and its margin.
     """
 
     def __init__(self, config: SceneConfig | None = None) -> None:
@@ -206,6 +207,16 @@ class Scene:
             config.table.workspace_width_m / 2,
         )
         self.sampling_region = Region(*config.table.sampling_region_m)
+        table_xy, table_half = (
+            model.geom_pos[self._table_geom][:2],
+            model.geom_size[self._table_geom],
+        )
+        self.table_top = Region(
+            table_xy[0] - table_half[0],
+            table_xy[0] + table_half[0],
+            table_xy[1] - table_half[1],
+            table_xy[1] + table_half[1],
+        )
         cam = config.camera
         self.intrinsics = (cam.focal_length_px, (cam.width - 1) / 2, (cam.height - 1) / 2)
         substeps = round(1.0 / (config.inner_loop.rate_hz * config.physics_timestep_s))
@@ -448,12 +459,20 @@ class Scene:
 
     def object_vertices_xy(self) -> np.ndarray:
         """Top-face polygon (n, 2) in world xy, counter-clockwise seen from above."""
+        corners = self.object_corners()
+        return corners[: len(corners) // 2, :2]
+
+    def object_corners(self) -> np.ndarray:
+        """The prism's corners (2n, 3), world: the top face's n, then the bottom face's."""
         polygon = prism_polygon(
             self.object_shape, self.object_circumradius_m, self.config.object.rectangle_aspect
         )
-        local = np.column_stack([polygon, np.full(len(polygon), self.object_height_m / 2)])
+        half = self.object_height_m / 2
+        local = np.concatenate(
+            [np.column_stack([polygon, np.full(len(polygon), z)]) for z in (half, -half)]
+        )
         rotation = self.data.xmat[self._object_body].reshape(3, 3)
-        return (local @ rotation.T + self.data.xpos[self._object_body])[:, :2]
+        return local @ rotation.T + self.data.xpos[self._object_body]
 
     def cup_contacts(self) -> tuple[bool, bool]:
         """Whether each cup (left, right) touches the object."""
