@@ -8,8 +8,10 @@ The data path, one sub-package per stage::
     perception/  SAE + corner detector, SACE heat-map + tracking, SAVE (numpy/numba/OpenCV)
     envs/        Gymnasium environments joining the stages
 
-Importing the package sets ``MUJOCO_GL=egl`` when unset (headless rendering); see
-:func:`ebvs_gym.gl.check_gl_backend` for what happens when mujoco was imported first.
+Importing the package sets ``MUJOCO_GL=egl`` when unset (headless rendering; see
+:func:`ebvs_gym.gl.check_gl_backend` for what happens when mujoco was imported first) and
+``LP_NUM_THREADS=1`` (Mesa's CPU renderer: a 240 x 180 frame renders in 1.15 ms on one thread
+and 1.74 ms on two, bench/RESULTS.md; several envs render in parallel processes anyway).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import os
 import warnings
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("LP_NUM_THREADS", "1")
 
 __version__ = "0.1.0"
 
