@@ -46,6 +46,7 @@ def image_motion_bound_px_per_s(
     principal_point_px: tuple[float, float] | None = None,
     object_velocity_m_s: np.ndarray | None = None,
     max_depth_m: float = math.inf,
+    region_px: tuple[float, float, float, float] | None = None,
 ) -> float:
     """An upper bound of the image speed of any scene point on the sensor.
 
@@ -73,6 +74,8 @@ def image_motion_bound_px_per_s(
         object_velocity_m_s: the velocity of the fastest point of a moving object (u), in the
             camera frame, m/s; None for a still scene.
         max_depth_m: the farthest depth in view (the table's, say); infinite by default.
+        region_px: (u_min, u_max, v_min, v_max), the part of the sensor the points lie in
+            (clipped to it); the whole sensor when None.
 
     Returns:
         The bound, in pixels per second.
@@ -92,8 +95,13 @@ def image_motion_bound_px_per_s(
     if width <= 0 or height <= 0:
         raise ValueError(f"sensor size must be positive, got {width} x {height}")
     cx, cy = principal_point_px if principal_point_px is not None else (width / 2, height / 2)
-    x_range = (-cx / focal_px, (width - cx) / focal_px)
-    y_range = (-cy / focal_px, (height - cy) / focal_px)
+    u_min, u_max, v_min, v_max = (0.0, width, 0.0, height) if region_px is None else region_px
+    if not (u_min <= u_max and v_min <= v_max):
+        raise ValueError(f"region_px must be (u_min, u_max, v_min, v_max), got {region_px!r}")
+    u_min, u_max = min(max(u_min, 0.0), width), min(max(u_max, 0.0), width)
+    v_min, v_max = min(max(v_min, 0.0), height), min(max(v_max, 0.0), height)
+    x_range = ((u_min - cx) / focal_px, (u_max - cx) / focal_px)
+    y_range = ((v_min - cy) / focal_px, (v_max - cy) / focal_px)
     r_range = (1.0 / max_depth_m, 1.0 / min_depth_m)
 
     speed = _speed_bound(x_range, y_range, r_range, v, w, focal_px)

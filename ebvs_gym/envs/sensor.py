@@ -31,6 +31,8 @@ STILL_FRACTION = 0.01
 # A resting object jitters at about 0.1 mm/s on its soft contacts: below 1 mm/s (under a
 # pixel per second of image motion) its term of the motion bound is skipped.
 RESTING_SPEED_M_S = 1e-3
+# Depths below this count as this: the cups' lips are about this far below the camera.
+MIN_DEPTH_M = 0.05
 
 
 class EventSensor:
@@ -75,36 +77,20 @@ class EventSensor:
         Returns the chunk lengths and the substeps left after the last frame.
         """
         scene = self.scene
-        f, cx, cy = scene.intrinsics
-        twist = np.maximum(np.abs(commanded_twist), np.abs(scene.camera_twist()))
+        twists = np.stack([commanded_twist, scene.camera_twist()])  # the step's runs between
+        twist = np.abs(twists).max(axis=0)
         object_velocity = scene.object_velocity()[:3]
-        moving_object = bool(np.any(np.abs(object_velocity) > RESTING_SPEED_M_S))
-
-        def bound(nearest_m: float, object_moves: bool) -> float:
-            return image_motion_bound_px_per_s(
-                twist[:3],
-                twist[3:],
-                min_depth_m=max(nearest_m, 0.05),
-                focal_px=f,
-                width=self.width,
-                height=self.height,
-                principal_point_px=(cx, cy),
-                object_velocity_m_s=scene.camera_pose()[0].T @ object_velocity
-                if object_moves
-                else None,
-            )
-
-        speed = bound(scene.camera_height_m() - scene.object_top_center()[2], moving_object)
+        if not np.any(np.abs(object_velocity) > RESTING_SPEED_M_S):
+            object_velocity = None
+        top_depth = scene.camera_height_m() - scene.object_top_center()[2]
+        speed = self._motion_bound(twist, top_depth, object_velocity)
         limit = self.sampling.max_pixel_motion_per_frame
         if self.sampling.skip_empty_views:
             # Twice the step's motion: a bound over the sensor, a little low just outside it.
-            margin = 2.0 * speed * n_substeps * scene.model.opt.timestep + limit
-            if not points_near_image(
-                scene.project(scene.object_corners()), self.width, self.height, margin
-            ):
-                speed = (
-                    0.0 if self._table_fills_view(margin) else bound(scene.camera_height_m(), False)
-                )
+            duration = n_substeps * scene.model.opt.timestep
+            margin = 2.0 * speed * duration + limit
+            edges = self._edge_motion_bound(twists, object_velocity, margin, duration)
+            speed = min(speed, edges)
         per_substep = speed * scene.model.opt.timestep
         if per_substep * n_substeps < STILL_FRACTION * limit:
             if self._motion_px > 0.0:  # it has just stopped: close the motion with a frame
@@ -153,6 +139,74 @@ class EventSensor:
 
     def close(self) -> None:
         self.renderer.close()
+
+    def _motion_bound(
+        self,
+        twist: np.ndarray,
+        min_depth_m: float,
+        object_velocity: np.ndarray | None,
+        max_depth_m: float = np.inf,
+        region_px: tuple[float, float, float, float] | None = None,
+    ) -> float:
+        """The image speed bound (px/s) of scene points in ``region_px`` (the sensor)."""
+        scene = self.scene
+        f, cx, cy = scene.intrinsics
+        return image_motion_bound_px_per_s(
+            twist[:3],
+            twist[3:],
+            min_depth_m=max(min_depth_m, MIN_DEPTH_M),
+            focal_px=f,
+            width=self.width,
+            height=self.height,
+            principal_point_px=(cx, cy),
+            object_velocity_m_s=None
+            if object_velocity is None
+            else scene.camera_pose()[0].T @ object_velocity,
+            max_depth_m=max(max_depth_m, MIN_DEPTH_M),
+            region_px=region_px,
+        )
+
+    def _edge_motion_bound(
+        self,
+        twists: np.ndarray,
+        object_velocity: np.ndarray | None,
+        margin_px: float,
+        duration_s: float,
+    ) -> float:
+        """The image speed bound (px/s) of the edges that may be in view within the step.
+
+        The matte, evenly lit table changes nothing where it fills the view: only the
+        object's edges and the table top's border fire events. The object's count over the
+        box of its projected corners widened by ``margin_px`` (the step's motion), over the
+        range of its corners' depths in the step, under the camera's motion relative to it
+        (an attached object is still in the image); a border in view counts over the sensor
+        at the table's depth. 0 when neither can show. ``twists`` (2, 6): the commanded and
+        the current camera twist, which the step's runs between.
+        """
+        scene = self.scene
+        twist = np.abs(twists).max(axis=0)
+        rotation, centre = scene.camera_pose()
+        corners = scene.object_corners()
+        pixels = scene.project(corners)
+        bounds = []
+        if np.isnan(pixels).any():  # a corner behind the camera: the object anywhere
+            bounds.append(self._motion_bound(twist, 0.0, object_velocity))
+        elif points_near_image(pixels, self.width, self.height, margin_px):
+            relative = twist.copy()
+            if object_velocity is not None:
+                relative[:3] = np.abs(twists[:, :3] - rotation.T @ object_velocity).max(axis=0)
+            depths = (corners - centre) @ rotation[:, 2]
+            change = relative[2] * duration_s
+            low, high = pixels.min(axis=0) - margin_px, pixels.max(axis=0) + margin_px
+            region = (low[0], high[0], low[1], high[1])
+            bounds.append(
+                self._motion_bound(
+                    relative, depths.min() - change, None, depths.max() + change, region
+                )
+            )
+        if not self._table_fills_view(margin_px):
+            bounds.append(self._motion_bound(twist, scene.camera_height_m(), None))
+        return max(bounds, default=0.0)
 
     def _table_fills_view(self, margin_px: float) -> bool:
         """The table top covers the view widened by ``margin_px``: no border of it shows."""
