@@ -14,6 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ebvs_gym.config import Config, bounds, choices
+from ebvs_gym.envs.estimate import goal_offset_m
 from ebvs_gym.envs.features import FeatureLayout
 from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
@@ -73,8 +74,15 @@ class EBVSPolicyConfig(Config):
     align_speed_rad_s: float = field(default=0.4, metadata=bounds(0.01, 3.0))
     align_tolerance_deg: float = field(default=1.0, metadata=bounds(0.01, 45.0))
     farthest_corner_ratio: float = field(default=0.85, metadata=bounds(0.0, 1.0))
-    # Descend along the optical axis open-loop to contact, suction on, lift (paper).
+    # Descend along the optical axis open-loop to contact, suction on, lift (paper). Where the
+    # observation has the goal block (v1), the descent also centres the cups on the estimated
+    # goal at this gain (ours: a learner's descent that starts off centre is then labelled
+    # with the correction, not with "keep descending"); 0 keeps the paper's open loop.
     descend_speed_m_s: float = field(default=0.10, metadata=bounds(0.0, 1.0))
+    descend_centring_gain_per_s: float = field(default=3.0, metadata=bounds(0.0, 100.0))
+    # The descent starts centred within a few mm: an estimate farther off is a close view's
+    # false corners (the object no longer fits the view), and is not followed.
+    descend_centring_within_m: float = field(default=0.008, metadata=bounds(0.0, 1.0))
     approach_height_m: float = field(default=0.04, metadata=bounds(0.0, 1.0))  # above nominal top
     approach_speed_m_s: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contact_speed_m_s: float = field(default=0.01, metadata=bounds(0.0, 1.0))
@@ -310,4 +318,12 @@ class EBVSPolicy:
             if near
             else cfg.descend_speed_m_s
         )
-        return np.array([0, 0, speed, 0, 0, 0.0]), touching
+        twist = np.array([0, 0, speed, 0, 0, 0.0])
+        offset = goal_offset_m(obs) if "goal_dx" in obs and obs["goal_known"] > 0.5 else None
+        if (
+            offset is not None
+            and not touching
+            and np.linalg.norm(offset) < cfg.descend_centring_within_m
+        ):
+            twist[:2] = saturate(cfg.descend_centring_gain_per_s * offset, cfg.approach_speed_m_s)
+        return twist, touching

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from ebvs_gym.envs.features import FeatureLayout
+from ebvs_gym.envs.estimate import GoalEstimate, goal_block
+from ebvs_gym.envs.features import GOAL, FeatureLayout
 from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre
 from policies import EBVSPolicy, EBVSPolicyConfig, Phase, ServoGeometry
@@ -266,3 +267,30 @@ def test_the_policy_reads_the_v0_part_of_v1_features():
     assert policy.layout == layout
     with pytest.raises(ValueError, match="do not match the layout"):
         EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), layout=FeatureLayout(8))
+
+
+@pytest.mark.parametrize(
+    ("offset_mm", "gain", "centres"), [((4.0, -2.0), 3.0, True), ((4.0, -2.0), 0.0, False),
+                                       ((12.0, 0.0), 3.0, False)],
+)  # fmt: skip
+def test_the_v1_descent_centres_on_a_near_goal_estimate_only(offset_mm, gain, centres):
+    """With the goal block (v1) the descent follows the estimate within the gate (8 mm):
+    beyond it the estimate is a close view's false corners; gain 0 is the paper's open loop."""
+    layout = FeatureLayout(8, goal=True)
+    space = spaces.Box(-1, 1, (layout.size,), np.float32)
+    config = EBVSPolicyConfig(descend_centring_gain_per_s=gain)
+    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, GEOMETRY, layout)
+    vec = np.zeros(layout.size, np.float32)
+    vec[: LAYOUT.size] = features()
+    dx, dy = np.asarray(offset_mm) / 1000.0
+    goal = GoalEstimate(True, True, 0.0, np.array([dx, dy]), 0.0)
+    start = layout.index("goal_known")
+    vec[start : start + len(GOAL)] = goal_block(goal)
+    policy.predict(vec[None])
+    policy._states[0].phase = Phase.DESCEND
+    action = act(policy, vec)
+    assert action[2] > 0  # descending either way
+    if centres:  # 3/s x (4, -2) mm = (12, -6) mm/s, in action units of 0.15 m/s
+        np.testing.assert_allclose(action[:2], [0.012 / 0.15, -0.006 / 0.15], rtol=1e-3)
+    else:
+        np.testing.assert_allclose(action[:2], 0.0, atol=1e-9)

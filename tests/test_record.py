@@ -2,6 +2,7 @@
 
 import math
 import os
+import re
 
 import gymnasium as gym
 import minari
@@ -64,6 +65,33 @@ def test_features_episodes_read_back_with_minari(tmp_path, monkeypatch, make_env
     assert made["shapes"] == ["triangle", "pentagon"] and made["episodes_per_shape"] == 2
     assert made["env_config"] == env.unwrapped.config.to_dict()
     assert made["max_episode_steps"] == STEPS
+
+
+def test_dart_noise_moves_the_env_but_the_dataset_keeps_the_experts_actions(tmp_path, make_env):
+    from train.agents import load_policy
+
+    common = {"shapes": "triangle", "seed": 5, "max_episode_steps": 12, "progress": False}
+    clean, noisy = (
+        next(
+            rec.record(
+                "ebvs", REACH, 1, "features", f"dart-{noise * 10:.0f}", data_path=tmp_path,
+                action_noise=noise, **common,
+            ).iterate_episodes()
+        )
+        for noise in (0.0, 0.5)
+    )  # fmt: skip
+    assert not np.array_equal(clean.observations[1:], noisy.observations[1:])
+    # The stored actions are the expert's answers to what it saw, not the noisy ones done.
+    env = make_env(REACH, obs_mode="features", shape="triangle")
+    expert = load_policy("ebvs", env)
+    answers = [
+        expert.predict(obs, episode_start=np.array([t == 0]), deterministic=True)[0]
+        for t, obs in enumerate(noisy.observations[:-1])
+    ]
+    np.testing.assert_array_equal(noisy.actions, np.stack(answers))
+    err = re.escape("action_noise must be in [0, 1]")
+    with pytest.raises(rec.RecordError, match=err):
+        rec.record("ebvs", REACH, 1, "features", "x", data_path=tmp_path, action_noise=-1, **common)
 
 
 def test_surfaces_and_state_store_what_a_learner_sees_while_the_expert_acts_alike(tmp_path):

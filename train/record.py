@@ -78,13 +78,20 @@ class _Recorder(gym.Wrapper):
 
     The env below is built in a mode both come from: either, "dict" (surfaces and features),
     or any for "state". `episodes`: a buffer per reset, with steps + 1 observations.
+
+    With ``action_noise`` > 0 the env executes the policy's twist plus Gaussian noise of that
+    standard deviation (action units, clipped to the space; suction as chosen) and the buffer
+    keeps the policy's own action: DART (Laskey et al., 2017), demonstrations that show the
+    expert correcting the drifts a student makes. The noise is seeded by the episode's seed.
     """
 
-    def __init__(self, env: gym.Env, recorded: str, policy: str):
+    def __init__(self, env: gym.Env, recorded: str, policy: str, action_noise: float = 0.0):
         super().__init__(env)
         self.recorded, self.policy = recorded, policy
         self.observation_space = make_observation_space(env.unwrapped.config, policy)
         self.episodes: list[EpisodeBuffer] = []
+        self.action_noise = action_noise
+        self._rng = np.random.default_rng(0)
 
     def _view(self, observation: Any, mode: str) -> Any:
         unwrapped: Any = self.env.unwrapped
@@ -96,12 +103,17 @@ class _Recorder(gym.Wrapper):
         from minari.data_collector import EpisodeBuffer
 
         observation, info = self.env.reset(seed=seed, options=options)
+        self._rng = np.random.default_rng([0 if seed is None else seed, 1])
         recorded = [self._view(observation, self.recorded)]
         self.episodes.append(EpisodeBuffer(seed=seed, observations=recorded, actions=[], infos={}))
         return self._view(observation, self.policy), info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
-        observation, reward, terminated, truncated, info = self.env.step(action)
+        executed = np.array(action, dtype=np.float32, copy=True)
+        if self.action_noise > 0.0:  # the twist entries; the last is suction
+            executed[:-1] += self._rng.normal(0.0, self.action_noise, len(executed) - 1)
+            np.clip(executed, self.action_space.low, self.action_space.high, out=executed)
+        observation, reward, terminated, truncated, info = self.env.step(executed)
         episode = self.episodes[-1]
         episode.observations.append(self._view(observation, self.recorded))
         episode.actions.append(action)
@@ -223,6 +235,7 @@ def record(
     config: EnvConfig | Mapping[str, Any] | str | Path | None = None,
     surface_size: Sequence[int] | None = None,
     max_episode_steps: int | None = None,
+    action_noise: float = 0.0,
     data_path: str | Path | None = None,
     overwrite: bool = False,
     progress: bool = True,
@@ -244,6 +257,8 @@ def record(
         config: a preset name, YAML path, mapping or EnvConfig, over the id's defaults.
         surface_size: (width, height) over the config's ``observation.surface_size``.
         max_episode_steps: the time limit; None keeps the id's.
+        action_noise: DART: the std of Gaussian noise added to the twist the env executes
+            (action units); the dataset keeps the policy's own actions. 0: none.
         data_path: Minari's datasets folder; None: Minari's (``$MINARI_DATASETS_PATH``).
         overwrite: replace a dataset of that id instead of refusing.
         progress: show a progress bar with the running success rate.
@@ -260,6 +275,8 @@ def record(
         raise RecordError(f"episodes must be at least 1, got {episodes}")
     if max_episode_steps is not None and max_episode_steps < 1:
         raise RecordError(f"max_episode_steps must be at least 1, got {max_episode_steps}")
+    if not 0.0 <= action_noise <= 1.0:
+        raise RecordError(f"action_noise must be in [0, 1] (action units), got {action_noise}")
     if obs_mode not in OBS_MODES:
         raise RecordError(f"obs mode {obs_mode!r} is not one of {', '.join(OBS_MODES)}")
     if env_id not in ebvs_gym.ENV_IDS:
@@ -291,7 +308,8 @@ def record(
         results: list[EpisodeResult] = []
         with tqdm(total=len(shape_list) * episodes, unit="ep", disable=not progress) as bar:
             for shape in shape_list:
-                with _Recorder(make(shape=shape, obs_mode=env_mode), obs_mode, policy_mode) as env:
+                made = make(shape=shape, obs_mode=env_mode)
+                with _Recorder(made, obs_mode, policy_mode, action_noise) as env:
                     policy = _load_checked(policy_spec, env)
                     for i in range(episodes):
                         results.append(run_episode(env, policy, seed=seed + i))
@@ -339,6 +357,7 @@ def record(
         "config": str(config) if isinstance(config, (str, Path)) else None,  # preset or YAML
         "surface_size": list(surface_size) if surface_size is not None else None,
         "max_episode_steps": max_episode_steps,
+        "action_noise": action_noise,
         "env_config": env_config.to_dict(),
         "success_rate": float(np.mean([r.success for r in results])),
         "mean_grasp_error_mm": float(np.mean(errors)) if errors else None,
@@ -379,11 +398,20 @@ def build_parser() -> argparse.ArgumentParser:
     add("--episodes", required=True, type=_positive_int, help="episodes per shape")
     add("--obs-mode", required=True, choices=OBS_MODES, help="the observations stored")
     add("--out", dest="dataset_id", metavar="NAME", required=True, help="the dataset's name")
-    add("--shape", dest="shapes", default="random", choices=[*SHAPE_CHOICES, "all"])
-    add("--seed", type=int, default=0, help="episode i is reset with seed + i")
+    add(
+        "--shape",
+        dest="shapes",
+        default="random",
+        choices=[*SHAPE_CHOICES, "all"],
+        help="(default: %(default)s)",
+    )
+    add("--seed", type=int, default=0, help="episode i is reset with seed + i (default: 0)")
     add("--config", help="env config: preset name or YAML path")
     add("--surface-size", type=int, nargs=2, metavar=("W", "H"), help="downsample to W x H")
     add("--max-episode-steps", type=_positive_int, help="time limit (default: the env id's)")
+    add("--action-noise", type=float, default=0.0, metavar="STD",
+        help="DART: the env executes the twist plus noise of this std (action units); the "
+        "dataset keeps the policy's own actions (default: 0, none)")  # fmt: skip
     add("--data-path", metavar="DIR", help="datasets folder (default: $MINARI_DATASETS_PATH)")
     add("--overwrite", action="store_true", help="replace a dataset of that id (else refused)")
     return parser

@@ -8,6 +8,7 @@ nothing a real robot would not know.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,11 +16,13 @@ import numpy as np
 from ebvs_gym.perception import PerceptionFeatures
 from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
 
-__all__ = ["GoalEstimate", "GoalEstimator", "goal_block"]
+__all__ = ["GoalEstimate", "GoalEstimator", "goal_block", "goal_offset_m"]
 
 CIRCLE_RESIDUAL_PX = 3.0  # as the scripted controller's circle_residual_px
 FAR_CORNER_RATIO = 0.85  # as its farthest_corner_ratio
 MIN_CORNERS = 3  # a polygon has at least three
+OFFSET_SCALE_M = 0.5  # goal_dx/_dy: offset over this
+FINE_SCALE_M = 0.01  # goal_dx/_dy_fine: tanh(offset over this)
 
 
 @dataclass(frozen=True)
@@ -38,9 +41,21 @@ def goal_block(goal: GoalEstimate) -> np.ndarray:
     dx, dy = goal.offset_m
     return np.array([
         float(goal.known), float(goal.visible), 2.0 * np.tanh(goal.age_s / 1.0) - 1.0,
-        dx / 0.5, dy / 0.5, np.tanh(dx / 0.01), np.tanh(dy / 0.01),
+        dx / OFFSET_SCALE_M, dy / OFFSET_SCALE_M,
+        np.tanh(dx / FINE_SCALE_M), np.tanh(dy / FINE_SCALE_M),
         goal.rotation_rad / (np.pi / 2),
     ])  # fmt: skip
+
+
+def goal_offset_m(entries: Mapping[str, float]) -> np.ndarray:
+    """The offset (2,) in metres back from a goal block (names as ``features.GOAL``): from the
+    fine entries within a few centimetres, where they resolve a tenth of a millimetre."""
+    fine = np.array([entries["goal_dx_fine"], entries["goal_dy_fine"]], dtype=np.float64)
+    coarse = np.array([entries["goal_dx"], entries["goal_dy"]], dtype=np.float64)
+    near = np.abs(fine) < 0.99  # within 2.6 cm
+    return np.where(
+        near, FINE_SCALE_M * np.arctanh(np.clip(fine, -0.99, 0.99)), coarse * OFFSET_SCALE_M
+    )
 
 
 class GoalEstimator:
