@@ -133,12 +133,21 @@ def test_the_estimated_goal_follows_the_true_one_under_the_expert(make_env):
     assert len(errors) >= 10 and np.median(errors) < 0.006  # within a few pixels (1.8 mm each)
 
 
-@pytest.mark.parametrize("env_id", ["ebvs_gym/EBVSPick-v0", REACH_V1])
-@pytest.mark.parametrize("obs_mode", ["features", "state"])
+@pytest.mark.parametrize(
+    ("env_id", "obs_mode"),
+    [
+        (env_id, mode)
+        for env_id in ("ebvs_gym/EBVSPick-v0", REACH_V1)
+        for mode in ("features", "state")
+    ]
+    + [(REACH_V1, "dict"), (PICK_V1, "dict")],
+)
 def test_the_manual_states_the_built_spaces(make_env, env_id, obs_mode):
     """The docstrings' Observation Space entries match the spaces built, so they cannot drift."""
     env = make_env(env_id, obs_mode=obs_mode)
     box = env.observation_space
+    if obs_mode == "dict":
+        box = box["proprioception"]
     low, high = (int(v) for v in (box.low.flat[0], box.high.flat[0]))
     documented = f"`Box({low}, {high}, {box.shape}, float32)`"
     assert documented in " ".join(type(env.unwrapped).__doc__.split()), documented
@@ -183,3 +192,20 @@ def test_v1_skips_only_frames_identical_to_the_last(make_env):
     assert len(repeats) > 50 and all(repeats)
     assert counts[1] < counts[0] / 5
     assert not gym.make("ebvs_gym/EBVSReach-v0").unwrapped.config.sampling.skip_empty_views
+
+
+def test_v1_dict_proprioception_is_the_arms_part_of_the_features(make_env):
+    env = make_env(REACH_V1, obs_mode="dict", config={"observation": {"surface_size": [64, 48]}})
+    layout = env.unwrapped.layout
+    names = layout.proprioception_names
+    assert not {"centroid_x", "corner0_x", "goal_dx", "tracking"} & set(names)
+    assert {"gripper_z", "last_vx", "search_dx"} <= set(names)
+    obs, _ = env.reset(seed=2)
+    for _ in range(3):
+        np.testing.assert_array_equal(
+            obs["proprioception"], obs["features"][layout.proprioception_indices()]
+        )
+        obs, *_ = env.step(np.array([0.5, -0.3, 0, 0.2, -1], np.float32))
+    assert (
+        "proprioception" not in make_env("ebvs_gym/EBVSReach-v0", obs_mode="dict").observation_space
+    )

@@ -7,6 +7,7 @@ sampling:
   skip_empty_views: true       # no frames while neither the object nor a table border can show
 observation:
   goal: true                   # the goal in the action's frame, the last action, the time
+  proprioception: true         # "dict" adds the arm's entries alone: for a surfaces learner
 task:
   cups_touching_table_fail: false   # a compliant cup on the table is a missed descent, no crash
   reward_scheme: cost

@@ -61,14 +61,18 @@ def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
     w, h = config.observation.surface_size or (camera.width, camera.height)
     surfaces = spaces.Box(0, 255, (3, h, w), np.uint8)
     goal = config.observation.goal
-    n_features = FeatureLayout(config.observation.max_corners, goal).size
-    features = spaces.Box(-1.0, 1.0, (n_features,), np.float32)
+    layout = FeatureLayout(config.observation.max_corners, goal)
+    features = spaces.Box(-1.0, 1.0, (layout.size,), np.float32)
     if obs_mode == "surfaces":
         return surfaces
     if obs_mode == "features":
         return features
     if obs_mode == "dict":
-        return spaces.Dict({"surfaces": surfaces, "features": features})
+        entries = {"surfaces": surfaces, "features": features}
+        if config.observation.proprioception:
+            n = len(layout.proprioception_names)
+            entries["proprioception"] = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        return spaces.Dict(entries)
     names = STATE_NAMES_GOAL if goal else STATE_NAMES
     return spaces.Box(-STATE_BOUND, STATE_BOUND, (len(names),), np.float32)
 
@@ -114,6 +118,7 @@ class EBVSEnv(gym.Env, EzPickle):
         self.perception = EventPipeline(cfg.perception, width=width, height=height)
         self.task = self.task_class(cfg.task, self.scene, shape, reward_mode)
         self.layout = FeatureLayout(cfg.observation.max_corners, cfg.observation.goal)
+        self._arm_entries = self.layout.proprioception_indices()
         f, _, _ = self.scene.intrinsics
         axis_angle = (self.scene.camera_yaw() - self.scene.cup_axis_yaw() + np.pi / 2) % np.pi
         self.goal_estimator = GoalEstimator(f, axis_angle - np.pi / 2)
@@ -281,7 +286,11 @@ class EBVSEnv(gym.Env, EzPickle):
         if self.obs_mode == "features":
             return self._features()
         if self.obs_mode == "dict":
-            return {"surfaces": self._surfaces(), "features": self._features()}
+            features = self._features()
+            obs = {"surfaces": self._surfaces(), "features": features}
+            if self.config.observation.proprioception:
+                obs["proprioception"] = features[self._arm_entries]
+            return obs
         return self._state()
 
     def _surfaces(self) -> np.ndarray:

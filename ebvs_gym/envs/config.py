@@ -89,6 +89,10 @@ class ObservationConfig(Config):
     # The v1 blocks (ebvs_gym.envs.features): the goal in the action's frame, estimated from
     # the corners ("features") or true ("state"), the previous action and the elapsed time.
     goal: bool = False
+    # A "proprioception" entry in the "dict" observations: the features' entries that come
+    # from the arm, not from events (FeatureLayout.proprioception_names), so that a learner
+    # can see the events as surfaces alone and still know where the arm is.
+    proprioception: bool = False
 
 
 @dataclass(frozen=True)

@@ -107,6 +107,17 @@ class FeatureLayout:
         except ValueError:
             raise ValueError(f"{name!r} is not a feature; see FeatureLayout.names") from None
 
+    @property
+    def proprioception_names(self) -> tuple[str, ...]:
+        """The entries that come from the arm, not from events: the dict observation's
+        ``proprioception`` (with ``observation.proprioception``), for a learner that sees
+        the events only as surfaces."""
+        return PROPRIOCEPTION + (MOTION + SEARCH if self.goal else ())
+
+    def proprioception_indices(self) -> np.ndarray:
+        """Where `proprioception_names` sit in the features vector."""
+        return np.array([self.index(name) for name in self.proprioception_names])
+
     def corners_slice(self) -> slice:
         start = len(PERCEPTION_HEAD)
         return slice(start, start + 2 * self.max_corners)

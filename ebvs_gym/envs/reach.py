@@ -78,7 +78,10 @@ class EBVSReachV1Env(EBVSReachEnv):
     previous action, the elapsed time) and the search block (the next waypoint of the sweep
     the scripted controller makes). `"state"` is `Box(-5, 5, (24,), float32)`: the same
     goal block from ground truth, the cups' height over the top face, the object's size,
-    proprioception and the motion block (`ebvs_gym.envs.base.STATE_NAMES_GOAL`).
+    proprioception and the motion block (`ebvs_gym.envs.base.STATE_NAMES_GOAL`). `"dict"`
+    adds `"proprioception"`, `Box(-1, 1, (17,), float32)`: the features' entries that come
+    from the arm, not from events (proprioception, motion and search blocks;
+    `FeatureLayout.proprioception_names`), for a learner that sees events as surfaces only.
 
     ## Rewards
 
@@ -107,7 +110,8 @@ class EBVSReachV1Env(EBVSReachEnv):
       dearer than any search; success tolerance 15 mm / 30 deg held 0.2 s (v0: 5 mm /
       5 deg, 0.5 s); a cup touching the table is not a failure; no frames rendered while
       neither the object nor a table border can be in view (`sampling.skip_empty_views`:
-      such frames are identical, so the events are v0's but for noise draws).
+      such frames are identical, so the events are v0's but for noise draws); the dict
+      observation's `"proprioception"` entry.
     - v0: initial release.
     """
 
