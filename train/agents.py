@@ -23,8 +23,8 @@ __all__ = [
     "load_policy",
     "normalizer_path",
     "policy_obs_mode",
+    "run_agent_view",
     "run_env_config",
-    "run_is_goal_conditioned",
     "saved_algorithm",
 ]
 
@@ -120,10 +120,22 @@ def run_env_config(spec: str) -> EnvConfig | None:
         raise PolicyError(f"--policy {spec}: its run's config.yaml: {exc}") from None
 
 
-def run_is_goal_conditioned(spec: str) -> bool:
-    """Whether an agent learned on the goal-conditioned view (HER; its run's config.yaml)."""
+def run_agent_view(spec: str, env: gym.Env) -> gym.Env:
+    """``env`` as the agent of ``spec`` saw its envs (its run's config.yaml: the dict entries
+    it takes, goal-conditioned for HER); ``env`` itself for the scripted controller.
+
+    Raises:
+        PolicyError: as `policy_obs_mode`, or a run config that no longer loads.
+    """
     data = _run_config(spec)
-    return bool(data and data.get("goal_conditioned"))
+    if data is None:
+        return env
+    from train.config import TrainConfig
+
+    try:
+        return TrainConfig.from_dict(data).agent_view(env)
+    except ConfigError as exc:
+        raise PolicyError(f"--policy {spec}: its run's config.yaml: {exc}") from None
 
 
 def policy_obs_mode(spec: str) -> str | None:

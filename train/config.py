@@ -5,12 +5,15 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
 from ebvs_gym.envs.config import EnvConfig, base_config_of, load_env_config
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 __all__ = [
     "EvalConfig",
@@ -90,6 +93,12 @@ class TrainConfig(Config):
     # ebvs_gym.envs.goal_conditioned: observation / achieved_goal / desired_goal, for HER
     # (algo_kwargs.replay_buffer_class: HerReplayBuffer, policy MultiInputPolicy).
     goal_conditioned: bool = False
+    # Of a "dict" observation, the entries the agent sees (gymnasium's FilterObservation),
+    # e.g. [surfaces, proprioception]: the others (the features a DAgger expert reads) stay
+    # out of its input. None: every entry.
+    obs_keys: tuple[str, ...] | None = field(
+        default=None, metadata=choices("surfaces", "features", "proprioception")
+    )
     total_steps: int = field(default=1_000_000, metadata=bounds(0, None))  # 0: pretrain only
     # A wall-clock budget (min, pretraining included): training stops there, evaluates and
     # saves as at the end of its steps. None: no budget.
@@ -104,9 +113,27 @@ class TrainConfig(Config):
     pretrain: PretrainConfig | None = None  # None: reinforcement learning from scratch
     runs_dir: str = "runs"
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.obs_keys is not None and (self.obs_mode != "dict" or not self.obs_keys):
+            raise ConfigError(
+                f"obs_keys={list(self.obs_keys)} picks entries of a 'dict' observation: "
+                f"set obs_mode: dict (not {self.obs_mode!r}) and name at least one entry"
+            )
+
     @property
     def run_dir(self) -> Path:
         return Path(self.runs_dir) / self.name
+
+    def agent_view(self, env: gym.Env) -> gym.Env:
+        """``env`` as the agent sees it: its ``obs_keys`` only, goal-conditioned for HER."""
+        from gymnasium.wrappers import FilterObservation
+
+        from ebvs_gym.envs.goal_conditioned import GoalConditionedEnv
+
+        if self.obs_keys is not None:
+            env = FilterObservation(env, list(self.obs_keys))
+        return GoalConditionedEnv(env) if self.goal_conditioned else env
 
     def resolved_env_config(self) -> EnvConfig:
         """The envs' config: ``env_config`` laid over ``env_preset``, over the id's defaults.

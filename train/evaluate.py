@@ -33,15 +33,14 @@ import ebvs_gym
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import OBS_MODES
 from ebvs_gym.envs.config import EnvConfig, load_env_config
-from ebvs_gym.envs.goal_conditioned import GoalConditionedEnv
 from ebvs_gym.sim import SHAPES
 from train.agents import (
     PolicyError,
     PolicyPredictor,
     load_policy,
     policy_obs_mode,
+    run_agent_view,
     run_env_config,
-    run_is_goal_conditioned,
 )
 
 __all__ = [
@@ -454,9 +453,8 @@ def _open(
         raise EvaluationError(f"{where}{exc}") from None
     except PolicyError as exc:
         raise EvaluationError(str(exc)) from None
-    if run_is_goal_conditioned(policy):
-        env = GoalConditionedEnv(env)
     try:
+        env = run_agent_view(policy, env)
         return env, load_policy(policy, env)
     except PolicyError as exc:
         env.close()

@@ -87,8 +87,14 @@ def _load_episodes(
                 f"--episodes 100 --out {dataset_id}{option}`, or set pretrain.data_path to "
                 f"where it was recorded"
             ) from None
+        space = dataset.observation_space
+        keys = None
+        if model is not None and isinstance(model.observation_space, spaces.Dict):
+            keys = list(model.observation_space.spaces)  # obs_keys: the entries it takes
+            if isinstance(space, spaces.Dict) and set(keys) <= set(space.spaces):
+                space = spaces.Dict({k: space[k] for k in keys})
         if model is not None:
-            seen = _model_view(dataset.observation_space, vec_normalize)
+            seen = _model_view(space, vec_normalize)
             if seen != model.observation_space or dataset.action_space != model.action_space:
                 raise ConfigError(
                     f"pretrain.dataset {dataset_id!r} holds observations "
@@ -97,10 +103,20 @@ def _load_episodes(
                     f"one with the run's env_id, obs_mode and env_config (ebvs-record --env, "
                     f"--obs-mode, --config, --surface-size), or name one that matches"
                 )
-        episodes = [(_drop_last(e.observations), e.actions) for e in dataset.iterate_episodes()]
+        episodes = [
+            (_drop_last(_entries(e.observations, keys)), e.actions)
+            for e in dataset.iterate_episodes()
+        ]
     if not episodes:
         raise ConfigError(f"pretrain.dataset {dataset_id!r} has no episodes: re-record it")
     return episodes
+
+
+def _entries(observations: Obs, keys: list[str] | None) -> Obs:
+    """The entries ``keys`` of dict observations (all of them for None, or a plain array)."""
+    if keys is None or not isinstance(observations, dict):
+        return observations
+    return {k: observations[k] for k in keys}
 
 
 def _drop_last(observations: Obs) -> Obs:
@@ -395,13 +411,15 @@ def _rollout(
     """One episode of the learner acting, the expert labelling: (labelled episode, success)."""
     obs, _ = env.reset(seed=seed)
     observations, labels, state, start = [], [], None, True
+    keys = list(getattr(model.observation_space, "spaces", {})) or None
     while True:
         label, state = expert.predict(
             obs, state=state, episode_start=np.array([start]), deterministic=True
         )
-        learner_obs = obs if vec_normalize is None else vec_normalize.normalize_obs(obs)
-        action, _ = model.predict(learner_obs, deterministic=True)
-        observations.append(obs)
+        seen = _entries(obs, keys)  # the expert reads every entry, the learner its obs_keys
+        normalized = seen if vec_normalize is None else vec_normalize.normalize_obs(seen)
+        action, _ = model.predict(normalized, deterministic=True)
+        observations.append(seen)
         labels.append(np.asarray(label, dtype=np.float32))
         obs, _, terminated, truncated, info = env.step(action)
         start = False

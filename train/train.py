@@ -35,7 +35,7 @@ import numpy as np
 import yaml
 
 from ebvs_gym.config import ConfigError
-from ebvs_gym.envs.goal_conditioned import GoalConditionedEnv
+from ebvs_gym.envs.base import make_observation_space
 from train.agents import algorithm_class, normalizer_path
 from train.config import TrainConfig, load_train_config
 
@@ -89,8 +89,6 @@ def resolve_algo_kwargs(algo_kwargs: dict[str, Any]) -> dict[str, Any]:
 def _replay_buffer_bytes(cfg: TrainConfig, algo: type) -> int:
     from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-    from ebvs_gym.envs.base import make_observation_space
-
     if not issubclass(algo, OffPolicyAlgorithm):
         return 0
     space = make_observation_space(cfg.resolved_env_config(), cfg.obs_mode)
@@ -128,7 +126,16 @@ def check_config(cfg: TrainConfig) -> type:
             f"policy {cfg.policy!r} cannot take obs_mode={cfg.obs_mode!r}: use a {needs}... policy "
             f"(e.g. {needs}Policy{', or MultiInputPolicy with obs_mode dict' if image else ''})"
         )
-    cfg.resolved_env_config()
+    env_config = cfg.resolved_env_config()
+    if cfg.obs_keys is not None:
+        entries = make_observation_space(env_config, "dict").spaces
+        missing = sorted(set(cfg.obs_keys) - set(entries))
+        if missing:
+            raise ConfigError(
+                f"obs_keys {missing} are not entries of {cfg.env_id}'s dict observation "
+                f"({', '.join(entries)}); 'proprioception' needs "
+                "env_config.observation.proprioception: true (on in v1)"
+            )
     resolve_policy_kwargs(cfg.policy_kwargs)
     resolve_algo_kwargs(cfg.algo_kwargs)
     needed = _replay_buffer_bytes(cfg, algo)
@@ -161,7 +168,7 @@ def make_envs(cfg: TrainConfig, n_envs: int, seed: int, vec_env: str, training: 
         vec_env_cls=vec_cls,
         env_kwargs=env_kwargs,
         monitor_kwargs={"info_keywords": ("is_success",)},
-        wrapper_class=GoalConditionedEnv if cfg.goal_conditioned else None,
+        wrapper_class=cfg.agent_view,
     )
     if cfg.frame_stack > 1:
         envs = VecFrameStack(envs, cfg.frame_stack)
