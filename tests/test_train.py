@@ -24,13 +24,15 @@ def datasets(tmp_path_factory):
     path = tmp_path_factory.mktemp("datasets")
     made: dict[tuple[str, str], str] = {}
 
-    def dataset(env_id: str, obs_mode: str) -> tuple[str, str]:
-        if (env_id, obs_mode) not in made:
+    def dataset(cfg) -> tuple[str, str]:
+        env_config = cfg.resolved_env_config()
+        key = (cfg.env_id, cfg.obs_mode, str(env_config.observation.surface_size))
+        if key not in made:
             name = f"ebvs/test-{len(made)}-v0"
-            record("ebvs", env_id, 2, obs_mode, name, max_episode_steps=24, data_path=path,
-                   progress=False)  # fmt: skip
-            made[env_id, obs_mode] = name
-        return made[env_id, obs_mode], str(path)
+            record("ebvs", cfg.env_id, 2, cfg.obs_mode, name, config=env_config,
+                   max_episode_steps=24, data_path=path, progress=False)  # fmt: skip
+            made[key] = name
+        return made[key], str(path)
 
     return dataset
 
@@ -41,7 +43,7 @@ def fast_overrides(path: Path, tmp_path: Path, datasets=None) -> list[str]:
     off_policy = ["algo_kwargs.learning_starts=32", "algo_kwargs.buffer_size=1000"]
     small = {"ppo": on_policy, "recurrentppo": on_policy, "sac": off_policy}[cfg.algo]
     if cfg.pretrain is not None:
-        name, data_path = datasets(cfg.env_id, cfg.obs_mode)
+        name, data_path = datasets(cfg)
         small += [f"pretrain.dataset={name}", f"pretrain.data_path={data_path}",
                   "pretrain.epochs=2", "pretrain.dagger_episodes=1",
                   f"pretrain.dagger_rounds={min(cfg.pretrain.dagger_rounds, 1)}"]  # fmt: skip
@@ -52,7 +54,8 @@ def test_every_config_is_shipped():
     names = {p.stem for p in CONFIGS}
     assert {"ppo_reach_features", "ppo_reach_surfaces", "recurrent_ppo_pick_features",
             "sac_pick_features", "ppo_reach_state", "ppo_pick_state", "ppo_reach_v1_state",
-            "bc_reach_v1_features", "sac_her_reach_v1_state"} <= names  # fmt: skip
+            "bc_reach_v1_features", "sac_her_reach_v1_state",
+            "bc_reach_v1_surfaces"} <= names  # fmt: skip
 
 
 @pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.stem)
@@ -88,9 +91,9 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path, datasets):
         )
     finally:
         envs.close()
-    assert lengths == [24] or lengths[0] < 24
+    assert 1 <= lengths[0] <= 24  # the run's time limit holds for its reloaded envs
     assert np.isfinite(rewards[0])
-    if cfg.goal_conditioned:  # ebvs-eval wraps the env as the agent learned on it
+    if cfg.goal_conditioned or cfg.obs_keys:  # ebvs-eval wraps the env as the agent saw it
         from train.evaluate import evaluate
 
         spec = f"{cfg.algo}:{run / 'final_model.zip'}"
@@ -138,6 +141,12 @@ def test_resume_reaches_the_same_step_count(tmp_path):
         (["env_config={task: {lift_heigth_m: 1}}"], "lift_heigth_m"),
         (["env_preset=sunny"], "neither a YAML file nor a preset"),
         (["total_steps"], "must be key=value"),
+        (["obs_keys=[surfaces]"], "picks entries of a 'dict' observation"),
+        (
+            ["obs_mode=dict", "policy=MultiInputPolicy", "obs_keys=[proprioception]"],
+            r"\['proprioception'\] are not entries of ebvs_gym/EBVSReach-v0's dict",
+        ),
+        (["obs_mode=dict", "policy=MultiInputPolicy", "obs_keys=[pixels]"], "is not one of"),
     ],
 )
 def test_bad_configs_fail_before_any_env_is_built(overrides, message, monkeypatch):
