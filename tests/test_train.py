@@ -198,6 +198,19 @@ def test_a_run_shorter_than_the_evaluation_interval_still_has_a_best_model(tmp_p
     assert (cfg.run_dir / "learning_curve.png").exists()
 
 
+def test_subprocess_training_envs_with_an_in_process_evaluation_env_do_not_warn(tmp_path):
+    import warnings
+
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_state")]
+    overrides = [*fast_overrides(path, tmp_path), "n_envs=2", "vec_env=subproc"]
+    cfg = load_train_config(path, overrides)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        train(cfg, progress=False)
+    assert cfg.normalize is None  # no VecNormalize around both, which would hide the classes
+    assert not [w for w in caught if train_module.EVAL_ENV_TYPE_WARNING in str(w.message)]
+
+
 def test_evaluation_sees_what_training_saw_through_the_saved_normalisation(tmp_path):
     import gymnasium as gym
 

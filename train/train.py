@@ -28,6 +28,7 @@ import os
 import re
 import shutil
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +43,7 @@ from train.config import TrainConfig, load_train_config
 __all__ = ["build_model", "check_config", "main", "train"]
 
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
+EVAL_ENV_TYPE_WARNING = "Training and eval env are not of the same type"
 MEMORY_FRACTION = 0.8  # a replay buffer may take this share of the machine's memory
 
 
@@ -319,6 +321,13 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
 
     class SeededEvalCallback(EvalCallback):
         """SB3's EvalCallback on the same scenes every time, logging the paper's grasp error."""
+
+        def _init_callback(self) -> None:
+            # The evaluation env is one in-process env beside subprocess training envs, on
+            # purpose (the same wrappers, no extra worker); SB3 warns on the classes alone.
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=EVAL_ENV_TYPE_WARNING)
+                super()._init_callback()
 
         def _on_step(self) -> bool:
             if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
