@@ -21,7 +21,7 @@ eval: setup
 
 test: setup
 	$(BIN)/ruff check .
-	$(BIN)/pytest -n 2 -m "not expensive"
+	$(BIN)/pytest -n 2
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache

@@ -35,9 +35,9 @@ from ebvs_gym.camera import DVSConfig, EventSimulator, FrameRenderer, SamplingCo
 from ebvs_gym.camera.sampling import frames_for_interval, image_motion_bound_px_per_s
 
 WIDTH, HEIGHT = 240, 180  # DAVIS240C
-FOCAL_PX = 243.0  # DAVIS240C pixel 18.5 µm, 4.5 mm lens (DESIGN)
+FOCAL_PX = 243.0  # DAVIS240C pixel 18.5 µm, 4.5 mm lens
 HEIGHT_M = 0.5  # camera above the table
-SPEED_M_S = 0.15  # the paper's largest in-plane speed (DESIGN: action scaling)
+SPEED_M_S = 0.15  # the paper's largest in-plane speed (the action's full scale)
 
 
 def _prism(name: str, sides: int, radius: float, height: float) -> str:

@@ -15,7 +15,7 @@ from ebvs_gym.camera.sampling import (
     points_near_image,
 )
 
-F, W, H = 243.0, 240, 180  # DAVIS240C with a 4.5 mm lens (DESIGN)
+F, W, H = 243.0, 240, 180  # DAVIS240C with a 4.5 mm lens
 CX, CY = W / 2, H / 2
 
 

@@ -121,7 +121,7 @@ class SamplingConfig(Config):
 
     Attributes:
         max_pixel_motion_per_frame: largest image motion of any scene point between two
-            consecutive frames, in pixels (DESIGN: about one pixel).
+            consecutive frames, in pixels (about one).
         max_log_change_per_frame_c: largest change of any pixel's log intensity between two
             consecutive frames, in units of the contrast threshold (ESIM: lambda_b = 0.5).
         min_frame_interval_us: frames are never closer than this, bounding the render cost of

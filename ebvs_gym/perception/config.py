@@ -190,8 +190,8 @@ class TrackingConfig(Config):
             (paper 0.3 s).
         recheck_threshold_px: a check fails when the tracked and detected corner sets differ by
             more than this: a tracked corner with no peak this near, or a strong peak (see
-            ``recheck_peak_fraction``) with no tracked corner this near (DESIGN 15 px, impl
-            10-30).
+            ``recheck_peak_fraction``) with no tracked corner this near (ours: 15 px; the paper's
+            implementation 10-30).
         recheck_peak_fraction: a peak that no tracked corner is near fails the check only when
             it reaches this fraction of the strongest peak (ours: near the pivot of a rotating
             edge, where its two halves fire opposite polarities, eHarris sees line ends and
@@ -205,7 +205,7 @@ class TrackingConfig(Config):
             events than this since the previous one while the check had enough evidence (ours:
             a corner that no longer fires events is lost, or was never one).
         max_failed_checks: this many failed checks in a row revert to detection: one N_switch
-            (DESIGN 3).
+            (3).
     """
 
     enabled: bool = True
@@ -229,9 +229,9 @@ class SaveConfig(Config):
     Attributes:
         update_period_us: the centroid is re-evaluated (a virtual event, the contiguity count,
             the tracking check and the heat-map's motion shift) every this much event time
-            (DESIGN: 10 ms, ours).
+            (ours: 10 ms).
         contiguity_radius_px: an update is contiguous when p_voc moved at most this far since
-            the previous one (DESIGN 2 px), after the image motion of a hint is removed.
+            the previous one (ours), after the image motion of a hint is removed.
         contiguity_threshold: C_th: the centroid is valid from this count on (paper 3).
         trail_us: the SAVE image shows the centroid's virtual events of this long (ours).
     """
