@@ -11,7 +11,7 @@ $(BIN)/activate:
 	$(BIN)/pip install -q --upgrade pip
 
 setup: $(BIN)/activate
-	$(BIN)/pip install -q -c constraints.txt -e '.[train,dev]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[train,video,dev]'
 
 # The main job: the scripted EBVS controller on the default task, the paper's Table II.
 EPISODES ?= 5

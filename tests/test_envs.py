@@ -262,3 +262,45 @@ def test_sb3_subproc_vec_env_runs():
         assert rewards.shape == (2,) and "n_events" in infos[0]
     finally:
         vec.close()
+
+
+def test_gymnasium_record_video_writes_an_episode(tmp_path):
+    """RecordVideo, Gymnasium's way to film an env, works with the extras the set-up installs."""
+    from gymnasium.wrappers import RecordVideo
+
+    env = gym.make("ebvs_gym/EBVSReach-v1", obs_mode="state", render_mode="rgb_array",
+                   max_episode_steps=4)  # fmt: skip
+    env = RecordVideo(
+        env, str(tmp_path / "videos"), episode_trigger=lambda episode: True, disable_logger=True
+    )
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        done = terminated or truncated
+    env.close()
+    videos = list((tmp_path / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+def test_human_rendering_needs_a_display_and_shows_the_picture_where_there_is_one(monkeypatch):
+    for name in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"):
+        monkeypatch.delenv(name, raising=False)
+    with pytest.raises(RuntimeError, match=r"needs a display.*render_mode='rgb_array'"):
+        gym.make("ebvs_gym/EBVSReach-v1", obs_mode="state", render_mode="human")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # SDL's windowless driver: a real window
+    env = gym.make("ebvs_gym/EBVSReach-v1", obs_mode="state", render_mode="human")
+    assert env.unwrapped.metadata["render_modes"] == ["rgb_array", "human"]
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    import pygame
+
+    shown = pygame.surfarray.array3d(pygame.display.get_surface())
+    env.close()
+    reference = gym.make("ebvs_gym/EBVSReach-v1", obs_mode="state", render_mode="rgb_array")
+    reference.reset(seed=0)
+    assert shown.swapaxes(0, 1).shape == reference.render().shape  # pygame's arrays are (x, y)
+    assert shown.std() > 10  # the panels, not a blank window
+    reference.close()
+    with pytest.raises(ValueError, match="is not one of None, rgb_array, human"):
+        ebvs_gym.envs.EBVSReachV1Env(render_mode="ansi")

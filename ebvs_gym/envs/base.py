@@ -19,7 +19,7 @@ from gymnasium.utils import EzPickle
 from ebvs_gym.envs.config import AXES, EnvConfig, load_env_config
 from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, goal_block
 from ebvs_gym.envs.features import GOAL, MOTION, PROPRIOCEPTION, FeatureLayout
-from ebvs_gym.envs.render import composite_view
+from ebvs_gym.envs.render import HumanWindow, composite_view
 from ebvs_gym.envs.search import SweepPlan, SweepProgress
 from ebvs_gym.envs.sensor import EventSensor
 from ebvs_gym.envs.task import SHAPE_CHOICES, Task, signed_alignment_rad
@@ -80,7 +80,10 @@ def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
 class EBVSEnv(gym.Env, EzPickle):
     """Base of the EBVS environments; see `EBVSPickEnv` for the manual."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array", "human"],
+        "render_fps": 50,
+    }
     task_class: ClassVar[type[Task]]
     # The preset a version's defaults come from (configs/env/NAME.yaml); None: the code's.
     base_config: ClassVar[str | None] = None
@@ -102,11 +105,14 @@ class EBVSEnv(gym.Env, EzPickle):
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"reward_mode={reward_mode!r} is not one of {', '.join(REWARD_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode={render_mode!r} is not one of None, rgb_array")
+            modes = ", ".join(["None", *self.metadata["render_modes"]])
+            raise ValueError(f"render_mode={render_mode!r} is not one of {modes}")
         self.config = load_env_config(config, base=self.base_config)
         self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
         self.return_events = return_events
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period_s)}
+        # A window needs a display and pygame: refused here, before anything is built.
+        self._window = HumanWindow(self.metadata["render_fps"]) if render_mode == "human" else None
         # The event camera runs only where something reads it: "state" observations do not
         # (an upper-bound agent trains ten times faster), a render or return_events do.
         self.senses = obs_mode != "state" or render_mode is not None or return_events
@@ -164,6 +170,8 @@ class EBVSEnv(gym.Env, EzPickle):
             self.perception.process(self.sensor.collect(), until_us=self._time_us())
             self._update_memory()
         self._last_events = self.sensor.collect() if self.senses else empty_events()
+        if self._window is not None:
+            self._window.show(self._picture())
         return self._observation(), self._info(0, {}, success=False, failure=None)
 
     def step(self, action: np.ndarray):
@@ -178,11 +186,16 @@ class EBVSEnv(gym.Env, EzPickle):
         info = self._info(len(events), status.terms, status.success, status.failure)
         if self.return_events:
             info["events"] = events
+        if self._window is not None:
+            self._window.show(self._picture())
         return self._observation(), status.reward, terminated, False, info
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode != "rgb_array":
-            return None
+        """The composite picture (``rgb_array``); None otherwise (``human`` draws every step)."""
+        return self._picture() if self.render_mode == "rgb_array" else None
+
+    def _picture(self) -> np.ndarray:
+        """The scene beside what the controller sees (`ebvs_gym.envs.render.composite_view`)."""
         if self._scene_view is None:
             from ebvs_gym.camera import FrameRenderer
 
@@ -212,6 +225,8 @@ class EBVSEnv(gym.Env, EzPickle):
         self.sensor.close()
         if self._scene_view is not None:
             self._scene_view.close()
+        if self._window is not None:
+            self._window.close()
 
     # -- the parts of a step -----------------------------------------------------------------
     def _action_to_command(self, action: np.ndarray) -> tuple[np.ndarray, bool]:

@@ -96,7 +96,9 @@ class EBVSPickEnv(EBVSEnv):
     render_mode=None, config=None, return_events=False)`. `config` is a preset name
     (`"paper"`, `"noisy"`, `"misaligned"`, `"dim"`), a YAML path, a dict laid over the
     defaults, or an `EnvConfig`. `render_mode="rgb_array"` makes `render()` return a mosaic of
-    the scene, the step's events, the heat-map and the SAVE.
+    the scene, the step's events, the heat-map and the SAVE (`gymnasium.wrappers.RecordVideo`
+    films it, with the `video` extra); `"human"` shows it in a pygame window every step (the
+    `video` extra and a display; refused at construction without one).
 
     ## Version History
 

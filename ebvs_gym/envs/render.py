@@ -1,11 +1,15 @@
-"""The composite picture `render()` returns: the scene, and what the controller sees."""
+"""The composite picture `render()` returns (the scene, and what the controller sees), and
+the window that shows it in ``render_mode="human"``."""
 
 from __future__ import annotations
 
+import os
+
 import cv2
 import numpy as np
+from gymnasium.error import DependencyNotInstalled
 
-__all__ = ["composite_view", "event_frame"]
+__all__ = ["HumanWindow", "composite_view", "event_frame"]
 
 ON_COLOUR = (255, 80, 40)  # RGB: ON events red, OFF events blue, as in most DVS viewers
 OFF_COLOUR = (40, 120, 255)
@@ -60,3 +64,47 @@ def composite_view(
             cv2.circle(tile, (round(desired[0]), round(desired[1])), 5, (0, 0, 220), 1)
     mosaic = np.vstack([np.hstack(tiles[:2]), np.hstack(tiles[2:])])
     return cv2.resize(mosaic, None, fx=2, fy=2, interpolation=cv2.INTER_NEAREST)
+
+
+class HumanWindow:
+    """A pygame window showing each composite picture at the env's frame rate.
+
+    Raises:
+        DependencyNotInstalled: no pygame (the ``video`` extra).
+        RuntimeError: no display to open a window on (no ``DISPLAY`` or ``WAYLAND_DISPLAY``,
+            and no ``SDL_VIDEODRIVER`` chosen).
+    """
+
+    def __init__(self, fps: float):
+        try:
+            import pygame
+        except ImportError:
+            raise DependencyNotInstalled(
+                "render_mode='human' needs pygame: pip install -e '.[video]'"
+            ) from None
+        if not any(os.environ.get(v) for v in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")):
+            raise RuntimeError(
+                "render_mode='human' needs a display to open a window on (DISPLAY and "
+                "WAYLAND_DISPLAY are unset): use render_mode='rgb_array', and "
+                "gymnasium.wrappers.RecordVideo to film the env"
+            )
+        self._pygame, self._fps = pygame, fps
+        self._window = self._clock = None
+
+    def show(self, picture: np.ndarray) -> None:
+        """Draw an RGB picture (H, W, 3), keeping the window responsive and the frame rate."""
+        pygame = self._pygame
+        if self._window is None:
+            pygame.display.init()
+            pygame.display.set_caption("ebvs-gym")
+            self._window = pygame.display.set_mode(picture.shape[1::-1])
+            self._clock = pygame.time.Clock()
+        pygame.event.pump()
+        self._window.blit(pygame.surfarray.make_surface(picture.swapaxes(0, 1)), (0, 0))
+        pygame.display.flip()
+        self._clock.tick(self._fps)
+
+    def close(self) -> None:
+        if self._window is not None:
+            self._pygame.display.quit()
+            self._window = None
