@@ -23,9 +23,9 @@ import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is 
 # isort: split
 import numpy as np
 from common import machine_line
+from ebvs_gym.policies import EBVSPolicyConfig, ServoGeometry
 
 from ebvs_gym.envs.search import SweepPlan
-from policies import EBVSPolicyConfig, ServoGeometry
 
 
 def time_to_see(

@@ -22,8 +22,7 @@ import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is 
 import gymnasium as gym
 import numpy as np
 from common import machine_line
-
-from train.agents import load_policy
+from ebvs_gym.train.agents import load_policy
 
 VARIANTS = {  # label: (env id, env config laid over the id's defaults)
     "EBVSReach-v0": ("ebvs_gym/EBVSReach-v0", {}),

@@ -28,9 +28,8 @@ import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is 
 
 # isort: split
 from common import machine_line
-
-from train.config import TrainConfig, load_train_config
-from train.train import build_model, check_config, make_envs
+from ebvs_gym.train.config import TrainConfig, load_train_config
+from ebvs_gym.train.train import build_model, check_config, make_envs
 
 CONFIGS = Path(__file__).parents[1] / "configs" / "train"
 

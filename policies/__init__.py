@@ -5,7 +5,7 @@ Anything with Stable-Baselines3's ``predict(obs, state, episode_start, determini
 SB3 agents alike.
 """
 
-from policies.ebvs import EBVSPolicy, EBVSPolicyConfig, Phase
-from policies.geometry import ServoGeometry
+from ebvs_gym.policies.ebvs import EBVSPolicy, EBVSPolicyConfig, Phase
+from ebvs_gym.policies.geometry import ServoGeometry
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase", "ServoGeometry"]

@@ -11,6 +11,13 @@ import enum
 from dataclasses import dataclass, field
 
 import numpy as np
+from ebvs_gym.policies.control_law import (
+    ibvs_twist,
+    rotation_compensation,
+    saturate,
+    wrap_to_period,
+)
+from ebvs_gym.policies.geometry import ServoGeometry
 from gymnasium import spaces
 
 from ebvs_gym.config import Config, bounds, choices
@@ -18,13 +25,6 @@ from ebvs_gym.envs.estimate import goal_offset_m
 from ebvs_gym.envs.features import FeatureLayout
 from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
-from policies.control_law import (
-    ibvs_twist,
-    rotation_compensation,
-    saturate,
-    wrap_to_period,
-)
-from policies.geometry import ServoGeometry
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from ebvs_gym.policies.control_law import wrap_to_period
 
 from ebvs_gym.envs.config import AXES, EnvConfig
-from policies.control_law import wrap_to_period
 
 __all__ = ["ServoGeometry"]
 

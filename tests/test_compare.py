@@ -4,11 +4,11 @@ import json
 import math
 
 import pytest
+from ebvs_gym.train import compare
+from ebvs_gym.train.compare import markdown, policy_label, table_rows, training_steps
+from ebvs_gym.train.evaluate import EpisodeResult
 
 import ebvs_gym
-from train import compare
-from train.compare import markdown, policy_label, table_rows, training_steps
-from train.evaluate import EpisodeResult
 
 REACH_V1 = ebvs_gym.ENV_IDS[3]
 # The script on one short episode of Reach-v1 (an override may follow: argparse takes the last).

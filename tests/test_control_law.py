@@ -2,8 +2,7 @@
 
 import numpy as np
 import pytest
-
-from policies.control_law import (
+from ebvs_gym.policies.control_law import (
     desired_point_px,
     ibvs_twist,
     interaction_matrix,

@@ -288,6 +288,9 @@ def test_human_rendering_needs_a_display_and_shows_the_picture_where_there_is_on
         monkeypatch.delenv(name, raising=False)
     with pytest.raises(RuntimeError, match=r"needs a display.*render_mode='rgb_array'"):
         gym.make("ebvs_gym/EBVSReach-v1", obs_mode="state", render_mode="human")
+    headless = gym.make("ebvs_gym/EBVSReach-v1", obs_mode="state")
+    assert headless.unwrapped.metadata["render_modes"] == ["rgb_array"]  # what works here
+    headless.close()
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # SDL's windowless driver: a real window
     env = gym.make("ebvs_gym/EBVSReach-v1", obs_mode="state", render_mode="human")
     assert env.unwrapped.metadata["render_modes"] == ["rgb_array", "human"]

@@ -108,7 +108,7 @@ def test_a_cup_on_the_table_fails_v0_only(make_env, env_id, fails):
 
 
 def test_the_estimated_goal_follows_the_true_one_under_the_expert(make_env):
-    from train.agents import load_policy
+    from ebvs_gym.train.agents import load_policy
 
     env = make_env(REACH_V1, obs_mode="features")
     layout = env.unwrapped.layout

@@ -6,14 +6,14 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from ebvs_gym.policies import EBVSPolicy
+from ebvs_gym.train import evaluate
+from ebvs_gym.train.agents import algorithm_class, saved_algorithm
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import ebvs_gym
-from policies import EBVSPolicy
-from train import evaluate
-from train.agents import algorithm_class, saved_algorithm
 
 PICK, REACH, PICK_V1, REACH_V1 = ebvs_gym.ENV_IDS
 # One short episode of Reach-v1 (an override may follow: argparse takes the last).
@@ -213,8 +213,7 @@ AGENTS = sorted((Path(__file__).parents[1] / "docs" / "agents").glob("*/best_mod
 def test_the_committed_agents_load_and_act_on_their_env(model):
     """The README's agents stay loadable: their observation layout and config still fit."""
     import yaml
-
-    from train.evaluate import evaluate
+    from ebvs_gym.train.evaluate import evaluate
 
     run = yaml.safe_load((model.parent / "config.yaml").read_text())
     spec = f"{run['algo']}:{model}"

@@ -4,13 +4,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, Phase, ServoGeometry
 from gymnasium import spaces
 
 from ebvs_gym.envs.estimate import GoalEstimate, goal_block
 from ebvs_gym.envs.features import GOAL, FeatureLayout
 from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre
-from policies import EBVSPolicy, EBVSPolicyConfig, Phase, ServoGeometry
 
 LAYOUT = FeatureLayout(8)
 GEOMETRY = ServoGeometry(

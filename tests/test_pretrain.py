@@ -5,12 +5,12 @@ import csv
 import gymnasium as gym
 import numpy as np
 import pytest
+from ebvs_gym.train.agents import load_policy
+from ebvs_gym.train.config import PretrainConfig
+from ebvs_gym.train.pretrain import behaviour_clone, dagger, load_transitions
+from ebvs_gym.train.record import record
 
 from ebvs_gym.config import ConfigError
-from train.agents import load_policy
-from train.config import PretrainConfig
-from train.pretrain import behaviour_clone, dagger, load_transitions
-from train.record import record
 
 DATASET = "ebvs/reach-test-v0"
 STEPS = 40

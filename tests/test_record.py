@@ -8,9 +8,9 @@ import gymnasium as gym
 import minari
 import numpy as np
 import pytest
+from ebvs_gym.train import record as rec
 
 import ebvs_gym
-from train import record as rec
 
 REACH = "ebvs_gym/EBVSReach-v0"
 assert REACH in ebvs_gym.ENV_IDS
@@ -68,7 +68,7 @@ def test_features_episodes_read_back_with_minari(tmp_path, monkeypatch, make_env
 
 
 def test_dart_noise_moves_the_env_but_the_dataset_keeps_the_experts_actions(tmp_path, make_env):
-    from train.agents import load_policy
+    from ebvs_gym.train.agents import load_policy
 
     common = {"shapes": "triangle", "seed": 5, "max_episode_steps": 12, "progress": False}
     clean, noisy = (

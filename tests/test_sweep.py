@@ -4,9 +4,9 @@ import json
 from pathlib import Path
 
 import pytest
+from ebvs_gym.train.sweep import main, parse_seeds, trials
 
 from ebvs_gym.config import ConfigError
-from train.sweep import main, parse_seeds, trials
 
 CONFIG = Path(__file__).parents[1] / "configs" / "train" / "ppo_reach_v1_state.yaml"
 

@@ -4,12 +4,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ebvs_gym.train import train as train_module
+from ebvs_gym.train.agents import algorithm_class
+from ebvs_gym.train.config import load_train_config
+from ebvs_gym.train.train import check_config, latest_checkpoint, train, training_returns
 
 from ebvs_gym.config import ConfigError
-from train import train as train_module
-from train.agents import algorithm_class
-from train.config import load_train_config
-from train.train import check_config, latest_checkpoint, train, training_returns
 
 CONFIGS = sorted(Path(__file__).parents[1].joinpath("configs", "train").glob("*.yaml"))
 FAST = ["total_steps=128", "max_episode_steps=24", "n_envs=1", "vec_env=dummy",
@@ -19,7 +19,7 @@ FAST = ["total_steps=128", "max_episode_steps=24", "n_envs=1", "vec_env=dummy",
 @pytest.fixture(scope="module")
 def datasets(tmp_path_factory):
     """Two short expert episodes per (env id, obs mode) a pretraining config reads."""
-    from train.record import record
+    from ebvs_gym.train.record import record
 
     path = tmp_path_factory.mktemp("datasets")
     made: dict[tuple[str, str], str] = {}
@@ -94,7 +94,7 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path, datasets):
     assert 1 <= lengths[0] <= 24  # the run's time limit holds for its reloaded envs
     assert np.isfinite(rewards[0])
     if cfg.goal_conditioned or cfg.obs_keys:  # ebvs-eval wraps the env as the agent saw it
-        from train.evaluate import evaluate
+        from ebvs_gym.train.evaluate import evaluate
 
         spec = f"{cfg.algo}:{run / 'final_model.zip'}"
         assert evaluate(spec, cfg.env_id, ["triangle"], 1, max_episode_steps=3, progress=False)
@@ -213,8 +213,7 @@ def test_subprocess_training_envs_with_an_in_process_evaluation_env_do_not_warn(
 
 def test_evaluation_sees_what_training_saw_through_the_saved_normalisation(tmp_path):
     import gymnasium as gym
-
-    from train.agents import NormalizedPolicy, load_policy
+    from ebvs_gym.train.agents import NormalizedPolicy, load_policy
 
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
     cfg = load_train_config(path, fast_overrides(path, tmp_path))
@@ -246,7 +245,7 @@ def test_a_run_folder_holds_one_run(tmp_path):
 
 def test_ebvs_eval_builds_the_env_the_agent_learned_on(tmp_path):
     """A surfaces agent saw 64 x 48 surfaces: its run's env config comes with it."""
-    from train.evaluate import evaluate
+    from ebvs_gym.train.evaluate import evaluate
 
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_surfaces")]
     cfg = load_train_config(path, [*fast_overrides(path, tmp_path), "total_steps=64"])

@@ -112,7 +112,7 @@ def run_env_config(spec: str) -> EnvConfig | None:
     data = _run_config(spec)
     if data is None:
         return None
-    from train.config import TrainConfig
+    from ebvs_gym.train.config import TrainConfig
 
     try:
         return TrainConfig.from_dict(data).resolved_env_config()
@@ -130,7 +130,7 @@ def run_agent_view(spec: str, env: gym.Env) -> gym.Env:
     data = _run_config(spec)
     if data is None:
         return env
-    from train.config import TrainConfig
+    from ebvs_gym.train.config import TrainConfig
 
     try:
         return TrainConfig.from_dict(data).agent_view(env)
@@ -159,7 +159,7 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
             by another algorithm, a policy whose observations or actions are not ``env``'s.
     """
     if spec == "ebvs":
-        from policies import EBVSPolicy, EBVSPolicyConfig, ServoGeometry
+        from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, ServoGeometry
 
         config = env.unwrapped.config
         obs_mode = env.unwrapped.obs_mode

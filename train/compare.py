@@ -17,9 +17,7 @@ import json
 import textwrap
 from pathlib import Path
 
-import ebvs_gym
-from ebvs_gym.sim import SHAPES
-from train.evaluate import (
+from ebvs_gym.train.evaluate import (
     EpisodeResult,
     EvaluationError,
     OneLineParser,
@@ -32,6 +30,9 @@ from train.evaluate import (
     positive_int,
     summarise,
 )
+
+import ebvs_gym
+from ebvs_gym.sim import SHAPES
 
 __all__ = ["build_parser", "main", "training_steps"]
 

@@ -27,14 +27,7 @@ from typing import Any, NoReturn
 
 import gymnasium as gym
 import numpy as np
-from tqdm import tqdm
-
-import ebvs_gym
-from ebvs_gym.config import ConfigError
-from ebvs_gym.envs.base import OBS_MODES
-from ebvs_gym.envs.config import EnvConfig, load_env_config
-from ebvs_gym.sim import SHAPES
-from train.agents import (
+from ebvs_gym.train.agents import (
     PolicyError,
     PolicyPredictor,
     load_policy,
@@ -42,6 +35,13 @@ from train.agents import (
     run_agent_view,
     run_env_config,
 )
+from tqdm import tqdm
+
+import ebvs_gym
+from ebvs_gym.config import ConfigError
+from ebvs_gym.envs.base import OBS_MODES
+from ebvs_gym.envs.config import EnvConfig, load_env_config
+from ebvs_gym.sim import SHAPES
 
 __all__ = [
     "PAPER_ENV_IDS",
@@ -111,7 +111,7 @@ class EvaluationError(ValueError):
 
 def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None) -> EpisodeResult:
     """Run one seeded episode; append composite frames to ``frames`` when given."""
-    from policies import EBVSPolicy
+    from ebvs_gym.policies import EBVSPolicy
 
     start = time.perf_counter()
     obs, info = env.reset(seed=seed)
@@ -157,8 +157,7 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
 def _annotated(env: gym.Env, policy: Any, phase: int) -> np.ndarray:
     """The env's composite with the phase and the explore target written on a white strip."""
     import cv2
-
-    from policies import Phase
+    from ebvs_gym.policies import Phase
 
     frame = env.render()
     lines = [f"phase: {Phase(phase).name.lower()}" if phase >= 0 else "trained agent"]
@@ -247,8 +246,7 @@ def plot_path(result: EpisodeResult, env: gym.Env, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from policies import Phase
+    from ebvs_gym.policies import Phase
 
     scene = env.unwrapped.scene
     work = scene.workspace

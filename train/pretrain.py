@@ -24,18 +24,17 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
+from ebvs_gym.train.config import PretrainConfig
+from ebvs_gym.train.record import datasets_root
 from gymnasium import spaces
 
 from ebvs_gym.config import ConfigError
-from train.config import PretrainConfig
-from train.record import datasets_root
 
 if TYPE_CHECKING:
     import torch as th
+    from ebvs_gym.train.agents import PolicyPredictor
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.vec_env import VecNormalize
-
-    from train.agents import PolicyPredictor
 
 __all__ = ["behaviour_clone", "dagger", "load_transitions"]
 
@@ -454,7 +453,7 @@ def dagger(
             every round's epochs (round 0 is the cloning on the dataset alone).
         make_env: a single env like the training envs (raw observations, no VecNormalize).
         expert_factory: the labelling policy for an env; by default
-            ``train.agents.load_policy(cfg.expert, env)``.
+            ``ebvs_gym.train.agents.load_policy(cfg.expert, env)``.
 
     Returns:
         ``behaviour_cloning`` (as `behaviour_clone` returns) and ``rounds``: per round its
@@ -464,9 +463,8 @@ def dagger(
         ConfigError: as for `behaviour_clone`; an expert that cannot read the learner's
             observations (EBVSPolicy needs "features": not a "surfaces"-only learner).
     """
+    from ebvs_gym.train.agents import load_policy
     from tqdm.auto import tqdm
-
-    from train.agents import load_policy
 
     _check_policy(model)
     factory = expert_factory or (lambda env: load_policy(cfg.expert, env))

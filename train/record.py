@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING, Any, NoReturn
 
 import gymnasium as gym
 import numpy as np
+from ebvs_gym.train.agents import PolicyPredictor, algorithm_class, load_policy, policy_obs_mode
+from ebvs_gym.train.evaluate import EpisodeResult, run_episode
 from tqdm import tqdm
 
 import ebvs_gym
@@ -35,8 +37,6 @@ from ebvs_gym.envs.base import OBS_MODES, make_observation_space
 from ebvs_gym.envs.config import EnvConfig, base_config_of, load_env_config
 from ebvs_gym.envs.task import SHAPE_CHOICES
 from ebvs_gym.sim import SHAPES
-from train.agents import PolicyPredictor, algorithm_class, load_policy, policy_obs_mode
-from train.evaluate import EpisodeResult, run_episode
 
 if TYPE_CHECKING:
     from minari import MinariDataset
@@ -65,6 +65,7 @@ EPISODE_FIELDS = (
     "time_s",
     "failure",  # "" when none
 )
+EXPERT_NAME = "ebvs_gym.policies.EBVSPolicy"  # Minari's algorithm_name for --policy ebvs
 METADATA_KEY = "ebvs_recording"  # the dataset-level entry: how the dataset was made
 _MINARI_NAGS = r"`(code_permalink|author_email)` is set to None"
 
@@ -329,7 +330,9 @@ def record(
                 ],
                 env=shown,
                 eval_env=shown,
-                algorithm_name="policies.EBVSPolicy" if policy_spec == "ebvs" else policy_spec,
+                algorithm_name="ebvs_gym.policies.EBVSPolicy"
+                if policy_spec == "ebvs"
+                else policy_spec,
                 author="ebvs-gym (ebvs-record)",
                 description=f"{len(buffers)} episodes of --policy {policy_spec} on {env_id} "
                 f"(shapes {', '.join(shape_list)}), {obs_mode!r} observations, by ebvs-record",
@@ -388,8 +391,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=(
             "--shape all: every shape in turn, --episodes each. --out NAME: the Minari id "
             f"{DEFAULT_NAMESPACE}/NAME-v0, unless NAME has its own NAMESPACE/ or -vN. Read it "
-            "back with minari.load_dataset; episode_metadata(dataset) in train.record gives "
-            "every episode's seed, shape and metrics."
+            "back with minari.load_dataset; episode_metadata(dataset) in "
+            "ebvs_gym.train.record gives every episode's seed, shape and metrics."
         ),
     )
     add = parser.add_argument

@@ -25,10 +25,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from ebvs_gym.train.config import load_train_config
 from tqdm import tqdm
 
 from ebvs_gym.config import ConfigError
-from train.config import load_train_config
 
 __all__ = ["Trial", "gather", "main", "parse_seeds", "plot_curves", "trials"]
 
@@ -76,7 +76,7 @@ def trials(name: str, seeds: list[int], grid: list[str]) -> list[Trial]:
 
 
 def _run(config: Path, trial: Trial, extra: list[str], resume: bool, runs_dir: Path) -> int:
-    command = [sys.executable, "-m", "train.train", str(config), *trial.overrides, *extra]
+    command = [sys.executable, "-m", "ebvs_gym.train.train", str(config), *trial.overrides, *extra]
     command += ["--no-progress", "--resume" if resume else "--overwrite"]
     log = runs_dir / f"{trial.name}.log"
     log.parent.mkdir(parents=True, exist_ok=True)

@@ -34,11 +34,11 @@ from typing import Any
 
 import numpy as np
 import yaml
+from ebvs_gym.train.agents import algorithm_class, normalizer_path
+from ebvs_gym.train.config import TrainConfig, load_train_config
 
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import make_observation_space
-from train.agents import algorithm_class, normalizer_path
-from train.config import TrainConfig, load_train_config
 
 __all__ = ["build_model", "check_config", "main", "train"]
 
@@ -197,8 +197,7 @@ def env_arguments(cfg: TrainConfig) -> tuple[str, dict[str, Any]]:
 def pretrain(cfg: TrainConfig, model, progress: bool) -> None:
     """Behaviour cloning (and DAgger rounds) of ``model``'s policy before any RL."""
     import gymnasium as gym
-
-    from train.pretrain import behaviour_clone, dagger
+    from ebvs_gym.train.pretrain import behaviour_clone, dagger
 
     normalizer = model.get_vec_normalize_env()  # None without cfg.normalize
     log_dir = cfg.run_dir / "pretrain"

@@ -110,7 +110,13 @@ class EBVSEnv(gym.Env, EzPickle):
         self.config = load_env_config(config, base=self.base_config)
         self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
         self.return_events = return_events
-        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period_s)}
+        # The class lists every mode; an env, those that work here (Gymnasium's checker
+        # makes one env per listed mode): "human" only where a window can open.
+        modes = [
+            m for m in self.metadata["render_modes"] if m != "human" or HumanWindow.available()
+        ]
+        fps = round(1.0 / self.config.control_period_s)
+        self.metadata = {**self.metadata, "render_modes": modes, "render_fps": fps}
         # A window needs a display and pygame: refused here, before anything is built.
         self._window = HumanWindow(self.metadata["render_fps"]) if render_mode == "human" else None
         # The event camera runs only where something reads it: "state" observations do not

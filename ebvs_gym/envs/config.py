@@ -160,7 +160,7 @@ class EnvConfig(Config):
 
 def preset_names() -> list[str]:
     """Names of the overlays shipped under ``configs/env/``."""
-    folder = resources.files("configs") / "env"
+    folder = resources.files("ebvs_gym.configs") / "env"
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
@@ -175,7 +175,7 @@ def base_config_of(env_id: str) -> str | None:
 
 
 def _preset(name: str) -> dict[str, Any]:
-    overlay = resources.files("configs") / "env" / f"{name}.yaml"
+    overlay = resources.files("ebvs_gym.configs") / "env" / f"{name}.yaml"
     with resources.as_file(overlay) as overlay_path:
         return load_yaml(overlay_path)
 

@@ -3,6 +3,7 @@ the window that shows it in ``render_mode="human"``."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 
 import cv2
@@ -75,6 +76,14 @@ class HumanWindow:
             and no ``SDL_VIDEODRIVER`` chosen).
     """
 
+    DISPLAY_VARIABLES = ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")
+
+    @classmethod
+    def available(cls) -> bool:
+        """Whether a window can open here: pygame installed and a display to open it on."""
+        has_pygame = importlib.util.find_spec("pygame") is not None
+        return has_pygame and any(os.environ.get(v) for v in cls.DISPLAY_VARIABLES)
+
     def __init__(self, fps: float):
         try:
             import pygame
@@ -82,7 +91,7 @@ class HumanWindow:
             raise DependencyNotInstalled(
                 "render_mode='human' needs pygame: pip install -e '.[video]'"
             ) from None
-        if not any(os.environ.get(v) for v in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")):
+        if not any(os.environ.get(v) for v in self.DISPLAY_VARIABLES):
             raise RuntimeError(
                 "render_mode='human' needs a display to open a window on (DISPLAY and "
                 "WAYLAND_DISPLAY are unset): use render_mode='rgb_array', and "
