@@ -407,19 +407,35 @@ def plot_learning_curve(run_dir: Path) -> Path | None:
     fig, ax = plt.subplots(figsize=(6, 4))
     train_steps, train_returns = training_returns(run_dir)
     if len(train_steps):
-        ax.plot(train_steps, train_returns, "-", color="tab:gray", label="training episodes")
-    ax.plot(steps, returns, "o-", label="evaluation")
+        ax.plot(train_steps, train_returns, "-", color="tab:gray", label="training return")
+    ax.plot(steps, returns, "o-", label="evaluation return")
     ax.set(xlabel="env steps", ylabel="mean return", title=run_dir.name)
-    ax.legend(loc="upper left", fontsize=8)
+    handles, labels = ax.get_legend_handles_labels()
     if "successes" in data:
         twin = ax.twinx()
         twin.plot(
-            steps, data["successes"].mean(axis=1), "s--", color="tab:green", label="success rate"
+            steps,
+            data["successes"].mean(axis=1),
+            "s--",
+            color="tab:green",
+            label="evaluation success rate",
         )
         twin.set(ylabel="evaluation success rate (green)", ylim=(-0.05, 1.05))
+        more = twin.get_legend_handles_labels()
+        handles, labels = handles + more[0], labels + more[1]
+    # One legend for both axes, below them, where it hides no point.
+    ax.legend(
+        handles,
+        labels,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.16),
+        ncol=len(handles),
+        fontsize=8,
+        frameon=False,
+    )
     fig.tight_layout()
     path = run_dir / "learning_curve.png"
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return path
 

@@ -222,6 +222,8 @@ class EBVSEnv(gym.Env, EzPickle):
             centroid=self.perception.centroid,
             desired=self._desired_point(),
             sensor_size=(self.sensor.width, self.sensor.height),
+            time_s=max(self.scene.time_s - SETTLE_S, 0.0),  # the episode's clock
+            tracking=self.perception.tracking,
         )
 
     def close(self) -> None:

@@ -6,8 +6,9 @@
 RECORDING is an ``.npz``, Event Camera Dataset ``.txt`` or ``.aedat4`` file
 (:func:`ebvs_gym.events.load_events`). Each video frame shows one window of events: the event
 frame (ON red, OFF blue), the SACE heat-map with its peaks, and the SAVE image with the object
-corners (green), the centroid (red) and the mode (detection or tracking) and N_switch. The
-video plays in real time (one frame per window) unless ``--fps`` says otherwise.
+corners (green), the centroid (red), each panel titled; the title bars give the time since the
+recording's first event, the mode (detection or tracking) and N_switch. The video plays in
+real time (one frame per window) unless ``--fps`` says otherwise.
 """
 
 from __future__ import annotations
@@ -25,21 +26,57 @@ from ebvs_gym.events import EventFileError, load_events
 from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.perception.pipeline import EventPipeline
 
-__all__ = ["composite_frame", "main"]
+__all__ = ["composite_frame", "main", "time_label"]
 
 _ON = (60, 60, 255)  # BGR
 _OFF = (255, 150, 40)
 _CORNER = (80, 255, 80)
 _CENTROID = (40, 40, 255)
+_WHITE = (255, 255, 255)
 
 
-def composite_frame(pipe: EventPipeline, window: np.ndarray, scale: int = 2) -> np.ndarray:
+def time_label(time_us: int | None, start_us: int) -> str:
+    """The time a frame shows: seconds since the recording's first event, ``start_us``
+    (recordings stamp events in epoch or device microseconds, which tell a reader nothing)."""
+    if time_us is None:
+        return "t = -"
+    return f"t = {(time_us - start_us) * 1e-6:.3f} s"
+
+
+def _title(
+    panel: np.ndarray, pieces: list[tuple[str, tuple[int, int, int]]], scale: int, right: str = ""
+) -> None:
+    """A grey title bar over the top of ``panel``, its text in coloured ``pieces``, and
+    ``right`` at its right end."""
+    font, size = cv2.FONT_HERSHEY_SIMPLEX, 0.35 * scale
+    bar = panel[: 13 * scale]
+    cv2.addWeighted(bar, 0.3, np.full_like(bar, 70), 0.7, 0.0, dst=bar)  # grey, also on black
+    cv2.line(panel, (0, 0), (0, panel.shape[0] - 1), (110, 110, 110), 1)  # the panels' border
+    baseline = 9 * scale + 1
+    x = 3 * scale
+    for text, colour in pieces:
+        cv2.putText(panel, text, (x, baseline), font, size, colour, 1, cv2.LINE_AA)
+        x += cv2.getTextSize(text, font, size, 1)[0][0]
+    if right:
+        width = cv2.getTextSize(right, font, size, 1)[0][0]
+        org = (panel.shape[1] - width - 3 * scale, baseline)
+        cv2.putText(panel, right, org, font, size, _WHITE, 1, cv2.LINE_AA)
+
+
+def composite_frame(
+    pipe: EventPipeline, window: np.ndarray, scale: int = 2, start_us: int = 0
+) -> np.ndarray:
     """One video frame (H·scale, 3·W·scale, 3) uint8 BGR for the pipeline's current state.
+
+    Each panel has a title naming it and its colours: the events (ON red, OFF blue), the SACE
+    heat-map and the SAVE image with the corners (green rings) and the centroid (red cross);
+    the time since ``start_us``, the mode (detection or tracking) and N_switch.
 
     Args:
         pipe: the pipeline, after processing ``window``.
         window: the events of the frame's window (for the event frame).
         scale: integer magnification of each panel.
+        start_us: the time the shown time counts from, the recording's first event.
     """
     h, w = pipe.height, pipe.width
     events = np.zeros((h, w, 3), dtype=np.uint8)
@@ -62,17 +99,13 @@ def composite_frame(pipe: EventPipeline, window: np.ndarray, scale: int = 2) -> 
         for panel in panels:
             cv2.drawMarker(panel, centre, _CENTROID, cv2.MARKER_CROSS, 6 * scale, 1)
     mode = "tracking" if pipe.tracking else "detection"
-    text = f"t={(pipe.time_us or 0) * 1e-6:7.3f}s  {mode}  N_switch={pipe.n_switch}"
-    cv2.putText(
-        panels[2],
-        text,
-        (4, 12 * scale // 2 + 4),
-        cv2.FONT_HERSHEY_SIMPLEX,
-        0.35 * scale,
-        (255, 255, 255),
-        1,
-        cv2.LINE_AA,
+    time = time_label(pipe.time_us, start_us)
+    _title(
+        panels[0], [("events ", _WHITE), ("ON", _ON), (" / ", _WHITE), ("OFF", _OFF)], scale, time
     )
+    marks = [(", ", _WHITE), ("corners", _CORNER), (", ", _WHITE), ("centroid", _CENTROID)]
+    _title(panels[1], [("SACE heat-map", _WHITE), *marks], scale)
+    _title(panels[2], [("SAVE", _WHITE)], scale, f"{mode}, N_switch={pipe.n_switch}")
     return np.concatenate(panels, axis=1)
 
 
@@ -141,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
         ):
             window = events[start:stop]
             pipe.process(window, until_us=int(end))
-            writer.write(composite_frame(pipe, window, args.scale))
+            writer.write(composite_frame(pipe, window, args.scale, start_us=t0))
             start = stop
     finally:
         writer.release()
