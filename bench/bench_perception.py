@@ -20,16 +20,14 @@ event time, so each event carries the refresh cost it would carry at that rate.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT), str(ROOT / "tests")]  # the package (uninstalled) and the generator
-
-from synthetic import (  # noqa: E402
+from ebvs_gym.perception import EventPipeline, PerceptionConfig
+from ebvs_gym.perception.eharris import EHarrisDetector
+from ebvs_gym.perception.luvharris import LuvHarrisDetector
+from ebvs_gym.testing import (
     SHAPES,
     Trajectory,
     add_noise,
@@ -39,10 +37,6 @@ from synthetic import (  # noqa: E402
     polygon_events,
     regular_polygon,
 )
-
-from ebvs_gym.perception import EventPipeline, PerceptionConfig  # noqa: E402
-from ebvs_gym.perception.eharris import EHarrisDetector  # noqa: E402
-from ebvs_gym.perception.luvharris import LuvHarrisDetector  # noqa: E402
 
 CHUNK_US = 20_000  # one env step
 SENSOR_RATE_EV_PER_S = 12e6  # the DAVIS240C's bandwidth (the paper, Section III-A)

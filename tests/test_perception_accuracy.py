@@ -2,7 +2,11 @@
 
 import numpy as np
 import pytest
-from synthetic import (
+
+from ebvs_gym.events import empty_events
+from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
+from ebvs_gym.perception.eharris import EHarrisDetector
+from ebvs_gym.testing import (
     BALANCED_DIRECTIONS_DEG,
     SHAPES,
     Trajectory,
@@ -13,10 +17,6 @@ from synthetic import (
     polygon_events,
     regular_polygon,
 )
-
-from ebvs_gym.events import empty_events
-from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
-from ebvs_gym.perception.eharris import EHarrisDetector
 
 HOT_PIXELS = np.array([[60, 50], [150, 120], [110, 95], [121, 91]])
 

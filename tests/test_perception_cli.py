@@ -3,9 +3,9 @@
 import cv2
 import numpy as np
 import pytest
-from synthetic import Trajectory, polygon_events, regular_polygon
 
 from ebvs_gym.perception.cli import main
+from ebvs_gym.testing import Trajectory, polygon_events, regular_polygon
 
 
 @pytest.fixture(scope="module")

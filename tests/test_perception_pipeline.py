@@ -2,7 +2,10 @@
 
 import numpy as np
 import pytest
-from synthetic import (
+
+from ebvs_gym.events import EVENT_DTYPE, empty_events
+from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
+from ebvs_gym.testing import (
     Trajectory,
     add_noise,
     chunks,
@@ -11,9 +14,6 @@ from synthetic import (
     polygon_events,
     regular_polygon,
 )
-
-from ebvs_gym.events import EVENT_DTYPE, empty_events
-from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,6 @@ import pytest
 from ebvs_gym.policies import Phase
 from ebvs_gym.train import evaluate
 from ebvs_gym.train.train import plot_learning_curve
-from synthetic import Trajectory, polygon_events, regular_polygon
 
 import ebvs_gym
 from ebvs_gym.envs import render
@@ -18,6 +17,7 @@ from ebvs_gym.perception import EventPipeline
 from ebvs_gym.perception.cli import composite_frame, time_label
 from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.sim.scene import Region
+from ebvs_gym.testing import Trajectory, polygon_events, regular_polygon
 
 W, H, S = 240, 180, render.SCALE
 TITLE = 22  # the title bar's rows

@@ -1,4 +1,5 @@
-"""Synthetic event streams with known geometry, for the perception tests and benchmarks.
+"""Synthetic event streams with known geometry: test and benchmark a detector or a pipeline
+against corners known exactly (the package's own tests and benchmarks use them).
 
 Analytic polygons are rendered supersampled (8 x 8 sub-pixels per pixel, filled with
 ``cv2.fillPoly`` on the fine grid, then area-averaged), moved along known trajectories
