@@ -10,8 +10,8 @@ The data path, one sub-package per stage::
 
 Importing the package sets ``MUJOCO_GL=egl`` when unset (headless rendering; see
 :func:`ebvs_gym.gl.check_gl_backend` for what happens when mujoco was imported first) and
-``LP_NUM_THREADS=1`` (Mesa's CPU renderer: a 240 x 180 frame renders in 1.15 ms on one thread
-and 1.74 ms on two, bench/RESULTS.md; several envs render in parallel processes anyway).
+``LP_NUM_THREADS=1`` (Mesa's CPU renderer: a 240 x 180 frame gains nothing from a second
+thread, and training runs several envs in parallel processes; bench/RESULTS.md).
 """
 
 from __future__ import annotations
