@@ -10,7 +10,13 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
-from ebvs_gym.envs.config import EnvConfig, base_config_of, load_env_config
+from ebvs_gym.envs.config import (
+    OBS_MODES,
+    REWARD_MODES,
+    EnvConfig,
+    base_config_of,
+    load_env_config,
+)
 
 if TYPE_CHECKING:
     import gymnasium as gym
@@ -75,10 +81,8 @@ class TrainConfig(Config):
     name: str = "run"
     env_id: str = "ebvs_gym/EBVSReach-v0"
     shape: str = "random"
-    obs_mode: str = field(
-        default="features", metadata=choices("surfaces", "features", "dict", "state")
-    )
-    reward_mode: str = field(default="dense", metadata=choices("dense", "sparse"))
+    obs_mode: str = field(default="features", metadata=choices(*OBS_MODES))
+    reward_mode: str = field(default="dense", metadata=choices(*REWARD_MODES))
     env_preset: str | None = None  # a configs/env/ preset or YAML path; None: the defaults
     env_config: dict[str, Any] = field(default_factory=dict)  # laid over the preset
     max_episode_steps: int | None = field(default=None, metadata=bounds(1, None))  # None: the id's

@@ -39,10 +39,14 @@ from ebvs_gym.train.config import TrainConfig, load_train_config
 
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import make_observation_space
+from ebvs_gym.envs.config import OBS_MODES
 
 __all__ = ["build_model", "check_config", "main", "train"]
 
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
+# The SB3 policy family each obs mode needs (a "surfaces" agent may also be MultiInput).
+POLICY_FOR_OBS_MODE = {"surfaces": "Cnn", "dict": "MultiInput", "features": "Mlp", "state": "Mlp"}
+assert set(POLICY_FOR_OBS_MODE) == set(OBS_MODES), "every obs mode needs its policy family"
 EVAL_ENV_TYPE_WARNING = "Training and eval env are not of the same type"
 MEMORY_FRACTION = 0.8  # a replay buffer may take this share of the machine's memory
 
@@ -118,9 +122,7 @@ def check_config(cfg: TrainConfig) -> type:
     if unknown:
         raise ConfigError(f"algo_kwargs {unknown} are not arguments of {algo.__name__}")
     image = cfg.obs_mode == "surfaces"
-    needs = {"surfaces": "Cnn", "dict": "MultiInput", "features": "Mlp", "state": "Mlp"}[
-        cfg.obs_mode
-    ]
+    needs = POLICY_FOR_OBS_MODE[cfg.obs_mode]
     if cfg.goal_conditioned:
         needs = "MultiInput"
     if not cfg.policy.startswith(needs) and not (image and cfg.policy.startswith("Cnn")):

@@ -16,7 +16,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
-from ebvs_gym.envs.config import AXES, EnvConfig, load_env_config
+from ebvs_gym.envs.config import AXES, OBS_MODES, REWARD_MODES, EnvConfig, load_env_config
 from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, goal_block
 from ebvs_gym.envs.features import GOAL, MOTION, PROPRIOCEPTION, FeatureLayout
 from ebvs_gym.envs.render import HumanWindow, composite_view
@@ -36,8 +36,6 @@ __all__ = [
     "make_observation_space",
 ]
 
-OBS_MODES = ("surfaces", "features", "dict", "state")
-REWARD_MODES = ("dense", "sparse")
 SENSOR_STREAM = 0x5E4507  # spawn key of the sensor's random stream (the task uses np_random)
 STATE_BOUND = 5.0  # the privileged state is in metres and unit-free ratios, clipped here
 SETTLE_S = 0.1  # the object settles on the table before the episode's clock starts

@@ -20,6 +20,8 @@ from ebvs_gym.sim import SceneConfig
 
 __all__ = [
     "AXES",
+    "OBS_MODES",
+    "REWARD_MODES",
     "ActionConfig",
     "EnvConfig",
     "ObservationConfig",
@@ -30,6 +32,8 @@ __all__ = [
 ]
 
 AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
+OBS_MODES = ("surfaces", "features", "dict", "state")  # what `gym.make(obs_mode=...)` takes
+REWARD_MODES = ("dense", "sparse")
 
 
 @dataclass(frozen=True)
