@@ -5,8 +5,8 @@ import math
 
 import pytest
 from ebvs_gym.train import compare
-from ebvs_gym.train.compare import markdown, policy_label, table_rows, training_steps
-from ebvs_gym.train.evaluate import EpisodeResult
+from ebvs_gym.train.compare import markdown, policy_label, table_rows, training, training_steps
+from ebvs_gym.train.evaluate import EpisodeResult, EvaluationError
 
 import ebvs_gym
 
@@ -23,7 +23,7 @@ def result(shape, success, error_mm, n_switch=0):
 def test_rows_give_success_errors_and_training_steps(tmp_path):
     run = tmp_path / "run"
     run.mkdir()
-    (run / "summary.json").write_text(json.dumps({"env_steps": 123456}))
+    (run / "summary.json").write_text(json.dumps({"env_steps": 123456, "wall_s": 90.0}))
     spec = f"ppo:{run / 'best_model.zip'}"
     results = [result("triangle", True, 2.0), result("triangle", True, 4.0, n_switch=2),
                result("pentagon", False, math.nan), result("pentagon", True, math.nan)]  # fmt: skip
@@ -31,11 +31,14 @@ def test_rows_give_success_errors_and_training_steps(tmp_path):
     assert rows["triangle"][3:7] == ["2", "100%", "3.0", "4.0"]
     assert rows["pentagon"][4:7] == ["50%", "-", "-"]  # held nothing: no grasp error
     assert rows["all"][3:5] == ["4", "75%"] and rows["all"][8] == "2"
-    assert rows["all"][9] == "123,456" and training_steps("ebvs") == "0 (scripted)"
+    assert rows["all"][9:11] == ["123,456", "1.5"] and training_steps("ebvs") == "0 (scripted)"
     failed = table_rows(spec, "ebvs_gym/EBVSReach-v0", [result("triangle", False, math.nan)])
     assert failed[0][4:8] == ["0%", "-", "-", "-"]  # no success: no time to grasp either
     table = markdown(list(rows.values())).splitlines()
     assert table[0].startswith("| policy | task | shape") and len(table) == 2 + 3
+    (run / "summary.json").write_text(json.dumps({"epochs": 40}))  # a cloning summary
+    with pytest.raises(EvaluationError, match="not a run's summary"):
+        training(spec)
 
 
 def test_plot_labels_name_the_run():

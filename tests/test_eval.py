@@ -219,3 +219,6 @@ def test_the_committed_agents_load_and_act_on_their_env(model):
     spec = f"{run['algo']}:{model}"
     results = evaluate(spec, run["env_id"], ["triangle"], 1, max_episode_steps=3, progress=False)
     assert results[0].steps == 3 and not results[0].success  # nobody picks within 0.3 s
+    from ebvs_gym.train.compare import training
+
+    assert "?" not in training(spec)  # its run's steps and wall time, for ebvs-compare's table

@@ -34,13 +34,13 @@ from ebvs_gym.train.evaluate import (
 import ebvs_gym
 from ebvs_gym.sim import SHAPES
 
-__all__ = ["build_parser", "main", "training_steps"]
+__all__ = ["build_parser", "main", "training", "training_steps"]
 
 DEFAULT_ENV_IDS = ebvs_gym.ENV_IDS[:2]  # the v0 tasks
 COMPARISON_MARKER = "compare.md"  # every comparison folder holds it (written at the end)
 
 COLUMNS = ("policy", "task", "shape", "trials", "success", "mean e_grasp (mm)", "max e_grasp (mm)",
-           "mean time (s)", "max N_switch", "train steps")  # fmt: skip
+           "mean time (s)", "max N_switch", "train steps", "train wall (min)")  # fmt: skip
 _ERRORS_AND_TIME = ("mean_grasp_error_mm", "max_grasp_error_mm", "mean_time_to_grasp_s")
 
 
@@ -50,14 +50,32 @@ def _algo_and_run(spec: str) -> tuple[str, Path]:
     return algo, Path(path).parent
 
 
-def training_steps(spec: str) -> str:
-    """Env steps a trained agent used (from its run's summary.json); '-' for the script."""
+def training(spec: str) -> tuple[str, str]:
+    """Env steps and wall minutes a trained agent's run took (its run's summary.json: RL steps;
+    an imitation run's minutes cover cloning and its evaluations, not the demonstrations);
+    ``("0 (scripted)", "-")`` for the script, ``("?", "?")`` with no summary beside the model.
+
+    Raises:
+        EvaluationError: a summary.json that is not a run's (no ``env_steps`` and ``wall_s``).
+    """
     if spec == "ebvs":
-        return "0 (scripted)"
+        return "0 (scripted)", "-"
     summary = _algo_and_run(spec)[1] / "summary.json"
-    if summary.exists():
-        return f"{json.loads(summary.read_text())['env_steps']:,}"
-    return "?"
+    if not summary.exists():
+        return "?", "?"
+    try:
+        data = json.loads(summary.read_text())
+        return f"{data['env_steps']:,}", f"{data['wall_s'] / 60:.1f}"
+    except (ValueError, KeyError, TypeError):
+        raise EvaluationError(
+            f"{summary} (beside --policy {spec}) is not a run's summary.json with env_steps "
+            "and wall_s, as ebvs-train writes it"
+        ) from None
+
+
+def training_steps(spec: str) -> str:
+    """Env steps a trained agent used (`training`'s first)."""
+    return training(spec)[0]
 
 
 def policy_label(spec: str) -> str:
@@ -74,7 +92,7 @@ def table_rows(spec: str, env_id: str, results: list[EpisodeResult]) -> list[lis
         errors_and_time = [format_value(r[key], ".1f") for key in _ERRORS_AND_TIME]
         rows.append([
             spec, env_id.split("/")[-1], shape, str(r["trials"]), f"{r['success_rate']:.0%}",
-            *errors_and_time, str(r["max_n_switch"]), training_steps(spec),
+            *errors_and_time, str(r["max_n_switch"]), *training(spec),
         ])  # fmt: skip
     return rows
 
@@ -149,6 +167,7 @@ def main(argv: list[str] | None = None) -> int:
         check_output("--out", out, args.overwrite, COMPARISON_MARKER)
         for env_id, spec in runs:  # a bad policy fails now, not after the others' episodes
             check_policy(spec, env_id, config=args.config)
+            training(spec)
         clear_output(out, folder=True)
         for env_id, spec in runs:
             results = evaluate(
