@@ -18,6 +18,7 @@ n_envs: 1
 vec_env: dummy
 frame_stack: 1
 goal_conditioned: false
+obs_keys: null
 total_steps: 0
 budget_minutes: null
 checkpoint_freq_steps: 50000
@@ -32,7 +33,7 @@ normalize:
   rewards: true
   clip_obs: 10.0
 pretrain:
-  dataset: ebvs/pick-v1-expert-features-v0
+  dataset: ebvs/pick-v1-mixed-features-v0
   data_path: null
   epochs: 40
   batch_size: 256

@@ -48,4 +48,4 @@ pretrain:
   dagger_rounds: 3
   dagger_episodes: 30
   expert: ebvs
-runs_dir: /work/main/runs
+runs_dir: runs
