@@ -1,6 +1,6 @@
 """Benchmark: env steps per second along the fixed sweep, with a breakdown of a step's cost.
 
-Figures (issue): "at least 200 env steps/s on one core" and "at least 2.5x the steps/s of
+Figures (targets): "at least 200 env steps/s on one core" and "at least 2.5x the steps/s of
 FetchPickAndPlace rendering an rgb_array at 240 x 180 on one core, measured in one run".
 The env is ``gym.make("ebvs_gym/EBVSPick-v0", obs_mode="dict")`` (default config, through
 Gymnasium's wrappers), reset with seed 0; the object is then placed under the fixed sweep of

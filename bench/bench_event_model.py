@@ -1,6 +1,6 @@
 """Benchmark: what the event model adds to the cost of rendering the frames it consumes.
 
-Figure (issue): "The event model adds at most 25 % to the cost of rendering the frames it
+Figure (target): "The event model adds at most 25 % to the cost of rendering the frames it
 consumes (one run, same frames, ratio)". Each repeat renders N frames of a camera moving
 over a scene with :class:`~ebvs_gym.camera.FrameRenderer` and feeds each, as it comes, to
 :meth:`EventSimulator.step <ebvs_gym.camera.EventSimulator.step>`, timing the two apart;

@@ -1,6 +1,6 @@
 """Reference figure: Gymnasium-Robotics' FetchPickAndPlace-v4 rendering every step, steps/s.
 
-The yardstick of the issue's "at least 2.5x the steps/s of FetchPickAndPlace rendering an
+The yardstick of the target "at least 2.5x the steps/s of FetchPickAndPlace rendering an
 rgb_array at 240 x 180 on one core": ``gym.make("FetchPickAndPlace-v4",
 render_mode="rgb_array", width=240, height=180)``, uniform random actions (seeded), and a
 ``render()`` after every ``step()``. Only step + render is timed; the reset at the end of each

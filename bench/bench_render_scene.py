@@ -1,6 +1,6 @@
 """Benchmark: rendering frames of the real scene, and what the event model adds to that cost.
 
-Figures (issue): "render rate of a 240 x 180 frame of the real scene, one thread, >= 600
+Figures (targets): "render rate of a 240 x 180 frame of the real scene, one thread, >= 600
 frames/s" and "the event model adds at most 25 % to the cost of rendering the frames it
 consumes". The scene is :class:`ebvs_gym.sim.Scene` with its defaults (4x MSAA, no shadows,
 headlight off), drawn as the env's sensor draws it (only ``EVENT_CAMERA_GEOM_GROUPS``: table,

@@ -1,6 +1,6 @@
 """Benchmark: a camera sweeping over an object with events on, against real time.
 
-Figure (issue): "A camera sweeping at 0.1 m/s, 0.5 m above the table, over an object, events
+Figure (target): "A camera sweeping at 0.1 m/s, 0.5 m above the table, over an object, events
 on, one thread: at least 10x real time". The scene is :class:`ebvs_gym.sim.Scene` (defaults)
 and the sensor the env's :class:`~ebvs_gym.envs.sensor.EventSensor` (``DVSConfig()``,
 ``SamplingConfig()``), driven as ``EBVSEnv._simulate`` drives them: per 20 ms control step the

@@ -1,6 +1,6 @@
 """Benchmark: training throughput, env steps per second, of a shipped training config.
 
-Figure (issue): "Training throughput (env steps per second, PPO on surfaces / features, 2
+Figure (target): "Training throughput (env steps per second, PPO on surfaces / features, 2
 envs, 2 CPU cores)". The run is a config of ``configs/train/`` as shipped (by default
 ``ppo_reach_surfaces.yaml``: 2 subprocess envs, 64 x 48 surfaces, NatureCNN), built by
 ``ebvs-train``'s own functions; one rollout and update first (worker start-up, GL contexts,

@@ -1,6 +1,6 @@
 """Shared pieces of the scene and env benchmarks: timing, the machine line and the fixed sweep.
 
-The fixed sweep (issue: "a camera sweeping at 0.1 m/s, 0.5 m above the table, over an
+The fixed sweep (the target: "a camera sweeping at 0.1 m/s, 0.5 m above the table, over an
 object"): from where the env or scene starts, the camera moves along its own x axis at
 ``SWEEP_SPEED_M_S`` for ``SWEEP_LENGTH_M``, then back to where it started; the object rests
 half-way along that path, so the camera passes right over it twice and it stays in view all
@@ -27,7 +27,7 @@ import numpy as np
 if TYPE_CHECKING:
     from ebvs_gym.sim import Scene
 
-SWEEP_SPEED_M_S = 0.1  # issue: the sweep's speed
+SWEEP_SPEED_M_S = 0.1  # the target's sweep speed
 SWEEP_LENGTH_M = 0.15  # ours: out and back is 150 steps of 20 ms (eight fit in one episode)
 SWEEP_OBJECT_YAW_RAD = 0.3  # ours: no edge of the object parallel to the motion
 ONE_CORE_VARS = ("LP_NUM_THREADS", "NUMBA_NUM_THREADS", "OMP_NUM_THREADS")

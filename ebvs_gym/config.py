@@ -7,7 +7,7 @@ metadata, with an error that names the key::
 
     @dataclass(frozen=True)
     class DVSConfig(Config):
-        contrast_threshold: float = field(default=0.2, metadata=bounds(0.01, 2.0))
+        contrast_threshold_on: float = field(default=0.2, metadata=bounds(0.01, 2.0))
 """
 
 from __future__ import annotations

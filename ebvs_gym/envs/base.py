@@ -118,7 +118,7 @@ class EBVSEnv(gym.Env, EzPickle):
         # A window needs a display and pygame: refused here, before anything is built.
         self._window = HumanWindow(self.metadata["render_fps"]) if render_mode == "human" else None
         # The event camera runs only where something reads it: "state" observations do not
-        # (an upper-bound agent trains ten times faster), a render or return_events do.
+        # (PPO from the state trained 5.6x faster on Reach-v0), a render or return_events do.
         self.senses = obs_mode != "state" or render_mode is not None or return_events
 
         cfg = self.config

@@ -261,6 +261,6 @@ class SceneConfig(Config):
     object: ObjectConfig = ObjectConfig()
     render: RenderConfig = RenderConfig()
     inner_loop: InnerLoopConfig = InnerLoopConfig()
-    physics_timestep_s: float = field(default=0.002, metadata=bounds(1e-4, 0.002))  # issue
+    physics_timestep_s: float = field(default=0.002, metadata=bounds(1e-4, 0.002))  # 2 ms at most
     working_height_m: float = field(default=0.5, metadata=bounds(0.1, 1.5))
     """Optical centre above the table top at the home keyframe (ours, design: ~0.5 m)."""
