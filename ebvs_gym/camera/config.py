@@ -129,8 +129,10 @@ class SamplingConfig(Config):
         skip_empty_views: render no frame while no edge can be in view: neither the object
             nor the table top's border within the step's image motion of the sensor. The
             table is matte and evenly lit, so such frames are identical and fire no events
-            (noise still fires); the motion bound then also uses the table's depth. Off by
-            default, so v0 keeps its published results; on in v1.
+            (noise still fires); elsewhere the frame rate follows the edges that can show
+            (the object's own image box, depth range and motion relative to the camera; the
+            sensor at the table's depth where a border shows). Off by default, so v0 keeps
+            its published results; on in v1.
     """
 
     max_pixel_motion_per_frame: float = field(default=1.0, metadata=bounds(0.01, 100.0))

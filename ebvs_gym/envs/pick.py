@@ -147,7 +147,8 @@ class EBVSPickV1Env(EBVSPickEnv):
     - v1: 0.1 s control period (300 steps); twist about the cups; goal, motion and search
       blocks in the observations; cost-only staged dense reward with a failure dearer than any
       search; a cup touching the table is not a failure; no frames rendered while neither
-      the object nor a table border can be in view (`sampling.skip_empty_views`); the dict
+      the object nor a table border can be in view and a frame rate bounded by the object's
+      own image motion (`sampling.skip_empty_views`); the dict
       observation's `"proprioception"` entry.
     - v0: initial release.
     """

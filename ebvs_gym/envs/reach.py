@@ -110,7 +110,8 @@ class EBVSReachV1Env(EBVSReachEnv):
       dearer than any search; success tolerance 15 mm / 30 deg held 0.2 s (v0: 5 mm /
       5 deg, 0.5 s); a cup touching the table is not a failure; no frames rendered while
       neither the object nor a table border can be in view (`sampling.skip_empty_views`:
-      such frames are identical, so the events are v0's but for noise draws); the dict
+      such frames are identical, so the events are v0's but for noise draws) and a frame
+      rate bounded by the object's own image motion; the dict
       observation's `"proprioception"` entry.
     - v0: initial release.
     """
