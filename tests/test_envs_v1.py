@@ -209,3 +209,24 @@ def test_v1_dict_proprioception_is_the_arms_part_of_the_features(make_env):
     assert (
         "proprioception" not in make_env("ebvs_gym/EBVSReach-v0", obs_mode="dict").observation_space
     )
+
+
+def test_frame_planning_cuts_motion_into_pixel_steps_and_skips_stillness(make_env):
+    """EventSensor.plan: a frame whenever the bound's motion reaches a pixel, the remainder
+    carried to the next step; a still scene gets one closing frame, then none."""
+    env = make_env("ebvs_gym/EBVSReach-v0", obs_mode="features")
+    env.reset(seed=1)
+    sensor, scene = env.unwrapped.sensor, env.unwrapped.scene
+    n = env.unwrapped.config.substeps
+    twist = np.array([0.15, 0.0, 0.0, 0.0, 0.0, 0.0])
+    speed = sensor._motion_bound(
+        twist, scene.camera_height_m() - scene.object_top_center()[2], None
+    )
+    per_substep = speed * scene.model.opt.timestep
+    chunks, rest = sensor.plan(n, twist)
+    assert sum(chunks) + rest == n
+    assert all(k * per_substep <= 1.0 + 1e-9 for k in chunks)  # at most a pixel per frame
+    assert len(chunks) == int(n * per_substep)  # a frame per whole pixel of motion
+    assert not sensor.still  # the remainder is carried
+    assert sensor.plan(n, np.zeros(6)) == ([n], 0)  # it has stopped: one closing frame
+    assert sensor.plan(n, np.zeros(6)) == ([], n) and sensor.still  # then nothing
