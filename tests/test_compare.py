@@ -88,8 +88,14 @@ def test_a_comparison_folder_holds_one_comparison(tmp_path, capsys):
     assert "--overwrite" in one_line_error(capsys, argv)
     assert (out / "old.png").exists()
     assert compare.main([*argv, "--overwrite"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["compare.md", "compare.png"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "0-ebvs-EBVSReach-v1",
+        "compare.md",
+        "compare.png",
+    ]
     assert "| ebvs | EBVSReach-v1 | triangle | 1 |" in (out / "compare.md").read_text()
+    kept = json.loads((out / "0-ebvs-EBVSReach-v1" / "episodes.json").read_text())
+    assert [e["shape"] for e in kept] == ["triangle"]  # each policy's episodes, as they end
 
 
 def test_help_shows_every_default(capsys):

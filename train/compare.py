@@ -1,7 +1,9 @@
 """``ebvs-compare``: the scripted controller and trained agents on the same seeds, one table.
 
 Every policy is checked on every env before any episode runs. An ``--out`` folder holds one
-comparison: a past one is refused, or with ``--overwrite`` cleared first.
+comparison: a past one is refused, or with ``--overwrite`` cleared first. Each policy's
+episodes go into a sub-folder of it as they end (`run_folder`), the table and the plot at the
+end.
 
 Example::
 
@@ -14,6 +16,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import re
 import textwrap
 from pathlib import Path
 
@@ -84,6 +87,14 @@ def policy_label(spec: str) -> str:
         return spec
     algo, run = _algo_and_run(spec)
     return f"{algo} {run.name}"
+
+
+def run_folder(index: int, env_id: str, spec: str) -> str:
+    """The sub-folder of ``--out`` that holds one policy's episodes on one env, e.g.
+    ``1-ppo_bc_reach_v1_features-EBVSReach-v1``: written as they end, so an interrupted
+    comparison keeps what it ran."""
+    label = re.sub(r"[^A-Za-z0-9_.-]+", "_", policy_label(spec))
+    return f"{index}-{label}-{env_id.split('/')[-1]}"
 
 
 def table_rows(spec: str, env_id: str, results: list[EpisodeResult]) -> list[list[str]]:
@@ -169,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
             check_policy(spec, env_id, config=args.config)
             training(spec)
         clear_output(out, folder=True)
-        for env_id, spec in runs:
+        for k, (env_id, spec) in enumerate(runs):
             results = evaluate(
                 spec,
                 env_id,
@@ -178,6 +189,7 @@ def main(argv: list[str] | None = None) -> int:
                 seed=args.seed,
                 config=args.config,
                 max_episode_steps=args.max_episode_steps,
+                out=out / run_folder(k, env_id, spec),  # every episode kept as it ends
             )
             rows += table_rows(spec, env_id, results)
     except EvaluationError as exc:
