@@ -6,14 +6,18 @@ import inspect
 import json
 import pickle
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import gymnasium as gym
 import numpy as np
 
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.config import EnvConfig
+
+if TYPE_CHECKING:
+    from ebvs_gym.train.config import TrainConfig
 
 __all__ = [
     "NormalizedPolicy",
@@ -28,6 +32,7 @@ __all__ = [
     "saved_algorithm",
 ]
 
+T = TypeVar("T")
 MODEL_HINT = "a .zip saved by ebvs-train, e.g. runs/NAME/best_model.zip"
 
 
@@ -101,10 +106,9 @@ def _run_config(spec: str) -> dict[str, Any] | None:
     return data
 
 
-def run_env_config(spec: str) -> EnvConfig | None:
-    """The env config a trained agent learned on (its run's ``config.yaml``), or None (the
-    scripted controller, or a model with no run beside it): observation sizes, rewards and
-    presets an agent expects travel with it.
+def _from_run(spec: str, read: Callable[[TrainConfig], T]) -> T | None:
+    """``read`` of the TrainConfig of the run beside an agent, or None (the scripted
+    controller, or a model with no run beside it).
 
     Raises:
         PolicyError: as `policy_obs_mode`, or a run config that no longer loads.
@@ -115,9 +119,20 @@ def run_env_config(spec: str) -> EnvConfig | None:
     from ebvs_gym.train.config import TrainConfig
 
     try:
-        return TrainConfig.from_dict(data).resolved_env_config()
+        return read(TrainConfig.from_dict(data))
     except ConfigError as exc:
         raise PolicyError(f"--policy {spec}: its run's config.yaml: {exc}") from None
+
+
+def run_env_config(spec: str) -> EnvConfig | None:
+    """The env config a trained agent learned on (its run's ``config.yaml``), or None (the
+    scripted controller, or a model with no run beside it): observation sizes, rewards and
+    presets an agent expects travel with it.
+
+    Raises:
+        PolicyError: as `policy_obs_mode`, or a run config that no longer loads.
+    """
+    return _from_run(spec, lambda cfg: cfg.resolved_env_config())
 
 
 def run_agent_view(spec: str, env: gym.Env) -> gym.Env:
@@ -127,15 +142,8 @@ def run_agent_view(spec: str, env: gym.Env) -> gym.Env:
     Raises:
         PolicyError: as `policy_obs_mode`, or a run config that no longer loads.
     """
-    data = _run_config(spec)
-    if data is None:
-        return env
-    from ebvs_gym.train.config import TrainConfig
-
-    try:
-        return TrainConfig.from_dict(data).agent_view(env)
-    except ConfigError as exc:
-        raise PolicyError(f"--policy {spec}: its run's config.yaml: {exc}") from None
+    view = _from_run(spec, lambda cfg: cfg.agent_view(env))
+    return env if view is None else view
 
 
 def policy_obs_mode(spec: str) -> str | None:
