@@ -219,10 +219,10 @@ def test_frame_planning_cuts_motion_into_pixel_steps_and_skips_stillness(make_en
     sensor, scene = env.unwrapped.sensor, env.unwrapped.scene
     n = env.unwrapped.config.substeps
     twist = np.array([0.15, 0.0, 0.0, 0.0, 0.0, 0.0])
-    speed = sensor._motion_bound(
-        twist, scene.camera_height_m() - scene.object_top_center()[2], None
-    )
-    per_substep = speed * scene.model.opt.timestep
+    # Pure translation along x: the nearest point (the object's top) moves f v / Z, exactly.
+    focal, _, _ = scene.intrinsics
+    depth = scene.camera_height_m() - scene.object_top_center()[2]
+    per_substep = focal * 0.15 / depth * scene.model.opt.timestep
     chunks, rest = sensor.plan(n, twist)
     assert sum(chunks) + rest == n
     assert all(k * per_substep <= 1.0 + 1e-9 for k in chunks)  # at most a pixel per frame
