@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from ebvs_gym.policies.control_law import wrap_to_period
 
-from ebvs_gym.envs.config import AXES, EnvConfig
+from ebvs_gym.envs.config import AXES, MIN_DEPTH_M, EnvConfig
 
 __all__ = ["ServoGeometry"]
 
@@ -100,7 +100,7 @@ class ServoGeometry:
         """Depth of a nominal object's top face from the gripper height (paper: from the arm)."""
         cups_height = (obs["gripper_z"] + 1.0) * self.working_height_m
         camera_height = cups_height + self.cups_offset_m[2]
-        return max(camera_height - self.nominal_object_height_m, 0.05)
+        return max(camera_height - self.nominal_object_height_m, MIN_DEPTH_M)
 
     def view_half_extent_m(self, depth_m: float) -> np.ndarray:
         """Half the size (m) of the view along the camera's x and y at ``depth_m``."""

@@ -16,7 +16,14 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
-from ebvs_gym.envs.config import AXES, OBS_MODES, REWARD_MODES, EnvConfig, load_env_config
+from ebvs_gym.envs.config import (
+    AXES,
+    MIN_DEPTH_M,
+    OBS_MODES,
+    REWARD_MODES,
+    EnvConfig,
+    load_env_config,
+)
 from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, goal_block
 from ebvs_gym.envs.features import GOAL, MOTION, PROPRIOCEPTION, FeatureLayout
 from ebvs_gym.envs.render import HumanWindow, composite_view
@@ -412,7 +419,7 @@ class EBVSEnv(gym.Env, EzPickle):
     def _depth_m(self) -> float:
         """Depth of the expected object top along the optical axis (from the gripper height)."""
         nominal_height = float(np.mean(self.config.task.height_range_m))
-        return max(self.scene.camera_height_m() - nominal_height, 0.05)
+        return max(self.scene.camera_height_m() - nominal_height, MIN_DEPTH_M)
 
     def _desired_point(self) -> np.ndarray:
         """p_cc = c + f·d/Z: where the cups' centre projects at the current depth."""

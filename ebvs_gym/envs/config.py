@@ -20,6 +20,7 @@ from ebvs_gym.sim import SceneConfig
 
 __all__ = [
     "AXES",
+    "MIN_DEPTH_M",
     "OBS_MODES",
     "REWARD_MODES",
     "ActionConfig",
@@ -34,6 +35,7 @@ __all__ = [
 AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
 OBS_MODES = ("surfaces", "features", "dict", "state")  # what `gym.make(obs_mode=...)` takes
 REWARD_MODES = ("dense", "sparse")
+MIN_DEPTH_M = 0.05  # depths below this count as this: the cups' lips are about this far down
 
 
 @dataclass(frozen=True)

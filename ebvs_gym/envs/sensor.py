@@ -19,6 +19,7 @@ from ebvs_gym.camera import (
     image_motion_bound_px_per_s,
     points_near_image,
 )
+from ebvs_gym.envs.config import MIN_DEPTH_M
 from ebvs_gym.events import empty_events
 from ebvs_gym.sim import Scene
 from ebvs_gym.sim.model import EVENT_CAMERA_GEOM_GROUPS
@@ -31,8 +32,6 @@ STILL_FRACTION = 0.01
 # A resting object jitters at about 0.1 mm/s on its soft contacts: below 1 mm/s (under a
 # pixel per second of image motion) its term of the motion bound is skipped.
 RESTING_SPEED_M_S = 1e-3
-# Depths below this count as this: the cups' lips are about this far below the camera.
-MIN_DEPTH_M = 0.05
 
 
 class EventSensor:
