@@ -330,9 +330,7 @@ def record(
                 ],
                 env=shown,
                 eval_env=shown,
-                algorithm_name="ebvs_gym.policies.EBVSPolicy"
-                if policy_spec == "ebvs"
-                else policy_spec,
+                algorithm_name=EXPERT_NAME if policy_spec == "ebvs" else policy_spec,
                 author="ebvs-gym (ebvs-record)",
                 description=f"{len(buffers)} episodes of --policy {policy_spec} on {env_id} "
                 f"(shapes {', '.join(shape_list)}), {obs_mode!r} observations, by ebvs-record",
