@@ -5,7 +5,7 @@ import math
 
 import pytest
 from ebvs_gym.train import compare
-from ebvs_gym.train.compare import markdown, policy_label, table_rows, training, training_steps
+from ebvs_gym.train.compare import markdown, policy_label, table_rows, training
 from ebvs_gym.train.evaluate import EpisodeResult, EvaluationError
 
 import ebvs_gym
@@ -31,7 +31,7 @@ def test_rows_give_success_errors_and_training_steps(tmp_path):
     assert rows["triangle"][3:7] == ["2", "100%", "3.0", "4.0"]
     assert rows["pentagon"][4:7] == ["50%", "-", "-"]  # held nothing: no grasp error
     assert rows["all"][3:5] == ["4", "75%"] and rows["all"][8] == "2"
-    assert rows["all"][9:11] == ["123,456", "1.5"] and training_steps("ebvs") == "0 (scripted)"
+    assert rows["all"][9:11] == ["123,456", "1.5"] and training("ebvs") == ("0 (scripted)", "-")
     failed = table_rows(spec, "ebvs_gym/EBVSReach-v0", [result("triangle", False, math.nan)])
     assert failed[0][4:8] == ["0%", "-", "-", "-"]  # no success: no time to grasp either
     table = markdown(list(rows.values())).splitlines()

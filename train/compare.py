@@ -37,7 +37,7 @@ from ebvs_gym.train.evaluate import (
 import ebvs_gym
 from ebvs_gym.sim import SHAPES
 
-__all__ = ["build_parser", "main", "training", "training_steps"]
+__all__ = ["build_parser", "main", "training"]
 
 DEFAULT_ENV_IDS = ebvs_gym.ENV_IDS[:2]  # the v0 tasks
 COMPARISON_MARKER = "compare.md"  # every comparison folder holds it (written at the end)
@@ -74,11 +74,6 @@ def training(spec: str) -> tuple[str, str]:
             f"{summary} (beside --policy {spec}) is not a run's summary.json with env_steps "
             "and wall_s, as ebvs-train writes it"
         ) from None
-
-
-def training_steps(spec: str) -> str:
-    """Env steps a trained agent used (`training`'s first)."""
-    return training(spec)[0]
 
 
 def policy_label(spec: str) -> str:
