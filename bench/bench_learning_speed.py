@@ -1,11 +1,13 @@
 """Benchmark: what a learner's env costs, by version and by who acts.
 
-For the "features" env of Reach v0 and v1 (and v1 rendering every frame, as v0 does:
-``sampling.skip_empty_views`` off), one process on one core, the same seeded episodes under
-three kinds of actions: uniform random ones (a new learner), the scripted
-expert's, and a trained agent's (``--agent ALGO:PATH``, optional). Prints env steps per
-second, simulated seconds per wall second, and frames and events per step: the event
-camera's cost grows with the motion an action makes (a frame per pixel of image motion)::
+For the "features" env of Reach v0 and v1 (and v1 rendering every frame of the whole sensor,
+as v0 does: ``sampling.skip_empty_views`` and ``render_object_region`` off; and v1 with
+every whole frame of the object's motion bound, ``render_object_region`` off), one process
+on one core, the same seeded episodes under three kinds of actions: uniform random ones (a
+new learner), the scripted expert's, and a trained agent's (``--agent ALGO:PATH``,
+optional). Prints env steps per second, simulated seconds per wall second, and frames and
+events per step: the event camera's cost grows with the motion an action makes (a frame per
+pixel of image motion)::
 
     MUJOCO_GL=egl LP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 taskset -c 0 \\
         python bench/bench_learning_speed.py [--steps 300] [--agent ppo:runs/x/best_model.zip]
@@ -28,7 +30,11 @@ VARIANTS = {  # label: (env id, env config laid over the id's defaults)
     "EBVSReach-v0": ("ebvs_gym/EBVSReach-v0", {}),
     "EBVSReach-v1, every frame": (
         "ebvs_gym/EBVSReach-v1",
-        {"sampling": {"skip_empty_views": False}},
+        {"sampling": {"skip_empty_views": False, "render_object_region": False}},
+    ),
+    "EBVSReach-v1, whole frames": (
+        "ebvs_gym/EBVSReach-v1",
+        {"sampling": {"render_object_region": False}},
     ),
     "EBVSReach-v1": ("ebvs_gym/EBVSReach-v1", {}),
 }

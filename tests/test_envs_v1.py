@@ -174,8 +174,8 @@ def test_v1_skips_only_frames_identical_to_the_last(make_env):
         return chunks, rest
 
     def rendered():
-        frames.append((len(empty), render().copy()))
-        return frames[-1][1]
+        render()
+        frames.append((len(empty), sensor._frame.copy()))
 
     sensor.plan, sensor._render = planned, rendered
     skipping = make_env(REACH_V1, obs_mode="features")
@@ -192,6 +192,40 @@ def test_v1_skips_only_frames_identical_to_the_last(make_env):
     assert len(repeats) > 50 and all(repeats)
     assert counts[1] < counts[0] / 5
     assert not gym.make("ebvs_gym/EBVSReach-v0").unwrapped.config.sampling.skip_empty_views
+
+
+def test_v1_renders_the_object_region_alone_and_gets_the_full_frames(make_env):
+    """Over the plain table v1 renders only the object's image box now and at the last frame;
+    each stored frame is then a full render's up to the projection's rounding (a few edge
+    pixels, rarely), and the events are those of full frames."""
+    envs = [
+        make_env(REACH_V1, obs_mode="features", return_events=True, config=config)
+        for config in ({"sampling": {"render_object_region": False}}, None)
+    ]
+    sensor = envs[1].unwrapped.sensor
+    render, draw = sensor._render, sensor.renderer.render
+    areas, mismatches = [], []
+
+    def drawn(out=None, region=None):
+        x0, y0, x1, y1 = region or (0, 0, 240, 180)
+        areas.append((x1 - x0) * (y1 - y0))
+        return draw(out, region)
+
+    def rendered():
+        render()
+        mismatches.append(int(np.count_nonzero(draw() != sensor._frame)))
+
+    sensor._render, sensor.renderer.render = rendered, drawn
+    actions = np.random.default_rng(1).uniform(-1, 1, (60, 5)).astype(np.float32)
+    events = []
+    for env in envs:
+        env.reset(seed=5)  # the object in view at the right edge
+        events.append(sum(len(env.step(a)[4]["events"]) for a in actions))
+    areas = np.array(areas[1::2])  # each frame's own render, not the check's full one
+    assert len(mismatches) > 100 and np.mean(areas) < 0.5 * 240 * 180
+    assert max(mismatches) <= 3 and sum(mismatches) < 1e-5 * 240 * 180 * len(mismatches)
+    assert events[0] > 10_000 and abs(events[1] - events[0]) <= 1e-3 * events[0]
+    assert not gym.make("ebvs_gym/EBVSReach-v0").unwrapped.config.sampling.render_object_region
 
 
 def test_v1_dict_proprioception_is_the_arms_part_of_the_features(make_env):

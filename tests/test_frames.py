@@ -91,6 +91,24 @@ def test_render_into_out_and_rgb_agree(renderer) -> None:
         renderer.render(out=np.empty((H, W), np.float64))
 
 
+def test_a_region_renders_those_pixels_of_the_full_frame_and_leaves_the_rest(renderer) -> None:
+    renderer.data.mocap_pos[0] = [0.12, -0.05, 0.05]
+    mujoco.mj_forward(renderer.model, renderer.data)
+    full = renderer.render()
+    for x0, y0, x1, y1 in [(0, 0, W, H), (40, 10, 75, 50), (3, 0, 9, 60)]:
+        out = np.full((H, W), -1.0, np.float32)
+        assert renderer.render(out, (x0, y0, x1, y1)) is out
+        inside = out[y0:y1, x0:x1]
+        assert np.count_nonzero(inside != full[y0:y1, x0:x1]) <= 0.01 * inside.size
+        inside[:] = -1.0
+        assert (out == -1.0).all()  # nothing outside the region was touched
+    for bad in [(0, 0, 0, 10), (10, 5, 5, 20), (0, 0, W + 1, H), (-1, 0, 10, 10)]:
+        with pytest.raises(ValueError, match="inside the"):
+            renderer.render(np.empty((H, W), np.float32), bad)
+    with pytest.raises(ValueError, match="pass out"):
+        renderer.render(region=(0, 0, 10, 10))
+
+
 def test_context_is_created_lazily_and_closed_idempotently() -> None:
     model, data = scene()
     renderer = FrameRenderer(model, data, "top", W, H)

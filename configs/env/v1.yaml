@@ -5,6 +5,7 @@ action:
   reference: cups              # turning about the cups does not move them
 sampling:
   skip_empty_views: true       # no frames while neither the object nor a table border can show
+  render_object_region: true   # over the plain table, render only the object's image box
 observation:
   goal: true                   # the goal in the action's frame, the last action, the time
   proprioception: true         # "dict" adds the arm's entries alone: for a surfaces learner

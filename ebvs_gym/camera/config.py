@@ -133,9 +133,15 @@ class SamplingConfig(Config):
             (the object's own image box, depth range and motion relative to the camera; the
             sensor at the table's depth where a border shows). Off by default, so v0 keeps
             its published results; on in v1.
+        render_object_region: while the table top fills the view, render only the pixels
+            that can change: the object's image box now and at the last frame (under the same
+            assumption, the rest is plain table in both). Pixel for pixel the full frame's,
+            so the events are the same; about 3x cheaper a frame. Off by default (v0 as
+            published), on in v1.
     """
 
     max_pixel_motion_per_frame: float = field(default=1.0, metadata=bounds(0.01, 100.0))
     max_log_change_per_frame_c: float = field(default=0.5, metadata=bounds(0.01, 100.0))
     min_frame_interval_us: int = field(default=100, metadata=bounds(1, 1_000_000))
     skip_empty_views: bool = False
+    render_object_region: bool = False

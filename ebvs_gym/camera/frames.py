@@ -6,7 +6,10 @@ cross a fork), and freed by :meth:`FrameRenderer.close`.
 
 The renderer talks to MuJoCo's low-level API (one ``MjvScene``/``MjrContext`` reused,
 ``mjr_readPixels`` into a preallocated buffer), which is a little faster than
-``mujoco.Renderer`` and allocates nothing per frame. Multisampling is the model's
+``mujoco.Renderer`` and allocates nothing per frame. ``render(out, region=...)`` renders only
+a pixel box of the image, through the sub-frustum of the camera that sees exactly that box,
+into the same pixels of ``out`` (pixel for pixel what a full render gives there; about 4x
+cheaper for a box of a sixth of the image). Multisampling is the model's
 ``visual/quality/offsamples`` (4 by default: the sub-pixel edge ramps that event timing needs);
 the offscreen buffer, ``visual/global/offwidth`` x ``offheight``, should equal the sensor size,
 since its whole area is resolved on every read.
@@ -91,7 +94,6 @@ class FrameRenderer:
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._camera.fixedcamid = camera_id
         self._shadows = shadows
-        self._rect = mujoco.MjrRect(0, 0, self.width, self.height)
         self._rgb = np.empty((self.height, self.width, 3), np.uint8)  # bottom-up, as GL reads
         self._gray = np.empty((self.height, self.width), np.uint8)
         self._gl_context: mujoco.GLContext | None = None
@@ -110,30 +112,44 @@ class FrameRenderer:
         """Whether the GL context exists (created by the first render, freed by close)."""
         return self._gl_context is not None
 
-    def render(self, out: np.ndarray | None = None) -> np.ndarray:
+    def render(
+        self, out: np.ndarray | None = None, region: tuple[int, int, int, int] | None = None
+    ) -> np.ndarray:
         """Render the camera's current view as linear intensity.
 
         Args:
             out: optional float32 (H, W) array to write into.
+            region: ``(x0, y0, x1, y1)``, render only the pixels ``out[y0:y1, x0:x1]`` (the
+                rest of ``out``, which is then required, keeps its values).
 
         Returns:
             float32 (H, W) frame in [0, 1], row 0 at the top (``out`` when given).
 
         Raises:
             RuntimeError: mujoco uses a GL backend that needs a display.
-            ValueError: ``out`` has the wrong shape or dtype.
+            ValueError: ``out`` has the wrong shape or dtype, a region without ``out``, or a
+                region that is empty or not inside the image.
         """
         if out is None:
+            if region is not None:
+                raise ValueError("a region is rendered into an out frame; pass out")
             out = np.empty((self.height, self.width), np.float32)
         elif out.shape != (self.height, self.width) or out.dtype != np.float32:
             raise ValueError(
                 f"out must be float32 of shape {(self.height, self.width)}, "
                 f"got {out.dtype} of shape {out.shape}"
             )
-        self._draw()
-        cv2.cvtColor(self._rgb, cv2.COLOR_RGB2GRAY, dst=self._gray)
+        box = (0, 0, self.width, self.height) if region is None else region
+        x0, y0, x1, y1 = (int(v) for v in box)
+        if not (0 <= x0 < x1 <= self.width and 0 <= y0 < y1 <= self.height):
+            raise ValueError(
+                f"region {region} is not a non-empty box (x0, y0, x1, y1) inside the "
+                f"{self.width} x {self.height} image"
+            )
+        rgb, gray = self._draw(x0, y0, x1, y1)
+        cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY, dst=gray)
         # GL rows run bottom-up: flip while scaling to [0, 1].
-        np.multiply(self._gray[::-1], np.float32(1.0 / 255.0), out=out)
+        np.multiply(gray[::-1], np.float32(1.0 / 255.0), out=out[y0:y1, x0:x1])
         return out
 
     def render_rgb(self) -> np.ndarray:
@@ -145,8 +161,8 @@ class FrameRenderer:
         Raises:
             RuntimeError: mujoco uses a GL backend that needs a display.
         """
-        self._draw()
-        return self._rgb[::-1].copy()
+        rgb, _ = self._draw(0, 0, self.width, self.height)
+        return rgb[::-1].copy()
 
     def close(self) -> None:
         """Free the GL resources; safe to call more than once. A later render reopens them."""
@@ -199,8 +215,9 @@ class FrameRenderer:
             mujoco.mjr_uploadMesh(self.model, self._mjr_context, int(mesh_id))
         self._uploaded_versions = versions
 
-    def _draw(self) -> None:
-        """Render the current state into ``self._rgb`` (bottom-up rows)."""
+    def _draw(self, x0: int, y0: int, x1: int, y1: int) -> tuple[np.ndarray, np.ndarray]:
+        """Render the image's box ``[x0, x1) x [y0, y1)`` (row 0 at the top) of the current
+        state; return views of the RGB and gray buffers that hold it (bottom-up rows)."""
         if self._gl_context is None:
             self._open()
         else:
@@ -211,5 +228,30 @@ class FrameRenderer:
             self.model, self.data, self._option, None, self._camera,
             mujoco.mjtCatBit.mjCAT_ALL, self._scene,
         )  # fmt: skip
-        mujoco.mjr_render(self._rect, self._scene, self._mjr_context)
-        mujoco.mjr_readPixels(self._rgb, None, self._rect, self._mjr_context)
+        width, height = x1 - x0, y1 - y0
+        if (width, height) != (self.width, self.height):
+            self._narrow_frustum(x0, y0, x1, y1)
+        rect = mujoco.MjrRect(0, 0, width, height)
+        rgb = self._rgb.reshape(-1)[: height * width * 3].reshape(height, width, 3)
+        mujoco.mjr_render(rect, self._scene, self._mjr_context)
+        mujoco.mjr_readPixels(rgb, None, rect, self._mjr_context)
+        return rgb, self._gray.reshape(-1)[: height * width].reshape(height, width)
+
+    def _narrow_frustum(self, x0: int, y0: int, x1: int, y1: int) -> None:
+        """Point the scene's camera at the sub-frustum through the image box: a viewport of
+        the box's size then shows exactly those pixels of the full image."""
+        camera = self._scene.camera[0]
+        bottom, top = camera.frustum_bottom, camera.frustum_top
+        # MuJoCo takes a zero half-width from the viewport's aspect (setView, render_gl3.c).
+        half = camera.frustum_width or 0.5 * self.width / self.height * (top - bottom)
+        left = camera.frustum_center - half
+        per_x, per_y = 2.0 * half / self.width, (top - bottom) / self.height
+        new_left, new_right = left + per_x * x0, left + per_x * x1
+        new_bottom, new_top = (
+            bottom + per_y * (self.height - y1),
+            bottom + per_y * (self.height - y0),
+        )
+        for eye in self._scene.camera:  # both eyes: a mono render averages them
+            eye.frustum_center = 0.5 * (new_left + new_right)
+            eye.frustum_width = 0.5 * (new_right - new_left)
+            eye.frustum_bottom, eye.frustum_top = new_bottom, new_top

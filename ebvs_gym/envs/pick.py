@@ -148,7 +148,8 @@ class EBVSPickV1Env(EBVSPickEnv):
       blocks in the observations; cost-only staged dense reward with a failure dearer than any
       search; a cup touching the table is not a failure; no frames rendered while neither
       the object nor a table border can be in view and a frame rate bounded by the object's
-      own image motion (`sampling.skip_empty_views`); the dict
+      own image motion (`sampling.skip_empty_views`); over the plain table only the
+      object's image box rendered (`sampling.render_object_region`); the dict
       observation's `"proprioception"` entry.
     - v0: initial release.
     """

@@ -111,7 +111,9 @@ class EBVSReachV1Env(EBVSReachEnv):
       5 deg, 0.5 s); a cup touching the table is not a failure; no frames rendered while
       neither the object nor a table border can be in view (`sampling.skip_empty_views`:
       such frames are identical, so the events are v0's but for noise draws) and a frame
-      rate bounded by the object's own image motion; the dict
+      rate bounded by the object's own image motion; over the plain table only the object's
+      image box is rendered (`sampling.render_object_region`: the same frames up to the
+      projection's rounding); the dict
       observation's `"proprioception"` entry.
     - v0: initial release.
     """

@@ -32,6 +32,9 @@ STILL_FRACTION = 0.01
 # A resting object jitters at about 0.1 mm/s on its soft contacts: below 1 mm/s (under a
 # pixel per second of image motion) its term of the motion bound is skipped.
 RESTING_SPEED_M_S = 1e-3
+# The object's image box is widened by this much before it is rendered alone: its edge pixels
+# (partly covered, multisampled) and a rounding of the projection stay inside.
+REGION_MARGIN_PX = 2.0
 
 
 class EventSensor:
@@ -54,14 +57,18 @@ class EventSensor:
         self.simulator = EventSimulator(dvs, self.width, self.height)
         self.frames_rendered = 0
         self._chunks: list[np.ndarray] = []
-        self._frame: np.ndarray | None = None
+        self._frame = np.zeros((self.height, self.width), np.float32)  # rendered in place
+        # The box outside of which the stored frame is plain table (maybe empty), or None
+        # where that is not known; see _render.
+        self._table_outside: np.ndarray | None = None
         self._motion_px = 0.0  # image motion since the last frame (px), carried across steps
         self._time_us = 0
 
     def reset(self, seed: int) -> None:
         """Start the sensor on the current scene at the current time (one frame)."""
         self.frames_rendered = 0
-        self._frame = self._render()
+        self._table_outside = None
+        self._render()
         self._time_us = self._now_us()
         self.simulator.reset(self._frame, self._time_us, seed=seed)
         self._chunks = []
@@ -110,7 +117,7 @@ class EventSensor:
 
     def capture(self) -> None:
         """Render a frame now and keep the events since the previous one."""
-        self._frame = self._render()
+        self._render()
         self._time_us = self._now_us()
         self._chunks.append(self.simulator.step(self._frame, self._time_us))
 
@@ -216,9 +223,58 @@ class EventSensor:
         )
         return footprint is not None and bool(np.all(scene.table_top.contains(footprint)))
 
-    def _render(self) -> np.ndarray:
+    def _render(self) -> None:
+        """Bring ``self._frame`` to the current state.
+
+        With ``sampling.render_object_region``, while the table top fills the view, only the
+        pixels that can differ from the last frame are rendered: the object's image box now
+        and where it was (what lies outside both is plain table in both frames). The result
+        is pixel for pixel a full render's; anywhere else the whole frame is rendered.
+        """
         self.frames_rendered += 1
-        return self.renderer.render()
+        if not self.sampling.render_object_region:
+            self.renderer.render(self._frame)
+            return
+        now = self._object_box()
+        known = self._table_outside
+        if now is None or not self._table_fills_view(1.0):
+            self.renderer.render(self._frame)
+            self._table_outside = None
+            return
+        if known is None:
+            self.renderer.render(self._frame)
+        else:
+            region = _union(known, now)
+            if _is_empty(region):  # nothing but table, before and now: the frame holds
+                self._table_outside = now
+                return
+            self.renderer.render(self._frame, tuple(region))
+        self._table_outside = now
+
+    def _object_box(self) -> np.ndarray | None:
+        """The object's pixel box ``(x0, y0, x1, y1)`` now, widened by the region margin and
+        clipped to the sensor (empty out of view); None with a corner behind the camera."""
+        pixels = self.scene.project(self.scene.object_corners())
+        if np.isnan(pixels).any():
+            return None
+        low = np.floor(pixels.min(axis=0) - REGION_MARGIN_PX).clip(0)
+        high = np.ceil(pixels.max(axis=0) + REGION_MARGIN_PX + 1).clip(
+            None, [self.width, self.height]
+        )
+        return np.array([low[0], low[1], high[0], high[1]], dtype=int)
 
     def _now_us(self) -> int:
         return round(self.scene.time_s * 1e6)
+
+
+def _is_empty(box: np.ndarray) -> bool:
+    return bool(box[0] >= box[2] or box[1] >= box[3])
+
+
+def _union(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest box holding boxes ``a`` and ``b`` (either may be empty)."""
+    if _is_empty(a):
+        return b
+    if _is_empty(b):
+        return a
+    return np.concatenate([np.minimum(a[:2], b[:2]), np.maximum(a[2:], b[2:])])
