@@ -11,7 +11,7 @@ $(BIN)/activate:
 	$(BIN)/pip install -q --upgrade pip
 
 setup: $(BIN)/activate
-	$(BIN)/pip install -q -c constraints.txt -e '.[train,video,dev]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[train,video,ray,dev]'
 
 # The main job: the scripted EBVS controller on the default task, the paper's Table II.
 EPISODES ?= 5
@@ -21,7 +21,7 @@ eval: setup
 
 test: setup
 	$(BIN)/ruff check .
-	$(BIN)/pytest -n 2
+	$(BIN)/pytest -n 2 --dist loadgroup
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache

@@ -23,3 +23,14 @@ def make_env():
     yield factory
     for env in made:
         env.close()
+
+
+@pytest.fixture(scope="session")
+def ray_local():
+    """A local Ray runtime of 2 CPUs on the loopback interface, for the tests that need one."""
+    import ray
+    from ebvs_gym.train.parallel import init_ray
+
+    init_ray("local", num_cpus=2)
+    yield ray
+    ray.shutdown()

@@ -41,3 +41,26 @@ def test_a_two_seed_sweep_trains_both_and_gathers_them(tmp_path, capsys):
     assert row["seeds"] == [0, 1] and row["env_steps"] == 64
     assert (tmp_path / "ppo_reach_v1_state-sweep" / "curves.png").exists()
     assert "± " in capsys.readouterr().out
+
+
+FAST = ["total_steps=64", "max_episode_steps=16", "n_envs=1", "algo_kwargs.n_steps=32",
+        "algo_kwargs.batch_size=32", "algo_kwargs.n_epochs=1", "eval.episodes=1",
+        "eval.freq_steps=32", "checkpoint_freq_steps=32"]  # fmt: skip
+
+
+@pytest.mark.xdist_group("ray")  # one Ray runtime on the 2 cores, not two
+def test_a_two_trial_sweep_on_ray_tune_trains_checkpoints_and_reports(tmp_path, ray_local):
+    from ebvs_gym.train.sweep import tune_trial
+    from ray import tune
+
+    args = [str(CONFIG), "--seeds", "0-1", "--ray", "--set", *FAST, f"runs_dir={tmp_path}"]
+    assert main(args) == 0
+    sweep = tmp_path / "ppo_reach_v1_state-sweep"
+    results = tune.Tuner.restore(str(sweep / "tune"), tune_trial).get_results()
+    assert len(results) == 2 and not results.errors
+    for result in results:
+        assert result.metrics["env_steps"] == 64 and 0.0 <= result.metrics["success"] <= 1.0
+        run = json.loads((Path(result.checkpoint.path) / "run.json").read_text())
+        assert run["env_steps"] == 64 and (Path(run["run_dir"]) / "best_model.zip").exists()
+    (row,) = json.loads((sweep / "summary.json").read_text()).values()
+    assert row["seeds"] == [0, 1] and row["env_steps"] == 64

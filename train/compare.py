@@ -24,6 +24,7 @@ from ebvs_gym.train.evaluate import (
     EpisodeResult,
     EvaluationError,
     OneLineParser,
+    add_parallel_options,
     check_output,
     check_policy,
     clear_output,
@@ -156,6 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
     add("--out", metavar="DIR", default="out/compare", help="for compare.md and compare.png")
     add("--overwrite", action="store_true", help="clear a past comparison's --out")
+    add_parallel_options(parser)
     return parser
 
 
@@ -185,9 +187,11 @@ def main(argv: list[str] | None = None) -> int:
                 config=args.config,
                 max_episode_steps=args.max_episode_steps,
                 out=out / run_folder(k, env_id, spec),  # every episode kept as it ends
+                workers=args.workers,
+                ray=args.ray,
             )
             rows += table_rows(spec, env_id, results)
-    except EvaluationError as exc:
+    except (EvaluationError, ImportError) as exc:
         parser.error(str(exc))
     text = markdown(rows)
     (out / COMPARISON_MARKER).write_text(text + "\n")

@@ -35,6 +35,7 @@ from ebvs_gym.train.agents import (
     run_agent_view,
     run_env_config,
 )
+from ebvs_gym.train.parallel import run_tasks
 from tqdm import tqdm
 
 import ebvs_gym
@@ -47,6 +48,8 @@ __all__ = [
     "PAPER_ENV_IDS",
     "PAPER_TABLE_II",
     "EpisodeResult",
+    "EpisodeRunner",
+    "EpisodeTask",
     "EvaluationError",
     "check_output",
     "check_policy",
@@ -54,6 +57,7 @@ __all__ = [
     "evaluate",
     "main",
     "run_episode",
+    "run_episode_task",
     "summarise",
 ]
 
@@ -359,11 +363,15 @@ def evaluate(
     plot: str | Path | None = None,
     overwrite: bool = False,
     progress: bool = True,
+    workers: int = 1,
+    ray: str | None = None,
 ) -> list[EpisodeResult]:
     """Run ``policy`` on seeded episodes of every shape in turn and return their results.
 
     Every argument is checked, and the policy loaded, before an output is touched or an
     episode run. The errors name the command line's options (``ebvs-eval`` passes them on).
+    Each episode is one task carrying its seed (`ebvs_gym.train.parallel`): the records are
+    the same, to the digit, whether they run here, on local workers or on Ray.
 
     Args:
         policy: ``ebvs`` (the scripted controller) or ``ALGO:PATH`` (a trained SB3 zip).
@@ -381,12 +389,18 @@ def evaluate(
         overwrite: clear ``out`` (a past evaluation's) and replace ``video`` and ``plot``
             instead of refusing them.
         progress: show a progress bar with the running success rate.
+        workers: episodes at once in local worker processes (1: in this one); with ``ray``,
+            the CPUs of a local Ray runtime.
+        ray: run the episodes as Ray tasks: ``"local"`` starts a Ray runtime here, an
+            address joins that cluster; None: no Ray.
 
     Raises:
         EvaluationError: a bad argument or policy, an output that exists without
             ``overwrite``.
     """
     _check_arguments(shapes, episodes, seed, max_episode_steps)
+    if workers < 1:
+        raise EvaluationError(f"--workers {workers}: must be at least 1")
     out, video, plot = (None if p is None else Path(p) for p in (out, video, plot))
     if video is not None and video.suffix.lower() != ".mp4":
         raise EvaluationError(f"--video {video}: the video is an MP4, name it NAME.mp4")
@@ -399,34 +413,106 @@ def evaluate(
     obs_mode = _obs_mode(policy, obs_mode)
     render = "rgb_array" if video is not None else None
 
-    def open_env(shape: str) -> tuple[gym.Env, PolicyPredictor]:
-        return _open(policy, env_id, shape, config, obs_mode, max_episode_steps, render)
-
-    first = open_env(shapes[0])
+    tasks = [
+        EpisodeTask(policy, env_id, shape, seed + i, config, obs_mode, max_episode_steps)
+        for shape in shapes
+        for i in range(episodes)
+    ]
+    runner = EpisodeRunner()
+    first_env, _ = runner.open(tasks[0], render)  # the policy loads here, before any output
     for _, path, marker in outputs:  # only now that the arguments and the policy are good
         clear_output(path, folder=marker is not None)
-    results: list[EpisodeResult] = []
-    bar = tqdm(total=len(shapes) * episodes, desc="episodes", unit="ep", disable=not progress)
-    for k, shape in enumerate(shapes):
-        env, agent = first if k == 0 else open_env(shape)
-        try:
-            for i in range(episodes):
-                frames = [] if (video is not None and not results) else None
-                result = run_episode(env, agent, seed=seed + i, frames=frames)
-                results.append(result)
-                if out is not None:  # after every episode: an interrupted run keeps what it did
-                    write_results(results, out)
-                if frames:
-                    write_video(frames, video, fps=env.metadata["render_fps"])
-                if plot is not None and len(results) == 1:
-                    plot_path(result, env, plot)
-                success = np.mean([r.success for r in results])
-                bar.set_postfix(shape=shape, success=f"{success:.0%}")
-                bar.update()
-        finally:
-            env.close()
-    bar.close()
-    return results
+    done: dict[int, EpisodeResult] = {}
+    bar = tqdm(total=len(tasks), desc="episodes", unit="ep", disable=not progress)
+
+    def finished(index: int, result: EpisodeResult) -> None:
+        done[index] = result
+        results = [done[i] for i in sorted(done)]
+        if out is not None:  # after every episode: an interrupted run keeps what it did
+            write_results(results, out)
+        if plot is not None and index == 0:
+            plot_path(result, first_env, plot)
+        bar.set_postfix(shape=result.shape, success=f"{np.mean([r.success for r in results]):.0%}")
+        bar.update()
+
+    def retried(indices: list[int], why: str) -> None:
+        names = ", ".join(f"{tasks[i].shape} seed {tasks[i].seed}" for i in indices)
+        tqdm.write(f"ran again, {why}: {names}")
+
+    try:
+        rest = list(range(len(tasks)))
+        if video is not None or plot is not None:  # pictured here, where its env is
+            frames = None if video is None else []
+            finished(0, runner.run(tasks[0], frames))
+            if frames is not None:
+                write_video(frames, video, fps=first_env.metadata["render_fps"])
+            rest = rest[1:]
+        if workers == 1 and ray is None:
+            for i in rest:
+                finished(i, runner.run(tasks[i]))
+        else:
+            runner.close()  # the workers open their own
+            todo = [tasks[i] for i in rest]
+            for k, result in run_tasks(
+                run_episode_task, todo, workers=workers, ray=ray, on_retry=retried
+            ):
+                finished(rest[k], result)
+    finally:
+        runner.close()
+        bar.close()
+    return [done[i] for i in sorted(done)]
+
+
+@dataclass(frozen=True)
+class EpisodeTask:
+    """One seeded episode of an evaluation: everything a worker needs to run it."""
+
+    policy: str
+    env_id: str
+    shape: str
+    seed: int
+    config: EnvConfig | Mapping[str, Any] | str | Path | None
+    obs_mode: str
+    max_episode_steps: int | None
+
+
+class EpisodeRunner:
+    """Runs episode tasks, keeping the env and policy of the last kind of task open."""
+
+    def __init__(self) -> None:
+        self._key: tuple | None = None
+        self._opened: tuple[gym.Env, PolicyPredictor] | None = None
+
+    def open(self, task: EpisodeTask, render_mode: str | None = None):
+        """The env and policy for ``task``, opened unless the last task's are the same."""
+        key = (task.policy, task.env_id, task.shape, repr(task.config), task.obs_mode,
+               task.max_episode_steps, render_mode)  # fmt: skip
+        if key != self._key:
+            self.close()
+            self._opened = _open(
+                task.policy, task.env_id, task.shape, task.config, task.obs_mode,
+                task.max_episode_steps, render_mode,
+            )  # fmt: skip
+            self._key = key
+        return self._opened
+
+    def run(self, task: EpisodeTask, frames: list | None = None) -> EpisodeResult:
+        """Run ``task``'s episode (filming it into ``frames`` when given)."""
+        env, agent = self.open(task, render_mode=None if frames is None else "rgb_array")
+        return run_episode(env, agent, seed=task.seed, frames=frames)
+
+    def close(self) -> None:
+        if self._opened is not None:
+            self._opened[0].close()
+        self._key = self._opened = None
+
+
+_WORKER_RUNNER = EpisodeRunner()  # a worker process's own, kept across its tasks
+
+
+def run_episode_task(task: EpisodeTask) -> EpisodeResult:
+    """Run one episode task in a worker process (see `ebvs_gym.train.parallel`)."""
+    return _WORKER_RUNNER.run(task)
 
 
 def check_policy(
@@ -607,7 +693,21 @@ def build_parser() -> argparse.ArgumentParser:
     add("--video", metavar="MP4", help="MP4 of the first episode")
     add("--plot", metavar="FILE", help="PNG (or PDF, SVG, ...) of the first episode's path")
     add("--overwrite", action="store_true", help="clear a past --out, replace --video, --plot")
+    add_parallel_options(parser)
     return parser
+
+
+def add_parallel_options(parser: argparse.ArgumentParser) -> None:
+    """``--workers N`` and ``--ray [ADDRESS]``, shared by ebvs-eval and ebvs-compare."""
+    add = parser.add_argument
+    add("--workers", type=positive_int, default=1, help="episodes at once, local processes")
+    add(
+        "--ray",
+        nargs="?",
+        const="local",
+        metavar="ADDRESS",
+        help="episodes as Ray tasks: on a cluster's ADDRESS, or a local Ray runtime",
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -628,8 +728,10 @@ def main(argv: list[str] | None = None) -> int:
             video=args.video,
             plot=args.plot,
             overwrite=args.overwrite,
+            workers=args.workers,
+            ray=args.ray,
         )
-    except EvaluationError as exc:
+    except (EvaluationError, ImportError) as exc:
         parser.error(str(exc))
     print(format_table(summarise(results), with_paper=args.env in PAPER_ENV_IDS))
     print(f"\nper-episode results: {args.out}/episodes.json, {args.out}/episodes.csv")

@@ -11,6 +11,13 @@ the final success over seeds) and one PNG with the curves of all seeds::
     runs/NAME-sweep/curves.png    evaluation success against env steps, one line per seed
 
 ``--gather`` only gathers runs that exist (for example after an interrupted sweep).
+
+``--ray [ADDRESS]`` runs the sweep on Ray Tune instead (a local Ray runtime, or the cluster
+at ADDRESS): every run is a trial of a grid search, asking for as many CPUs as its config's
+subprocess envs, reporting each evaluation's success and env steps with a checkpoint; the
+experiment lives in ``runs/NAME-sweep/tune``, and ``--resume`` restores it with Tune, whose
+unfinished trials go on from their last checkpoint (``ebvs-train --resume``). The run folders
+must be on a disk every node sees (one machine, or a shared ``runs_dir``).
 """
 
 from __future__ import annotations
@@ -20,9 +27,12 @@ import itertools
 import json
 import subprocess
 import sys
+import tempfile
+import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from ebvs_gym.train.config import load_train_config
@@ -30,7 +40,9 @@ from tqdm import tqdm
 
 from ebvs_gym.config import ConfigError
 
-__all__ = ["Trial", "gather", "main", "parse_seeds", "plot_curves", "trials"]
+__all__ = ["Trial", "gather", "main", "parse_seeds", "plot_curves", "trials", "tune_trial"]
+
+TUNE_POLL_S = 2.0  # how often a Tune trial looks for its run's new evaluations
 
 
 @dataclass(frozen=True)
@@ -75,13 +87,75 @@ def trials(name: str, seeds: list[int], grid: list[str]) -> list[Trial]:
     return out
 
 
-def _run(config: Path, trial: Trial, extra: list[str], resume: bool, runs_dir: Path) -> int:
+def _start(
+    config: Path, trial: Trial, extra: list[str], resume: bool, runs_dir: Path
+) -> subprocess.Popen:
+    """Start the trial's ``ebvs-train`` run, its output into ``runs_dir/NAME.log``."""
     command = [sys.executable, "-m", "ebvs_gym.train.train", str(config), *trial.overrides, *extra]
     command += ["--no-progress", "--resume" if resume else "--overwrite"]
     log = runs_dir / f"{trial.name}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
-    with open(log, "w") as fh:
-        return subprocess.call(command, stdout=fh, stderr=subprocess.STDOUT)
+    with open(log, "a" if resume else "w") as fh:
+        return subprocess.Popen(command, stdout=fh, stderr=subprocess.STDOUT)
+
+
+def _run(config: Path, trial: Trial, extra: list[str], resume: bool, runs_dir: Path) -> int:
+    return _start(config, trial, extra, resume, runs_dir).wait()
+
+
+def tune_trial(params: dict[str, Any]) -> None:
+    """A Ray Tune trainable: one ``ebvs-train`` run, each new evaluation reported to Tune
+    (``success``, ``env_steps``) with a checkpoint; restored by Tune, it resumes the run."""
+    from ray import tune
+
+    trial = Trial(**{**params["trial"], "overrides": tuple(params["trial"]["overrides"])})
+    runs_dir = Path(params["runs_dir"])
+    resume = tune.get_checkpoint() is not None
+    process = _start(Path(params["config"]), trial, params["extra"], resume, runs_dir)
+    reported = 0
+    while True:
+        code = process.poll()
+        curve = _curve(runs_dir / trial.name)
+        if curve is not None and len(curve[0]) > reported:
+            reported = len(curve[0])
+            with tempfile.TemporaryDirectory() as folder:
+                run = {"run_dir": str(runs_dir / trial.name), "env_steps": int(curve[0][-1])}
+                (Path(folder) / "run.json").write_text(json.dumps(run))
+                metrics = {"success": float(curve[1][-1]), "env_steps": int(curve[0][-1])}
+                tune.report(metrics, checkpoint=tune.Checkpoint.from_directory(folder))
+        if code is not None:
+            break
+        time.sleep(TUNE_POLL_S)
+    if code != 0:
+        raise RuntimeError(f"{trial.name} failed: see {runs_dir / trial.name}.log")
+
+
+def _sweep_on_tune(
+    config: Path, todo: list[Trial], extra: list[str], resume: bool, runs_dir: Path,
+    out: Path, cpus: int, address: str,
+) -> list[str]:  # fmt: skip
+    """Every trial on Ray Tune, the experiment in ``out/tune``; returns the names of the
+    trials that failed."""
+    from ebvs_gym.train.parallel import init_ray
+
+    init_ray(address)  # before Ray's first import: it chooses its interface then
+    from ray import tune
+    storage = out.resolve()
+    path = storage / "tune"
+    trainable = tune.with_resources(tune_trial, {"cpu": cpus})
+    if resume and tune.Tuner.can_restore(str(path)):
+        tuner = tune.Tuner.restore(str(path), trainable, resume_errored=True)
+    else:
+        params = {
+            "trial": tune.grid_search([asdict(t) for t in todo]),
+            "config": str(config.resolve()),
+            "extra": list(extra),
+            "runs_dir": str(runs_dir.resolve()),
+        }
+        run_config = tune.RunConfig(name="tune", storage_path=str(storage), verbose=1)
+        tuner = tune.Tuner(trainable, param_space=params, run_config=run_config)
+    results = tuner.fit()
+    return [r.config["trial"]["name"] for r in results if r.error is not None]
 
 
 def _curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
@@ -171,6 +245,13 @@ def main(argv: list[str] | None = None) -> int:
         "--resume", action="store_true", help="resume each run's checkpoint (else: rerun it)"
     )
     parser.add_argument("--gather", action="store_true", help="only gather existing runs")
+    parser.add_argument(
+        "--ray",
+        nargs="?",
+        const="local",
+        metavar="ADDRESS",
+        help="run the trials on Ray Tune: on a cluster's ADDRESS, or a local Ray runtime",
+    )
     args = parser.parse_args(argv)
     try:
         cfg = load_train_config(args.config, args.set)
@@ -180,7 +261,18 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         parser.error(str(exc))
     runs_dir = Path(cfg.runs_dir)
-    if not args.gather:
+    out = runs_dir / f"{cfg.name}-sweep"
+    if args.ray is not None and not args.gather:
+        cpus = cfg.n_envs if cfg.vec_env == "subproc" else 1
+        try:
+            failed = _sweep_on_tune(
+                args.config, todo, args.set, args.resume, runs_dir, out, cpus, args.ray
+            )
+        except ImportError as exc:
+            parser.error(str(exc))
+        for name in failed:
+            print(f"{name} failed: see {runs_dir / name}.log")
+    elif not args.gather:
         with ThreadPoolExecutor(args.workers) as pool, tqdm(total=len(todo), unit="run") as bar:
             jobs = [
                 pool.submit(_run, args.config, t, args.set, args.resume, runs_dir) for t in todo
@@ -192,7 +284,6 @@ def main(argv: list[str] | None = None) -> int:
     groups: dict[str, list[Trial]] = {}
     for trial in todo:
         groups.setdefault(trial.group, []).append(trial)
-    out = runs_dir / f"{cfg.name}-sweep"
     rows = gather(runs_dir, groups)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(rows, indent=2))
