@@ -112,9 +112,12 @@ def init_ray(address: str, num_cpus: int | None = None) -> None:
     Raises:
         ImportError: Ray is not installed (the ``ray`` extra).
     """
-    if address == LOCAL_RAY:  # Ray binds to loopback where it is not told to reach others;
-        # it reads the switch once, at its import.
+    if address == LOCAL_RAY:
+        # Ray binds to loopback where it is not told to reach other machines (it reads the
+        # switch once, at its import); its workers run at nice 15 unless told otherwise,
+        # behind every other process of a shared machine: here they run like local workers.
         os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+        os.environ.setdefault("RAY_worker_niceness", "0")
     try:
         import ray
     except ImportError:
