@@ -3,7 +3,8 @@
 Every stage of the data path has its own frozen dataclass deriving from :class:`Config`.
 Defaults are the paper's values (or marked as ours). :meth:`Config.from_dict` rejects an
 unknown key, a value of the wrong type, or one outside the range declared in the field's
-metadata, with an error that names the key::
+metadata, with an error that names the key. A section whose class has a ``preset(name)``
+classmethod may be given as that name (``dvs: noisy``)::
 
     @dataclass(frozen=True)
     class DVSConfig(Config):
@@ -142,6 +143,11 @@ def _coerce(where: str, value: Any, tp: Any) -> Any:
     if isinstance(tp, type) and issubclass(tp, Config):
         if isinstance(value, tp):
             return value
+        if isinstance(value, str) and hasattr(tp, "preset"):  # a section named by its preset
+            try:
+                return tp.preset(value)
+            except ValueError as exc:
+                raise ConfigError(f"{where}: {exc}") from None
         return tp.from_dict(value, _where=where)
     if typing.get_origin(tp) is tuple and isinstance(value, (list, tuple)):
         args = typing.get_args(tp)

@@ -65,3 +65,17 @@ def test_merged_overlays_and_round_trips():
     assert Outer.from_dict(cfg.to_dict()) == cfg
     with pytest.raises(ConfigError):
         cfg.replace(count="many")
+
+
+def test_a_section_named_by_its_preset_is_that_preset():
+    from ebvs_gym.camera import DVSConfig
+    from ebvs_gym.envs.config import load_env_config
+
+    assert load_env_config("noisy").dvs == DVSConfig.preset("noisy")  # the YAML names it
+    assert load_env_config({"dvs": "clean"}).dvs == DVSConfig.preset("clean")
+    cfg = load_env_config({"dvs": "noisy"}).merged({"dvs": {"leak_rate_hz": 0.0}})
+    assert cfg.dvs == DVSConfig.preset("noisy").replace(leak_rate_hz=0.0)  # then laid over
+    with pytest.raises(ConfigError, match=r"EnvConfig.dvs: unknown DVS preset 'loud'"):
+        load_env_config({"dvs": "loud"})
+    with pytest.raises(ConfigError, match=r"Outer.inner must be a mapping"):
+        Outer.from_dict({"inner": "fast"})  # a section without presets

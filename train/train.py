@@ -286,6 +286,7 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
         )
         if hasattr(model, "load_replay_buffer") and buffer.exists():
             model.load_replay_buffer(buffer)
+        print(f"resuming {run_dir} from {checkpoint.name} ({model.num_timesteps:,} env steps)")
         return model
     return algo(
         cfg.policy,
