@@ -64,3 +64,32 @@ def test_a_two_trial_sweep_on_ray_tune_trains_checkpoints_and_reports(tmp_path, 
         assert run["env_steps"] == 64 and (Path(run["run_dir"]) / "best_model.zip").exists()
     (row,) = json.loads((sweep / "summary.json").read_text()).values()
     assert row["seeds"] == [0, 1] and row["env_steps"] == 64
+
+
+@pytest.mark.xdist_group("ray")
+def test_an_interrupted_tune_sweep_resumes_its_trials_from_their_checkpoints(tmp_path, ray_local):
+    """Interrupted (SIGINT, as Ctrl-C), the sweep saves Tune's state; --resume restores it
+    and the unfinished trial goes on from its run's last checkpoint."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    args = [str(CONFIG), "--seeds", "0", "--ray", "--set", *FAST, "total_steps=3000",
+            f"runs_dir={tmp_path}"]  # fmt: skip
+    args.remove("total_steps=64")
+    tune_dir = tmp_path / "ppo_reach_v1_state-sweep" / "tune"
+    first = subprocess.Popen([sys.executable, "-m", "ebvs_gym.train.sweep", *args])
+    deadline = time.monotonic() + 240
+    while len(list(tune_dir.glob("tune_trial_*/checkpoint_*"))) < 2:  # reported to Tune
+        assert time.monotonic() < deadline and first.poll() is None, "no checkpoint in time"
+        time.sleep(0.5)
+    first.send_signal(signal.SIGINT)
+    assert first.wait(timeout=120) == 0
+    assert main([*args, "--resume"]) == 0
+    log = (tmp_path / "ppo_reach_v1_state-seed0.log").read_text()
+    assert "resuming" in log and "(0 env steps)" not in log
+    (row,) = json.loads(
+        (tmp_path / "ppo_reach_v1_state-sweep" / "summary.json").read_text()
+    ).values()
+    assert row["env_steps"] >= 3000

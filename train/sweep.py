@@ -140,6 +140,7 @@ def _sweep_on_tune(
 
     init_ray(address)  # before Ray's first import: it chooses its interface then
     from ray import tune
+
     storage = out.resolve()
     path = storage / "tune"
     trainable = tune.with_resources(tune_trial, {"cpu": cpus})
