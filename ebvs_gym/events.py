@@ -29,15 +29,45 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["EVENT_DTYPE", "EventFileError", "empty_events", "load_events", "save_events"]
+__all__ = [
+    "EVENT_DTYPE",
+    "OFF_COLOUR",
+    "ON_COLOUR",
+    "EventFileError",
+    "empty_events",
+    "event_image",
+    "load_events",
+    "save_events",
+]
 
 EVENT_DTYPE = np.dtype([("t", np.int64), ("x", np.uint16), ("y", np.uint16), ("p", np.int8)])
 
 _FIELDS = ("t", "x", "y", "p")
 
 
+ON_COLOUR = (255, 80, 40)  # RGB: ON events red, OFF events blue, as in most DVS viewers
+OFF_COLOUR = (40, 120, 255)
+
+
 class EventFileError(ValueError):
     """An event file cannot be read or written; the message names the file and the fault."""
+
+
+def event_image(
+    events: np.ndarray | None,
+    sensor_size: tuple[int, int],
+    background: tuple[int, int, int] = (255, 255, 255),
+) -> np.ndarray:
+    """An RGB image (H, W, 3) uint8 of a batch of events: ON pixels red, OFF blue (an OFF
+    event wins a pixel that has both), the rest ``background``; ``sensor_size`` is (W, H)."""
+    width, height = sensor_size
+    image = np.empty((height, width, 3), np.uint8)
+    image[:] = background
+    if events is not None and len(events):
+        on = events["p"] == 1
+        image[events["y"][on], events["x"][on]] = ON_COLOUR
+        image[events["y"][~on], events["x"][~on]] = OFF_COLOUR
+    return image
 
 
 def empty_events() -> np.ndarray:

@@ -171,3 +171,17 @@ def test_unknown_suffix_missing_file_and_bad_saves(tmp_path: Path) -> None:
     with pytest.raises(EventFileError, match="outside"):
         save_events(tmp_path / "rec.npz", events, (10, 10))
     assert not (tmp_path / "rec.npz").exists()
+
+
+def test_event_image_paints_on_red_off_blue_and_off_wins_a_shared_pixel():
+    from ebvs_gym.events import OFF_COLOUR, ON_COLOUR, event_image
+
+    events = np.array(
+        [(1, 2, 1, 1), (2, 3, 1, 0), (3, 2, 1, 0), (4, 0, 2, 1)], dtype=EVENT_DTYPE
+    )  # (t, x, y, p): pixel (2, 1) fires ON then OFF
+    image = event_image(events, (4, 3), background=(0, 0, 0))
+    assert image.shape == (3, 4, 3) and image.dtype == np.uint8
+    assert tuple(image[1, 2]) == OFF_COLOUR and tuple(image[1, 3]) == OFF_COLOUR
+    assert tuple(image[2, 0]) == ON_COLOUR
+    assert np.count_nonzero(image.any(axis=2)) == 3
+    assert (event_image(None, (4, 3)) == 255).all()

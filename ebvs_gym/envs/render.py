@@ -11,12 +11,11 @@ import cv2
 import numpy as np
 from gymnasium.error import DependencyNotInstalled
 
+from ebvs_gym.events import OFF_COLOUR, ON_COLOUR, event_image
 from ebvs_gym.perception.save import CORNER_LEVEL, DESIRED_LEVEL
 
-__all__ = ["HumanWindow", "composite_view", "event_frame", "save_image"]
+__all__ = ["HumanWindow", "composite_view", "save_image"]
 
-ON_COLOUR = (255, 80, 40)  # RGB: ON events red, OFF events blue, as in most DVS viewers
-OFF_COLOUR = (40, 120, 255)
 # The markers drawn over the events and the heat-map (RGB), each with a black outline.
 CORNER_COLOUR = (60, 230, 60)  # detected corners a cross, tracked corners a square
 CENTROID_COLOUR = (255, 40, 255)  # p_voc, a filled dot
@@ -27,17 +26,6 @@ _FONT = cv2.FONT_HERSHEY_SIMPLEX
 _TEXT = 0.45  # font scale of titles and legends, at the magnified size
 _ROW = 17  # legend row height (px)
 _WHITE, _GREY, _BLACK = (255, 255, 255), (150, 150, 150), (0, 0, 0)
-
-
-def event_frame(events: np.ndarray | None, sensor_size: tuple[int, int]) -> np.ndarray:
-    """An RGB image of a batch of events: ON red, OFF blue, on white."""
-    width, height = sensor_size
-    image = np.full((height, width, 3), 255, np.uint8)
-    if events is not None and len(events):
-        on = events["p"] == 1
-        image[events["y"][on], events["x"][on]] = ON_COLOUR
-        image[events["y"][~on], events["x"][~on]] = OFF_COLOUR
-    return image
 
 
 @lru_cache(maxsize=1)
@@ -187,7 +175,7 @@ def composite_view(
     off = 0 if events is None else len(events) - on
     mosaic = np.empty((2 * height, 2 * width, 3), np.uint8)  # at sensor size, then magnified
     mosaic[:height, :width] = scene_rgb
-    mosaic[:height, width:] = event_frame(events, sensor_size)
+    mosaic[:height, width:] = event_image(events, sensor_size)
     mosaic[height:, :width] = cv2.applyColorMap(surfaces[1], cv2.COLORMAP_INFERNO)[..., ::-1]
     mosaic[height:, width:] = save_image(surfaces[2])
     picture = cv2.resize(mosaic, None, fx=SCALE, fy=SCALE, interpolation=cv2.INTER_NEAREST)

@@ -22,14 +22,13 @@ import numpy as np
 from tqdm import tqdm
 
 from ebvs_gym.config import ConfigError
-from ebvs_gym.events import EventFileError, load_events
+from ebvs_gym.events import OFF_COLOUR, ON_COLOUR, EventFileError, event_image, load_events
 from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.perception.pipeline import EventPipeline
 
 __all__ = ["composite_frame", "main", "time_label"]
 
-_ON = (60, 60, 255)  # BGR
-_OFF = (255, 150, 40)
+_ON, _OFF = ON_COLOUR[::-1], OFF_COLOUR[::-1]  # BGR, as OpenCV writes videos
 _CORNER = (80, 255, 80)
 _CENTROID = (40, 40, 255)
 _WHITE = (255, 255, 255)
@@ -79,10 +78,7 @@ def composite_frame(
         start_us: the time the shown time counts from, the recording's first event.
     """
     h, w = pipe.height, pipe.width
-    events = np.zeros((h, w, 3), dtype=np.uint8)
-    on = window["p"] == 1
-    events[window["y"][on], window["x"][on]] = _ON
-    events[window["y"][~on], window["x"][~on]] = _OFF
+    events = event_image(window, (w, h), background=(0, 0, 0))[..., ::-1]  # BGR
     surfaces = pipe.surfaces()
     heat = cv2.applyColorMap(surfaces[1], cv2.COLORMAP_INFERNO)
     save = cv2.cvtColor(surfaces[2], cv2.COLOR_GRAY2BGR)
