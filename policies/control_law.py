@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
-    "desired_point_px",
     "ibvs_twist",
     "interaction_matrix",
     "rotation_compensation",
@@ -58,13 +57,6 @@ def ibvs_twist(
     twist = np.zeros(6)
     twist[list(axes)] = -gain * np.linalg.pinv(jac) @ error
     return twist
-
-
-def desired_point_px(
-    offset_m: np.ndarray, depth_m: float, focal_px: float, center_px: np.ndarray
-) -> np.ndarray:
-    """p_cc = c + f·d/Z: where a point at lateral offset d (camera frame) projects at depth Z."""
-    return np.asarray(center_px, dtype=np.float64) + focal_px * np.asarray(offset_m[:2]) / depth_m
 
 
 def rotation_compensation(angular_z_rad_s: float, pivot_m: np.ndarray) -> np.ndarray:

@@ -3,13 +3,14 @@
 import numpy as np
 import pytest
 from ebvs_gym.policies.control_law import (
-    desired_point_px,
     ibvs_twist,
     interaction_matrix,
     rotation_compensation,
     saturate,
     wrap_to_period,
 )
+
+from ebvs_gym.envs.estimate import desired_point_px
 
 
 def _skew(w: np.ndarray) -> np.ndarray:

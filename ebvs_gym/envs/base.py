@@ -24,7 +24,7 @@ from ebvs_gym.envs.config import (
     EnvConfig,
     load_env_config,
 )
-from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, goal_block
+from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, desired_point_px, goal_block
 from ebvs_gym.envs.features import GOAL, MOTION, PROPRIOCEPTION, FeatureLayout
 from ebvs_gym.envs.render import HumanWindow, composite_view
 from ebvs_gym.envs.search import SweepPlan, SweepProgress
@@ -428,7 +428,7 @@ class EBVSEnv(gym.Env, EzPickle):
         if offset is None:
             rotation, centre = self.scene.camera_pose()
             offset = rotation.T @ (self.scene.cups_center() - centre)
-        return np.array([cx, cy]) + f * np.asarray(offset[:2]) / self._depth_m()
+        return desired_point_px(np.asarray(offset), self._depth_m(), f, np.array([cx, cy]))
 
     def _time_us(self) -> int:
         return round(self.scene.time_s * 1e6)

@@ -16,7 +16,7 @@ import numpy as np
 from ebvs_gym.perception import PerceptionFeatures
 from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
 
-__all__ = ["GoalEstimate", "GoalEstimator", "goal_block", "goal_offset_m"]
+__all__ = ["GoalEstimate", "GoalEstimator", "desired_point_px", "goal_block", "goal_offset_m"]
 
 CIRCLE_RESIDUAL_PX = 3.0  # as the scripted controller's circle_residual_px
 FAR_CORNER_RATIO = 0.85  # as its farthest_corner_ratio
@@ -34,6 +34,13 @@ class GoalEstimate:
     age_s: float
     offset_m: np.ndarray  # object centre minus cups' centre, camera x and y (m)
     rotation_rad: float  # camera rotation about its z onto the nearest grasp direction
+
+
+def desired_point_px(
+    offset_m: np.ndarray, depth_m: float, focal_px: float, center_px: np.ndarray
+) -> np.ndarray:
+    """p_cc = c + f·d/Z: where a point at lateral offset d (camera frame) projects at depth Z."""
+    return np.asarray(center_px, dtype=np.float64) + focal_px * np.asarray(offset_m[:2]) / depth_m
 
 
 def goal_block(goal: GoalEstimate) -> np.ndarray:
