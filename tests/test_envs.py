@@ -175,6 +175,11 @@ def test_bad_actions_are_clear_errors(make_env, action, message):
         ({"config": {"task": {"lift_heigth_m": 0.2}}}, ConfigError, "unknown key.*lift_heigth_m"),
         ({"config": {"control_period_s": 0.003}}, ConfigError, "whole multiple"),
         ({"config": "sunny"}, ConfigError, "neither a YAML file nor a preset"),
+        (
+            {"config": {"action": {"free_axes": ["vx", "vy", "wx", "wz"]}}},
+            ConfigError,
+            "free_axes and scene.inner_loop.locked_axes share wx",
+        ),
     ],
 )
 def test_bad_arguments_are_clear_errors(kwargs, error, message):

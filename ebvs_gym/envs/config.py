@@ -17,6 +17,7 @@ from ebvs_gym.camera import DVSConfig, SamplingConfig
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
 from ebvs_gym.perception import PerceptionConfig
 from ebvs_gym.sim import SceneConfig
+from ebvs_gym.sim.config import TWIST_AXES
 
 __all__ = [
     "AXES",
@@ -32,7 +33,7 @@ __all__ = [
     "preset_names",
 ]
 
-AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
+AXES = TWIST_AXES  # the twist's axes, named once (ebvs_gym.sim.config)
 OBS_MODES = ("surfaces", "features", "dict", "state")  # what `gym.make(obs_mode=...)` takes
 REWARD_MODES = ("dense", "sparse")
 MIN_DEPTH_M = 0.05  # depths below this count as this: the cups' lips are about this far down
@@ -156,6 +157,13 @@ class EnvConfig(Config):
             raise ConfigError(
                 f"EnvConfig.control_period_s={self.control_period_s} must be a whole multiple "
                 f"of scene.physics_timestep_s={self.scene.physics_timestep_s}"
+            )
+        held = sorted(set(self.action.free_axes) & set(self.scene.inner_loop.locked_axes))
+        if held:
+            raise ConfigError(
+                f"EnvConfig.action.free_axes and scene.inner_loop.locked_axes share "
+                f"{', '.join(held)}: an action on a locked axis would be ignored; free it in "
+                "one, or lock it in the other"
             )
 
     @property
