@@ -209,8 +209,8 @@ class EBVSPolicy:
 
     def _explore(self, st: _EpisodeState, obs: dict) -> np.ndarray:
         geo, cfg = self.geometry, self.config
-        contiguity = (obs["contiguity"] + 1.0) * cfg.contiguity_threshold
-        if obs["centroid_valid"] > 0.5 and contiguity >= cfg.contiguity_threshold - 1e-6:
+        contiguous = obs["contiguity_count"] >= cfg.contiguity_threshold - 1e-6
+        if obs["centroid_valid"] > 0.5 and contiguous:
             st.phase, st.lost_s, st.centred_steps = Phase.REACH, 0.0, 0
             return self._reach(st, obs)
         # Evidence is a heat-map peak, not any corner event: a noisy sensor's stray corner

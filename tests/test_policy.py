@@ -86,6 +86,23 @@ def test_explores_until_contiguity_reaches_threshold(policy):
     assert policy.phase() == Phase.REACH
 
 
+def test_the_policys_contiguity_threshold_decides_against_the_envs_count():
+    """The features carry the count over the env's C_th (3); a policy asking for 5 waits
+    at a count of 4, where the env's own threshold would start the reach."""
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    action_space = spaces.Box(-1, 1, (5,), np.float32)
+    phases = {}
+    for threshold in (3, 5):
+        config = EBVSPolicyConfig(contiguity_threshold=threshold)
+        strict = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+        act(strict, seen((60, 50), contiguity=4))
+        phases[threshold] = strict.phase()
+        act(strict, seen((60, 50), contiguity=5))
+        assert strict.phase() == Phase.REACH
+    assert phases == {3: Phase.REACH, 5: Phase.EXPLORE}
+    assert LAYOUT.contiguity_count(LAYOUT.encode_contiguity(4)) == pytest.approx(4)
+
+
 def test_reach_servos_toward_centroid_and_falls_back_when_lost(policy):
     act(policy, seen((200, 150), contiguity=3))
     assert policy.phase() == Phase.REACH

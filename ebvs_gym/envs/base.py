@@ -66,7 +66,7 @@ def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
     w, h = config.observation.surface_size or (camera.width, camera.height)
     surfaces = spaces.Box(0, 255, (3, h, w), np.uint8)
     goal = config.observation.goal
-    layout = FeatureLayout(config.observation.max_corners, goal)
+    layout = FeatureLayout.of(config)
     features = spaces.Box(-1.0, 1.0, (layout.size,), np.float32)
     if obs_mode == "surfaces":
         return surfaces
@@ -134,7 +134,7 @@ class EBVSEnv(gym.Env, EzPickle):
         width, height = self.sensor.width, self.sensor.height
         self.perception = EventPipeline(cfg.perception, width=width, height=height)
         self.task = self.task_class(cfg.task, self.scene, shape, reward_mode)
-        self.layout = FeatureLayout(cfg.observation.max_corners, cfg.observation.goal)
+        self.layout = FeatureLayout.of(cfg)
         self._arm_entries = self.layout.proprioception_indices()
         f, _, _ = self.scene.intrinsics
         axis_angle = (self.scene.camera_yaw() - self.scene.cup_axis_yaw() + np.pi / 2) % np.pi
@@ -354,10 +354,9 @@ class EBVSEnv(gym.Env, EzPickle):
         padded[: len(corners)] = (corners - center) / half
         vec[cs] = padded.ravel()
         vec[ms.start : ms.start + len(corners)] = 1.0
-        c_th = self.config.perception.save.contiguity_threshold
         tail = ms.stop
         vec[tail] = float(feats.tracking)
-        vec[tail + 1] = float(np.clip(feats.contiguity / c_th, 0.0, 2.0)) - 1.0
+        vec[tail + 1] = self.layout.encode_contiguity(feats.contiguity)
         vec[tail + 2] = np.tanh(feats.n_switch / 3.0)
         vec[tail + 3 : tail + 3 + len(PROPRIOCEPTION)] = self._proprioception()
         if self.layout.goal:

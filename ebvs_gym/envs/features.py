@@ -9,13 +9,16 @@ proprioceptive ones from the arm and the gripper.
 name               meaning (scaling)
 =================  =======================================================================
 centroid_x/_y      object centroid p_voc from the heat-map peaks (px, normalised)
-centroid_valid     1 when a centroid exists, else 0 (centroid entries are then 0)
+centroid_valid     1 when a centroid exists, else 0 (centroid entries are then 0); unlike
+                   PerceptionFeatures.centroid_valid, no contiguity test: that is the reader's
 corner_age         age of the latest corner evidence, tanh(age / 0.5 s) mapped to [-1, 1]
 desired_x/_y       p_cc: where the cups' centre projects at the current depth (normalised)
 corner{i}_x/_y     up to K object corners ordered by angle about the centroid (normalised)
 corner{i}_valid    mask of the corners (1 present, 0 padding)
 tracking           1 while tracking corners, 0 while detecting on the heat-map
-contiguity         contiguity count / C_th, clipped to [0, 2] and shifted to [-1, 1]
+contiguity         contiguity count / C_th, clipped to [0, 2] and shifted to [-1, 1] (C_th
+                   the env's perception.save.contiguity_threshold: `FeatureLayout.
+                   contiguity_count` decodes it, and a policy compares its own C_th)
 n_switch           tracking losses so far, tanh(n / 3)
 gripper_x/_y/_z    cups' centre in the workspace frame: x, y over half the workspace size,
                    z (height above the table) over the working height, minus 1
@@ -56,8 +59,12 @@ rotation of the paper's alignment (`ebvs_gym.perception.polygon`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ebvs_gym.envs.config import EnvConfig
 
 __all__ = ["GOAL", "MOTION", "PROPRIOCEPTION", "SEARCH", "FeatureLayout"]
 
@@ -88,6 +95,16 @@ class FeatureLayout:
 
     max_corners: int = 8
     goal: bool = False  # the v1 blocks: goal estimate and motion
+    contiguity_scale: int = 3  # C_th of the env's perception: ``contiguity`` is count / it
+
+    @classmethod
+    def of(cls, config: EnvConfig) -> FeatureLayout:
+        """The layout of an env of ``config``."""
+        return cls(
+            config.observation.max_corners,
+            config.observation.goal,
+            config.perception.save.contiguity_threshold,
+        )
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -137,4 +154,13 @@ class FeatureLayout:
         named["corner_age"] = float(vector[self.index("corner_age")])
         named["corners"] = vector[self.corners_slice()].reshape(self.max_corners, 2)
         named["corner_mask"] = vector[self.mask_slice()] > 0.5
+        named["contiguity_count"] = self.contiguity_count(named["contiguity"])
         return named
+
+    def encode_contiguity(self, count: int) -> float:
+        """The ``contiguity`` entry of a contiguity count: count / C_th in [0, 2], to [-1, 1]."""
+        return float(np.clip(count / self.contiguity_scale, 0.0, 2.0)) - 1.0
+
+    def contiguity_count(self, entry: float) -> float:
+        """The count a ``contiguity`` entry encodes (exact up to twice C_th, where it clips)."""
+        return (entry + 1.0) * self.contiguity_scale
