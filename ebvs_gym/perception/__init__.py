@@ -2,7 +2,8 @@
 
     noise filter   hot-pixel mask + background-activity filter       (filters.py)
     SAE            latest timestamp per pixel, time surface          (sae.py)
-    detector       eHarris (paper) or luvHarris (faster)             (eharris.py, luvharris.py)
+    detector       eHarris (paper), luvHarris (faster) or one's own  (eharris.py, luvharris.py,
+                                                                      detectors.py)
     SACE           corner heat-map, peaks, corner tracking           (heatmap.py, tracking.py)
     SAVE           centroid virtual events, contiguity count         (save.py)
     pipeline       all of it, incremental and chunk-invariant        (pipeline.py)
@@ -28,10 +29,12 @@ from ebvs_gym.perception.config import (
     SaveConfig,
     TrackingConfig,
 )
+from ebvs_gym.perception.detectors import CornerDetector, register_detector
 from ebvs_gym.perception.motion import ImageMotion
 from ebvs_gym.perception.pipeline import EventPipeline, PerceptionFeatures
 
 __all__ = [
+    "CornerDetector",
     "DetectorConfig",
     "EHarrisConfig",
     "EventPipeline",
@@ -44,4 +47,5 @@ __all__ = [
     "SaeConfig",
     "SaveConfig",
     "TrackingConfig",
+    "register_detector",
 ]

@@ -135,14 +135,25 @@ class DetectorConfig(Config):
     """Which corner detector runs on the SAE, and the settings of each.
 
     Attributes:
-        name: ``"eharris"`` (the paper's) or ``"luvharris"`` (faster, ours from the literature).
+        name: ``"eharris"`` (the paper's), ``"luvharris"`` (faster, ours from the literature)
+            or a detector registered with `ebvs_gym.perception.detectors.register_detector`.
         eharris: settings of eHarris.
         luvharris: settings of luvHarris.
     """
 
-    name: str = field(default="eharris", metadata=choices("eharris", "luvharris"))
+    name: str = "eharris"
     eharris: EHarrisConfig = field(default_factory=EHarrisConfig)
     luvharris: LuvHarrisConfig = field(default_factory=LuvHarrisConfig)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        from ebvs_gym.perception.detectors import detector_names  # the detectors import us
+
+        if self.name not in detector_names():
+            raise ConfigError(
+                f"DetectorConfig.name={self.name!r} is not one of {', '.join(detector_names())} "
+                "(ebvs_gym.perception.detectors.register_detector adds one)"
+            )
 
 
 @dataclass(frozen=True)

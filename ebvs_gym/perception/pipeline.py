@@ -24,10 +24,9 @@ from numba import njit
 
 from ebvs_gym.events import EVENT_DTYPE, empty_events
 from ebvs_gym.perception.config import PerceptionConfig
-from ebvs_gym.perception.eharris import EHarrisDetector
+from ebvs_gym.perception.detectors import CornerDetector, make_detector
 from ebvs_gym.perception.filters import NoiseFilter
 from ebvs_gym.perception.heatmap import CornerHeatMap
-from ebvs_gym.perception.luvharris import LuvHarrisDetector
 from ebvs_gym.perception.motion import ImageMotion, compose_affine
 from ebvs_gym.perception.sae import SurfaceOfActiveEvents
 from ebvs_gym.perception.save import Contiguity, SaveSurface
@@ -129,12 +128,7 @@ class EventPipeline:
         cfg = self.config
         self.noise_filter = NoiseFilter(cfg.filter, self.width, self.height)
         self.sae = SurfaceOfActiveEvents(self.width, self.height)
-        if cfg.detector.name == "eharris":
-            self.detector: EHarrisDetector | LuvHarrisDetector = EHarrisDetector(
-                cfg.detector.eharris, self.width, self.height
-            )
-        else:
-            self.detector = LuvHarrisDetector(cfg.detector.luvharris, self.width, self.height)
+        self.detector: CornerDetector = make_detector(cfg.detector, self.width, self.height)
         self.heatmap = CornerHeatMap(cfg.heatmap, self.width, self.height)
         self.tracker = CornerTracker(cfg.tracking)
         self.contiguity_counter = Contiguity(cfg.save.contiguity_radius_px)
