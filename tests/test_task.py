@@ -1,0 +1,72 @@
+"""The v1 tasks' reward terms for known poses, each from its formula (TaskConfig's weights)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+
+@pytest.fixture
+def pick(make_env):
+    env = make_env("ebvs_gym/EBVSPick-v1", obs_mode="state")
+    env.reset(seed=0)
+    return env.unwrapped
+
+
+def place(env, offset_xy, yaw_rad=0.0, height_m=0.05):
+    """The object's top-face centre ``offset_xy`` from the cups' centre, resting on the table."""
+    scene = env.scene
+    xy = scene.cups_center()[:2] + np.asarray(offset_xy)
+    scene.set_object("rectangle", circumradius_m=0.06, height_m=height_m, xy_m=xy, yaw_rad=yaw_rad)
+    env.task._initial_height = float(scene.object_pose()[0][2])
+
+
+@pytest.mark.parametrize("offset_m", [0.004, 0.03, 0.5])
+def test_pick_cost_terms_before_attaching_follow_their_formulas(pick, offset_m):
+    place(pick, [offset_m, 0.0])
+    cfg, task, scene = pick.config.task, pick.task, pick.scene
+    status = task.evaluate(pick.config.control_period_s)
+    terms = status.terms
+    height = scene.cups_center()[2] - scene.object_top_center()[2]
+    distance = np.linalg.norm(scene.cups_center()[:2] - scene.object_top_center()[:2])
+    assert distance == pytest.approx(offset_m, abs=1e-6)
+    assert terms["reward_stage"] == pytest.approx(-2 * cfg.stage_weight)
+    assert terms["reward_distance"] == pytest.approx(-cfg.distance_weight * min(offset_m / 0.1, 3))
+    assert terms["reward_precision"] == pytest.approx(
+        -cfg.precision_weight * np.tanh(offset_m / 0.01)
+    )
+    assert terms["reward_height"] == pytest.approx(-cfg.height_weight * np.clip(height / 0.1, 0, 3))
+    angle = task.alignment_error_rad()
+    assert 0.0 <= angle <= np.pi / 4 + 1e-9  # a rectangle has a grasp direction within 45 deg
+    assert terms["reward_alignment"] == pytest.approx(-cfg.alignment_weight * angle / (np.pi / 4))
+    assert status.reward == pytest.approx(sum(terms.values()))
+    assert -task.max_step_cost() <= status.reward < 0.0  # no step pays; none costs more
+    assert not status.success and status.failure is None
+
+
+def test_pick_pays_nothing_for_hovering_and_a_failure_costs_more_than_any_episode(pick):
+    place(pick, [0.0, 0.0])
+    cfg, task = pick.config.task, pick.task
+    hover = task.evaluate(pick.config.control_period_s).reward
+    assert hover < -2 * cfg.stage_weight + 1e-9  # even centred, a step before attaching costs
+    steps = gym.spec("ebvs_gym/EBVSPick-v1").max_episode_steps
+    assert cfg.failure_penalty > steps * task.max_step_cost()
+    task.reward_mode = "sparse"
+    assert task.evaluate(pick.config.control_period_s).reward == 0.0
+
+
+def test_reach_cost_terms_and_success_after_the_hold(make_env):
+    env = make_env("ebvs_gym/EBVSReach-v1", obs_mode="state").unwrapped
+    env.reset(seed=0)
+    cfg = env.config.task
+    place(env, [0.005, 0.0], yaw_rad=0.5)  # inside the 15 mm, 30 deg tolerance (2.3 deg)
+    dt = env.config.control_period_s
+    assert np.degrees(env.task.alignment_error_rad()) < cfg.reach_angle_tolerance_deg
+    statuses = [env.task.evaluate(dt) for _ in range(round(cfg.reach_hold_s / dt))]
+    terms = statuses[0].terms
+    assert set(terms) == {"reward_distance", "reward_precision", "reward_alignment"}
+    assert terms["reward_distance"] == pytest.approx(-cfg.distance_weight * 0.05)
+    assert terms["reward_precision"] == pytest.approx(-cfg.precision_weight * np.tanh(0.5))
+    assert [s.success for s in statuses] == [False] * (len(statuses) - 1) + [True]
+    assert statuses[-1].terms["reward_success"] == cfg.success_bonus
+    place(env, [0.05, 0.0])  # outside: the hold starts again
+    assert not env.task.evaluate(dt).success
