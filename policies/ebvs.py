@@ -43,7 +43,6 @@ class Phase(enum.IntEnum):
 class EBVSPolicyConfig(Config):
     """Gains and speeds of the scripted controller (ours unless noted)."""
 
-    control_period_s: float = field(default=0.02, metadata=bounds(0.001, 1.0))
     # Explore: the paper drives toward random virtual targets p_vr (impl at 0.03 m/s); we sweep
     # the region in lanes as wide as the view (ebvs_gym.envs.search), faster, so an object
     # anywhere is found within 15 s, slowing once the heat-map shows a peak.
@@ -189,7 +188,7 @@ class EBVSPolicy:
     def _act(self, st: _EpisodeState, vector: np.ndarray) -> np.ndarray:
         obs = self.layout.unpack(vector)
         geo, cfg = self.geometry, self.config
-        dt = cfg.control_period_s
+        dt = self.geometry.control_period_s
         if st.phase in (Phase.REACH, Phase.ALIGN):
             st.lost_s = 0.0 if obs["centroid_valid"] > 0.5 else st.lost_s + dt
             if st.lost_s > cfg.lost_after_s:  # the paper falls back to detection: explore again
@@ -258,7 +257,7 @@ class EBVSPolicy:
         # spurious corners may never let a circle fit.
         if not whole and st.partial_s < cfg.partial_view_patience_s:
             target = geo.center_px
-            st.partial_s += cfg.control_period_s
+            st.partial_s += self.geometry.control_period_s
         else:
             target = desired
         depth = geo.object_depth_m(obs)
@@ -285,7 +284,7 @@ class EBVSPolicy:
             st.phase, st.aligned, st.centred_steps = Phase.REACH, True, 0
             return np.zeros(6)
         # Turn at constant ω, slowing only in the last control step so as not to overshoot.
-        omega = min(cfg.align_speed_rad_s, abs(remaining) / cfg.control_period_s)
+        omega = min(cfg.align_speed_rad_s, abs(remaining) / self.geometry.control_period_s)
         wz = geo.camera_wz_for_yaw_rate(np.sign(remaining) * omega)
         twist = np.zeros(6)
         twist[5] = wz

@@ -18,7 +18,8 @@ __all__ = ["ServoGeometry"]
 
 @dataclass(frozen=True)
 class ServoGeometry:
-    """Camera intrinsics, cup mount, workspace and action scaling of one env configuration."""
+    """What the controller knows of one env configuration: camera intrinsics, cup mount,
+    workspace, action scaling and the decision period."""
 
     focal_px: float
     center_px: np.ndarray
@@ -33,6 +34,7 @@ class ServoGeometry:
     free_axes: tuple[str, ...]
     action_scales: np.ndarray
     reference: str = "camera"  # the point the twist is about: "camera" or "cups"
+    control_period_s: float = 0.02  # the env's decision period: how long an action is held
 
     @classmethod
     def from_env_config(cls, config: EnvConfig | None = None) -> ServoGeometry:
@@ -63,6 +65,7 @@ class ServoGeometry:
             free_axes=config.action.free_axes,
             action_scales=np.array(config.action.scales),
             reference=config.action.reference,
+            control_period_s=config.control_period_s,
         )
 
     @classmethod
@@ -70,7 +73,10 @@ class ServoGeometry:
         """The nominal scene's geometry (the datasheet's mount, whatever the env's scene)
         with the action and task settings of ``config`` (the defaults when None)."""
         config = config or EnvConfig()
-        return cls.from_env_config(EnvConfig(action=config.action, task=config.task))
+        nominal = EnvConfig(
+            action=config.action, task=config.task, control_period_s=config.control_period_s
+        )
+        return cls.from_env_config(nominal)
 
     # -- reading the features' scaled entries back into physical units -------------------
     def pixels(self, normalised: np.ndarray) -> np.ndarray:

@@ -179,7 +179,7 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
         return EBVSPolicy(
             env.observation_space,
             env.action_space,
-            EBVSPolicyConfig(control_period_s=config.control_period_s),
+            EBVSPolicyConfig(),
             ServoGeometry.nominal(config),
             env.unwrapped.layout,
         )
