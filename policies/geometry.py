@@ -12,6 +12,7 @@ import numpy as np
 from ebvs_gym.policies.control_law import wrap_to_period
 
 from ebvs_gym.envs.config import AXES, MIN_DEPTH_M, EnvConfig
+from ebvs_gym.envs.features import entries_to_pixels
 
 __all__ = ["ServoGeometry"]
 
@@ -80,9 +81,8 @@ class ServoGeometry:
 
     # -- reading the features' scaled entries back into physical units -------------------
     def pixels(self, normalised: np.ndarray) -> np.ndarray:
-        """Pixels from feature coordinates (relative to the centre, over half the size)."""
-        w, h = self.sensor_size
-        return np.asarray(normalised) * np.array([w / 2.0, h / 2.0]) + self.center_px
+        """Pixels from feature coordinates (`ebvs_gym.envs.features.entries_to_pixels`)."""
+        return entries_to_pixels(normalised, self.sensor_size)
 
     def gripper_xy(self, obs: dict) -> np.ndarray:
         """The cups' centre in the world plane (m)."""

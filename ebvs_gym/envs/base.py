@@ -25,7 +25,13 @@ from ebvs_gym.envs.config import (
     load_env_config,
 )
 from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, desired_point_px, goal_block
-from ebvs_gym.envs.features import GOAL, MOTION, PROPRIOCEPTION, FeatureLayout
+from ebvs_gym.envs.features import (
+    GOAL,
+    MOTION,
+    PROPRIOCEPTION,
+    FeatureLayout,
+    pixels_to_entries,
+)
 from ebvs_gym.envs.render import HumanWindow, composite_view
 from ebvs_gym.envs.search import SweepPlan, SweepProgress
 from ebvs_gym.envs.sensor import EventSensor
@@ -334,16 +340,14 @@ class EBVSEnv(gym.Env, EzPickle):
 
     def _features(self) -> np.ndarray:
         feats = self.perception.features()
-        w, h = self.sensor.width, self.sensor.height
-        center = np.array([w / 2.0, h / 2.0])
-        half = np.array([w / 2.0, h / 2.0])
+        size = (self.sensor.width, self.sensor.height)
         k = self.layout.max_corners
         vec = np.zeros(self.layout.size, dtype=np.float64)
         if feats.centroid is not None:
-            vec[0:2] = (np.asarray(feats.centroid) - center) / half
+            vec[0:2] = pixels_to_entries(feats.centroid, size)
             vec[2] = 1.0
         vec[3] = 2.0 * np.tanh(min(feats.corner_age_s, 1e6) / 0.5) - 1.0
-        vec[4:6] = (self._desired_point() - center) / half
+        vec[4:6] = pixels_to_entries(self._desired_point(), size)
         corners = np.asarray(feats.corners, dtype=np.float64).reshape(-1, 2)
         if len(corners) and feats.centroid is not None:
             rel = corners - np.asarray(feats.centroid)
@@ -351,7 +355,7 @@ class EBVSEnv(gym.Env, EzPickle):
         corners = corners[:k]
         cs, ms = self.layout.corners_slice(), self.layout.mask_slice()
         padded = np.zeros((k, 2))
-        padded[: len(corners)] = (corners - center) / half
+        padded[: len(corners)] = pixels_to_entries(corners, size)
         vec[cs] = padded.ravel()
         vec[ms.start : ms.start + len(corners)] = 1.0
         tail = ms.stop

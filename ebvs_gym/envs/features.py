@@ -66,7 +66,15 @@ import numpy as np
 if TYPE_CHECKING:
     from ebvs_gym.envs.config import EnvConfig
 
-__all__ = ["GOAL", "MOTION", "PROPRIOCEPTION", "SEARCH", "FeatureLayout"]
+__all__ = [
+    "GOAL",
+    "MOTION",
+    "PROPRIOCEPTION",
+    "SEARCH",
+    "FeatureLayout",
+    "entries_to_pixels",
+    "pixels_to_entries",
+]
 
 PERCEPTION_HEAD = (
     "centroid_x",
@@ -87,6 +95,19 @@ PROPRIOCEPTION = (
     "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
     "suction", "cup1_contact", "cup2_contact", "attached",
 )  # fmt: skip
+
+
+def pixels_to_entries(points_px: np.ndarray, sensor_size: tuple[int, int]) -> np.ndarray:
+    """Image points (px) as feature entries: relative to the sensor's centre (W/2, H/2), over
+    half its size, so the image spans [-1, 1]."""
+    half = np.asarray(sensor_size, dtype=np.float64) / 2.0
+    return (np.asarray(points_px, dtype=np.float64) - half) / half
+
+
+def entries_to_pixels(entries: np.ndarray, sensor_size: tuple[int, int]) -> np.ndarray:
+    """The image points (px) that feature entries encode: `pixels_to_entries` undone."""
+    half = np.asarray(sensor_size, dtype=np.float64) / 2.0
+    return np.asarray(entries, dtype=np.float64) * half + half
 
 
 @dataclass(frozen=True)
