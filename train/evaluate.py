@@ -10,6 +10,8 @@ the same from Python.
 Example::
 
     ebvs-eval --policy ebvs --episodes 20 --shape all --seed 0 --video out/episode.mp4
+    ebvs-eval --policy ebvs --episodes 500 --workers 2     # the same records, two processes
+    ebvs-eval --policy ebvs --episodes 500 --ray auto      # as Ray tasks on a running cluster
 """
 
 from __future__ import annotations
