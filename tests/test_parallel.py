@@ -77,3 +77,15 @@ def test_local_workers_and_ray_give_the_serial_records_to_the_digit(ray_local, t
     assert any(r.steps > 10 for r in serial)
     written = json.loads((tmp_path / "local" / "episodes.json").read_text())
     assert [(r["shape"], r["seed"]) for r in written] == [(r.shape, r.seed) for r in serial]
+
+
+def test_no_cluster_at_the_address_is_one_clear_line(tmp_path):
+    import subprocess
+
+    args = ["--policy", "ebvs", "--episodes", "1", "--shape", "triangle", "--ray", "auto"]
+    command = [sys.executable, "-m", "ebvs_gym.train.evaluate", *args, "--out", str(tmp_path)]
+    env = {**os.environ, "RAY_ADDRESS": ""}  # a fresh process: no runtime of this one's
+    done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 2
+    assert "--ray auto: no Ray cluster found there" in done.stderr
+    assert "Traceback" not in done.stderr

@@ -191,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
                 ray=args.ray,
             )
             rows += table_rows(spec, env_id, results)
-    except (EvaluationError, ImportError) as exc:
+    except (EvaluationError, ImportError, ConnectionError) as exc:
         parser.error(str(exc))
     text = markdown(rows)
     (out / COMPARISON_MARKER).write_text(text + "\n")

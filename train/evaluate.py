@@ -733,7 +733,7 @@ def main(argv: list[str] | None = None) -> int:
             workers=args.workers,
             ray=args.ray,
         )
-    except (EvaluationError, ImportError) as exc:
+    except (EvaluationError, ImportError, ConnectionError) as exc:
         parser.error(str(exc))
     print(format_table(summarise(results), with_paper=args.env in PAPER_ENV_IDS))
     print(f"\nper-episode results: {args.out}/episodes.json, {args.out}/episodes.csv")

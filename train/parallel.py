@@ -111,6 +111,7 @@ def init_ray(address: str, num_cpus: int | None = None) -> None:
 
     Raises:
         ImportError: Ray is not installed (the ``ray`` extra).
+        ConnectionError: no cluster at ``address``.
     """
     if address == LOCAL_RAY:
         # Ray binds to loopback where it is not told to reach other machines (it reads the
@@ -138,7 +139,13 @@ def init_ray(address: str, num_cpus: int | None = None) -> None:
         kwargs |= {"num_cpus": num_cpus or os.cpu_count(), "object_store_memory": 200 * 2**20}
         ray.init(**kwargs)
     else:
-        ray.init(address=address, **kwargs)
+        try:
+            ray.init(address=address, **kwargs)
+        except ConnectionError as exc:
+            raise ConnectionError(
+                f"--ray {address}: no Ray cluster found there ({exc}); start one "
+                "(`ray start --head`), or give --ray alone for a runtime on this machine"
+            ) from None
 
 
 def _on_ray(

@@ -269,7 +269,7 @@ def main(argv: list[str] | None = None) -> int:
             failed = _sweep_on_tune(
                 args.config, todo, args.set, args.resume, runs_dir, out, cpus, args.ray
             )
-        except ImportError as exc:
+        except (ImportError, ConnectionError) as exc:
             parser.error(str(exc))
         for name in failed:
             print(f"{name} failed: see {runs_dir / name}.log")
