@@ -8,7 +8,7 @@ the median round trip of an empty task. Prints episodes per second and what a cl
 ``--cluster-cpus`` would take for ``--table`` episodes at this machine's per-episode cost::
 
     MUJOCO_GL=egl LP_NUM_THREADS=1 OMP_NUM_THREADS=1 python bench/bench_parallel_eval.py \\
-        [--episodes 6] [--workers 2] [--env ebvs_gym/EBVSReach-v1]
+        [--episodes 4] [--workers 2] [--env ebvs_gym/EBVSPick-v0]
 """
 
 from __future__ import annotations
@@ -47,8 +47,8 @@ def ray_overhead_ms(tasks: int = 200) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--env", default="ebvs_gym/EBVSReach-v1")
-    parser.add_argument("--episodes", type=int, default=6, help="episodes per shape (3 shapes)")
+    parser.add_argument("--env", default="ebvs_gym/EBVSPick-v0", help="the speed table's task")
+    parser.add_argument("--episodes", type=int, default=4, help="episodes per shape (3 shapes)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--table", type=int, default=1000, help="episodes of the table on paper")
     parser.add_argument("--cluster-cpus", type=int, default=64)
