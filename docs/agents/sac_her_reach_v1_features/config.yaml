@@ -1,0 +1,43 @@
+name: sac_her_reach_v1_features
+env_id: ebvs_gym/EBVSReach-v1
+shape: random
+obs_mode: features
+reward_mode: dense
+env_preset: null
+env_config: {}
+max_episode_steps: null
+algo: sac
+policy: MultiInputPolicy
+algo_kwargs:
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs:
+    n_sampled_goal: 4
+    goal_selection_strategy: future
+  buffer_size: 200000
+  learning_starts: 1000
+  batch_size: 256
+  learning_rate: 0.001
+  gamma: 0.95
+  train_freq: 4
+  gradient_steps: 2
+policy_kwargs:
+  net_arch:
+  - 256
+  - 256
+n_envs: 2
+vec_env: subproc
+frame_stack: 1
+goal_conditioned: true
+obs_keys: null
+total_steps: 200000
+budget_minutes: 60.0
+checkpoint_freq_steps: 20000
+seed: 0
+torch_threads: 1
+eval:
+  freq_steps: 20000
+  episodes: 30
+  seed: 10000
+normalize: null
+pretrain: null
+runs_dir: /work/main/runs
