@@ -79,13 +79,22 @@ def test_local_workers_and_ray_give_the_serial_records_to_the_digit(ray_local, t
     assert [(r["shape"], r["seed"]) for r in written] == [(r.shape, r.seed) for r in serial]
 
 
-def test_no_cluster_at_the_address_is_one_clear_line(tmp_path):
-    import subprocess
+def test_no_cluster_at_the_address_is_one_clear_line(monkeypatch, capsys, tmp_path):
+    """Ray raises ConnectionError where no cluster answers (``ray.init(address="auto")``
+    with none running); ebvs-eval says so in one line, before touching its output. (Ray
+    finds any runtime running on the machine, this session's too: so its answer is stood in.)"""
+    import ray
+    from ebvs_gym.train.evaluate import main
 
+    def no_cluster(*args, **kwargs):
+        raise ConnectionError("Could not find any running Ray instance.")
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", no_cluster)
+    out = tmp_path / "out"
     args = ["--policy", "ebvs", "--episodes", "1", "--shape", "triangle", "--ray", "auto"]
-    command = [sys.executable, "-m", "ebvs_gym.train.evaluate", *args, "--out", str(tmp_path)]
-    env = {**os.environ, "RAY_ADDRESS": ""}  # a fresh process: no runtime of this one's
-    done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120)
-    assert done.returncode == 2
-    assert "--ray auto: no Ray cluster found there" in done.stderr
-    assert "Traceback" not in done.stderr
+    with pytest.raises(SystemExit) as exit_:
+        main([*args, "--out", str(out)])
+    assert exit_.value.code == 2
+    assert "--ray auto: no Ray cluster found there" in capsys.readouterr().err
+    assert not out.exists()

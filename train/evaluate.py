@@ -37,7 +37,7 @@ from ebvs_gym.train.agents import (
     run_agent_view,
     run_env_config,
 )
-from ebvs_gym.train.parallel import run_tasks
+from ebvs_gym.train.parallel import init_ray, run_tasks
 from tqdm import tqdm
 
 import ebvs_gym
@@ -399,6 +399,7 @@ def evaluate(
     Raises:
         EvaluationError: a bad argument or policy, an output that exists without
             ``overwrite``.
+        ImportError, ConnectionError: ``ray`` without Ray installed, or no cluster there.
     """
     _check_arguments(shapes, episodes, seed, max_episode_steps)
     if workers < 1:
@@ -414,6 +415,8 @@ def evaluate(
         check_output(option, path, overwrite, marker)
     obs_mode = _obs_mode(policy, obs_mode)
     render = "rgb_array" if video is not None else None
+    if ray is not None:  # a cluster that is not there fails now, before an output is touched
+        init_ray(ray, workers if workers > 1 else None)
 
     tasks = [
         EpisodeTask(policy, env_id, shape, seed + i, config, obs_mode, max_episode_steps)
