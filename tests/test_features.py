@@ -37,3 +37,20 @@ def test_known_perception_round_trips_through_the_features(make_env, env_id):
     assert geometry.camera_yaw(named) == pytest.approx(scene.camera_yaw())
     desired = geometry.pixels([named["desired_x"], named["desired_y"]])
     np.testing.assert_allclose(desired, env._desired_point(), atol=1e-4)
+
+
+def test_pack_places_entries_by_name_and_refuses_what_it_cannot_place():
+    from ebvs_gym.envs.features import FeatureLayout
+
+    layout = FeatureLayout(4, goal=True)
+    vector = layout.pack({"tracking": 1.0, "goal_dx": -0.5}, np.array([[0.1, 0.2], [0.3, 0.4]]))
+    named = layout.unpack(vector)
+    assert named["tracking"] == 1.0 and named["goal_dx"] == -0.5 and named["n_switch"] == 0.0
+    np.testing.assert_array_equal(named["corners"][:2], [[0.1, 0.2], [0.3, 0.4]])
+    assert named["corner_mask"].tolist() == [True, True, False, False]
+    with pytest.raises(ValueError, match="'goal_x' is not a feature"):
+        layout.pack({"goal_x": 0.0}, np.empty((0, 2)))
+    with pytest.raises(ValueError, match="more than K = 4"):
+        layout.pack({}, np.zeros((5, 2)))
+    with pytest.raises(ValueError, match="corner0_x"):
+        layout.pack({"corner0_x": 0.0}, np.empty((0, 2)))

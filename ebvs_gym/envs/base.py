@@ -29,6 +29,7 @@ from ebvs_gym.envs.features import (
     GOAL,
     MOTION,
     PROPRIOCEPTION,
+    SEARCH,
     FeatureLayout,
     pixels_to_entries,
 )
@@ -341,32 +342,27 @@ class EBVSEnv(gym.Env, EzPickle):
     def _features(self) -> np.ndarray:
         feats = self.perception.features()
         size = (self.sensor.width, self.sensor.height)
-        k = self.layout.max_corners
-        vec = np.zeros(self.layout.size, dtype=np.float64)
-        if feats.centroid is not None:
-            vec[0:2] = pixels_to_entries(feats.centroid, size)
-            vec[2] = 1.0
-        vec[3] = 2.0 * np.tanh(min(feats.corner_age_s, 1e6) / 0.5) - 1.0
-        vec[4:6] = pixels_to_entries(self._desired_point(), size)
+        desired = pixels_to_entries(self._desired_point(), size)
+        entries = {
+            "corner_age": 2.0 * np.tanh(min(feats.corner_age_s, 1e6) / 0.5) - 1.0,
+            "desired_x": desired[0],
+            "desired_y": desired[1],
+            "tracking": float(feats.tracking),
+            "contiguity": self.layout.encode_contiguity(feats.contiguity),
+            "n_switch": np.tanh(feats.n_switch / 3.0),
+            **dict(zip(PROPRIOCEPTION, self._proprioception(), strict=True)),
+        }
         corners = np.asarray(feats.corners, dtype=np.float64).reshape(-1, 2)
-        if len(corners) and feats.centroid is not None:
+        if feats.centroid is not None:
+            centroid = pixels_to_entries(feats.centroid, size)
+            entries |= {"centroid_x": centroid[0], "centroid_y": centroid[1], "centroid_valid": 1.0}
             rel = corners - np.asarray(feats.centroid)
             corners = corners[np.argsort(np.arctan2(rel[:, 1], rel[:, 0]))]
-        corners = corners[:k]
-        cs, ms = self.layout.corners_slice(), self.layout.mask_slice()
-        padded = np.zeros((k, 2))
-        padded[: len(corners)] = pixels_to_entries(corners, size)
-        vec[cs] = padded.ravel()
-        vec[ms.start : ms.start + len(corners)] = 1.0
-        tail = ms.stop
-        vec[tail] = float(feats.tracking)
-        vec[tail + 1] = self.layout.encode_contiguity(feats.contiguity)
-        vec[tail + 2] = np.tanh(feats.n_switch / 3.0)
-        vec[tail + 3 : tail + 3 + len(PROPRIOCEPTION)] = self._proprioception()
         if self.layout.goal:
-            vec[tail + 3 + len(PROPRIOCEPTION) :] = np.concatenate(
-                [goal_block(self._goal), self._motion(), self._search()]
-            )
+            blocks = np.concatenate([goal_block(self._goal), self._motion(), self._search()])
+            entries |= dict(zip(GOAL + MOTION + SEARCH, blocks, strict=True))
+        corners = pixels_to_entries(corners[: self.layout.max_corners], size)
+        vec = self.layout.pack(entries, corners)
         # p_cc leaves the sensor close to contact and the gripper may leave the workspace:
         # both saturate at the edge of [-1, 1].
         return np.clip(vec, -1.0, 1.0).astype(np.float32)

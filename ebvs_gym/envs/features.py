@@ -58,7 +58,9 @@ rotation of the paper's alignment (`ebvs_gym.perception.polygon`).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -127,7 +129,7 @@ class FeatureLayout:
             config.perception.save.contiguity_threshold,
         )
 
-    @property
+    @cached_property
     def names(self) -> tuple[str, ...]:
         corners = tuple(f"corner{i}_{c}" for i in range(self.max_corners) for c in ("x", "y"))
         mask = tuple(f"corner{i}_valid" for i in range(self.max_corners))
@@ -138,12 +140,38 @@ class FeatureLayout:
     def size(self) -> int:
         return len(self.names)
 
+    @cached_property
+    def _positions(self) -> dict[str, int]:
+        return {name: i for i, name in enumerate(self.names)}
+
     def index(self, name: str) -> int:
         """Position of a named entry; ValueError names the unknown entry."""
         try:
-            return self.names.index(name)
-        except ValueError:
+            return self._positions[name]
+        except KeyError:
             raise ValueError(f"{name!r} is not a feature; see FeatureLayout.names") from None
+
+    def pack(self, entries: Mapping[str, float], corners: np.ndarray) -> np.ndarray:
+        """The features vector (float64, unclipped) of named entries, 0 where none is given,
+        and of up to K corners' entries (n, 2) in order, their mask set.
+
+        Raises:
+            ValueError: an entry that is not a feature, a corner entry among ``entries``, or
+                more than K corners.
+        """
+        corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
+        if len(corners) > self.max_corners:
+            raise ValueError(f"{len(corners)} corners, more than K = {self.max_corners}")
+        vector = np.zeros(self.size, dtype=np.float64)
+        for name, value in entries.items():
+            if name.startswith("corner") and name != "corner_age":
+                raise ValueError(f"{name!r}: the corners are packed from the corners argument")
+            vector[self.index(name)] = value
+        start = self.corners_slice().start
+        vector[start : start + corners.size] = corners.ravel()
+        mask = self.mask_slice().start
+        vector[mask : mask + len(corners)] = 1.0
+        return vector
 
     @property
     def proprioception_names(self) -> tuple[str, ...]:
