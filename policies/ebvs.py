@@ -46,6 +46,11 @@ class EBVSPolicyConfig(Config):
     # Explore: the paper drives toward random virtual targets p_vr (impl at 0.03 m/s); we sweep
     # the region in lanes as wide as the view (ebvs_gym.envs.search), faster, so an object
     # anywhere is found within 15 s, slowing once the heat-map shows a peak.
+    # How the features' pixel entries are read: "sensor_centre" is how the env writes them;
+    # "principal_point" (half a pixel off) is how the published tables were made, the default.
+    pixel_origin: str = field(
+        default="principal_point", metadata=choices("principal_point", "sensor_centre")
+    )
     explore_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
@@ -234,14 +239,14 @@ class EBVSPolicy:
         corners seen describe the whole object (at least ``min_corners`` of them, and with the
         circumcentre a circle through them)."""
         geo, cfg = self.geometry, self.config
-        centre = geo.pixels(np.array([obs["centroid_x"], obs["centroid_y"]]))
-        corners = geo.pixels(obs["corners"][obs["corner_mask"]])
+        centre = geo.pixels(np.array([obs["centroid_x"], obs["centroid_y"]]), cfg.pixel_origin)
+        corners = geo.pixels(obs["corners"][obs["corner_mask"]], self.config.pixel_origin)
         whole = len(corners) >= cfg.min_corners
         if cfg.grasp_centre == "circumcentre":
             fitted = circumcentre(corners, cfg.circle_residual_px)
             centre = centre if fitted is None else fitted
             whole = whole and fitted is not None
-        desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]))
+        desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]), cfg.pixel_origin)
         return centre, desired, whole
 
     def _reach(self, st: _EpisodeState, obs: dict) -> np.ndarray:
@@ -296,7 +301,7 @@ class EBVSPolicy:
         """Camera rotation θ about its z that brings the cup axis onto a far corner (mod π)."""
         geo = self.geometry
         centroid, _, _ = self._error_px(obs)
-        corners = geo.pixels(obs["corners"][obs["corner_mask"]])
+        corners = geo.pixels(obs["corners"][obs["corner_mask"]], self.config.pixel_origin)
         return rotation_to_far_corner(
             corners, centroid, geo.cup_axis_image_angle, self.config.farthest_corner_ratio
         )

@@ -80,8 +80,16 @@ class ServoGeometry:
         return cls.from_env_config(nominal)
 
     # -- reading the features' scaled entries back into physical units -------------------
-    def pixels(self, normalised: np.ndarray) -> np.ndarray:
-        """Pixels from feature coordinates (`ebvs_gym.envs.features.entries_to_pixels`)."""
+    def pixels(self, normalised: np.ndarray, origin: str = "sensor_centre") -> np.ndarray:
+        """Pixels from feature coordinates (`ebvs_gym.envs.features.entries_to_pixels`).
+
+        ``origin="principal_point"`` reads them about the principal point instead of the
+        sensor's centre the env writes them about, half a pixel off: the controller's reading
+        until 2026-12-17, kept as its default so that its published tables hold.
+        """
+        if origin == "principal_point":
+            w, h = self.sensor_size
+            return np.asarray(normalised) * np.array([w / 2.0, h / 2.0]) + self.center_px
         return entries_to_pixels(normalised, self.sensor_size)
 
     def gripper_xy(self, obs: dict) -> np.ndarray:

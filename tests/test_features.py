@@ -54,3 +54,11 @@ def test_pack_places_entries_by_name_and_refuses_what_it_cannot_place():
         layout.pack({}, np.zeros((5, 2)))
     with pytest.raises(ValueError, match="corner0_x"):
         layout.pack({"corner0_x": 0.0}, np.empty((0, 2)))
+
+
+def test_the_controllers_published_reading_is_half_a_pixel_off_the_codec():
+    geometry = ServoGeometry.nominal()
+    entries = np.array([[0.25, -0.5], [0.0, 0.0]])
+    exact = geometry.pixels(entries)
+    np.testing.assert_allclose(exact[1], [120.0, 90.0])  # the sensor's centre
+    np.testing.assert_allclose(exact - geometry.pixels(entries, "principal_point"), 0.5)
