@@ -9,11 +9,18 @@ from gymnasium.utils.env_checker import check_env
 from ebvs_gym.envs.goal_conditioned import UNKNOWN_OFFSET_M, GoalConditionedEnv
 
 
-@pytest.mark.parametrize("obs_mode", ["state", "features"])
-def test_checkers_pass(make_env, obs_mode):
+@pytest.mark.parametrize(
+    ("env_id", "obs_mode"),
+    [
+        ("ebvs_gym/EBVSReach-v1", "state"),
+        ("ebvs_gym/EBVSReach-v1", "features"),
+        ("ebvs_gym/EBVSPick-v1", "features"),
+    ],
+)
+def test_checkers_pass(make_env, env_id, obs_mode):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    env = GoalConditionedEnv(make_env("ebvs_gym/EBVSReach-v1", obs_mode=obs_mode))
+    env = GoalConditionedEnv(make_env(env_id, obs_mode=obs_mode))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         # The view is a wrapper by design; Gymnasium's checker notes that, nothing else.
@@ -59,3 +66,33 @@ def test_v0_or_surfaces_are_refused(make_env):
         GoalConditionedEnv(make_env("ebvs_gym/EBVSReach-v0", obs_mode="state"))
     with pytest.raises(ValueError, match="obs_mode='surfaces'"):
         GoalConditionedEnv(make_env("ebvs_gym/EBVSReach-v1", obs_mode="surfaces"))
+
+
+def test_pick_goal_is_met_exactly_when_the_object_is_held_and_lifted(make_env):
+    env = GoalConditionedEnv(make_env("ebvs_gym/EBVSPick-v1", obs_mode="state"))
+    obs, _ = env.reset(seed=3)
+    np.testing.assert_allclose(obs["desired_goal"], [0, 0, 0, 0, 0.10], atol=1e-7)
+    achieved, rewards, successes = [], [], []
+    for _ in range(300):  # centre and turn on the observed goal, descend, grasp, lift
+        dx, dy, turn = obs["achieved_goal"][:3]
+        held = obs["observation"][env._index["attached"]] > 0.5
+        descend = 0.0 if np.hypot(dx, dy) > 0.01 else 1.0
+        action = [0, 0, -1, 0, 1] if held else [dx / 0.015, dy / 0.015, descend, turn / 0.06, 1]
+        action = np.clip(action, -1, 1, dtype=np.float32)
+        obs, reward, terminated, truncated, info = env.step(action)
+        achieved.append(obs["achieved_goal"])
+        rewards.append(reward)
+        successes.append(info["is_success"])
+        if terminated or truncated:
+            break
+    assert successes[-1] and not any(successes[:-1])
+    assert rewards == [-1.0] * (len(rewards) - 1) + [0.0]  # the goal is the env's success
+    held = np.array(achieved)[np.array(achieved)[:, 4] > 0]
+    np.testing.assert_array_equal(held[:, :4], 0.0)  # held: the object is at the cups
+    assert np.all(np.diff(held[:, 4]) > 0) and 0.10 <= held[-1, 4] < 0.12
+    batch = env.compute_reward(np.array(achieved), np.tile(env.desired_goal, (len(rewards), 1)), {})
+    np.testing.assert_array_equal(batch, rewards)
+    # Relabelled: the cups 2 cm over the object's centre is met only at that height.
+    above = np.array([0, 0, 0, -0.02, 0], np.float32)
+    assert env.compute_reward(above, above, {}) == 0.0
+    assert env.compute_reward(above, np.array([0, 0, 0, 0.0, 0], np.float32), {}) == -1.0

@@ -2,12 +2,20 @@
 
 Gymnasium-Robotics' convention (Fetch, panda-gym): the observation is a dict of
 ``observation``, ``achieved_goal`` and ``desired_goal``, and ``compute_reward`` is vectorised
-so that HER can relabel stored transitions with goals achieved later. Here the achieved goal
-is where the object is relative to the cups, as the agent observes it (the goal block:
-perception's estimate in "features", the truth in "state"): its offset in the action's frame
-(m) and the rotation onto a grasp direction (rad). The desired goal is (0, 0, 0), the object
-centred under the cups and aligned; HER's relabelled goals ask for the object at another
-offset and angle, skills the reach is made of.
+so that HER can relabel stored transitions with goals achieved later. The achieved goal is
+computed from what the agent observes (the goal block: perception's estimate in "features",
+the truth in "state"; the arm's own entries), never from the simulator:
+
+- Reach: where the object is relative to the cups, its offset in the action's frame (m) and
+  the rotation onto a grasp direction (rad). The desired goal is (0, 0, 0), the object centred
+  under the cups and aligned; HER's relabelled goals ask for the object at another offset and
+  angle, skills the reach is made of.
+- Pick: the same, then the object's height relative to the cups (m; from the cups' height
+  over the table and the nominal object height) and its lift (m; how far the cups rose since
+  they attached). Once attached, the object is at the cups: offset, angle and height 0. The
+  desired goal is (0, 0, 0, 0, lift height): held and lifted. Relabelled goals ask for the
+  cups at a point above, beside or on the object, and for lesser lifts, so the descent and
+  the grasp are skills HER can credit before the first pick.
 """
 
 from __future__ import annotations
@@ -19,6 +27,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ebvs_gym.envs.base import STATE_NAMES_GOAL
+from ebvs_gym.envs.task import PickTask
 
 __all__ = ["GoalConditionedEnv"]
 
@@ -35,8 +44,10 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         position_tolerance_m, angle_tolerance_deg: a goal is achieved inside both; None: the
             task's Reach tolerance.
 
-    The reward is 0 when the achieved goal is within tolerance of the desired one, else -1.
-    Episodes end as the wrapped env's do.
+    The reward is 0 when the achieved goal is within tolerance of the desired one, else -1:
+    the offset (Pick: with the height) within the position tolerance, the rotation within the
+    angle's, and (Pick) the lift at least the desired one. Episodes end as the wrapped env's
+    do.
     """
 
     def __init__(
@@ -59,30 +70,44 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 f"goal={base.config.observation.goal}"
             )
         names = base.feature_names if base.obs_mode == "features" else STATE_NAMES_GOAL
-        self._index = {n: names.index(n) for n in ("goal_known", "goal_dx", "goal_dy")}
-        self._index["goal_angle"] = names.index("goal_angle")
+        entries = ("goal_known", "goal_dx", "goal_dy", "goal_angle", "gripper_z", "attached")
+        self._index = {n: names.index(n) for n in entries}
         task = base.config.task
         self.position_tolerance_m = position_tolerance_m or task.reach_position_tolerance_m
         self.angle_tolerance_rad = np.radians(angle_tolerance_deg or task.reach_angle_tolerance_deg)
-        goal = spaces.Box(-GOAL_BOUND, GOAL_BOUND, (3,), np.float32)
+        self.pick = isinstance(base.task, PickTask)
+        self._working_height_m = base.scene.config.working_height_m
+        self._nominal_top_m = float(np.mean(task.height_range_m))  # the robot's prior
+        self._attach_height_m: float | None = None
+        self.desired_goal = np.zeros(5 if self.pick else 3, np.float32)
+        if self.pick:
+            self.desired_goal[4] = task.lift_height_m
+        goal = spaces.Box(-GOAL_BOUND, GOAL_BOUND, self.desired_goal.shape, np.float32)
         self.observation_space = spaces.Dict(
             {"observation": env.observation_space, "achieved_goal": goal, "desired_goal": goal}
         )
-        self.desired_goal = np.zeros(3, np.float32)
 
     def achieved_goal(self, observation: np.ndarray) -> np.ndarray:
-        """(dx, dy) (m) and the rotation (rad) the observation's goal block holds."""
+        """Reach: (dx, dy) (m) and the rotation (rad) the observation's goal block holds;
+        Pick: then the object's height relative to the cups and its lift (m)."""
         i = self._index
         if observation[i["goal_known"]] < 0.5:
-            return np.array([UNKNOWN_OFFSET_M, UNKNOWN_OFFSET_M, 0.0], np.float32)
-        return np.array(
-            [
+            planar = [UNKNOWN_OFFSET_M, UNKNOWN_OFFSET_M, 0.0]
+        else:
+            planar = [
                 0.5 * observation[i["goal_dx"]],  # the block holds offset / 0.5 m
                 0.5 * observation[i["goal_dy"]],
                 observation[i["goal_angle"]] * np.pi / 2,  # and rotation / 90 deg
-            ],
-            np.float32,
-        )
+            ]
+        if not self.pick:
+            return np.array(planar, np.float32)
+        cups_height_m = (observation[i["gripper_z"]] + 1.0) * self._working_height_m
+        if observation[i["attached"]] < 0.5:
+            self._attach_height_m = None
+            return np.array([*planar, self._nominal_top_m - cups_height_m, 0.0], np.float32)
+        if self._attach_height_m is None:
+            self._attach_height_m = cups_height_m
+        return np.array([0.0, 0.0, 0.0, 0.0, cups_height_m - self._attach_height_m], np.float32)
 
     def compute_reward(
         self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any
@@ -90,9 +115,12 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         """0 where the achieved goal is within tolerance of the desired one, else -1; takes
         batches (leading axes) as HER does."""
         achieved, desired = np.asarray(achieved_goal), np.asarray(desired_goal)
-        offset = np.linalg.norm(achieved[..., :2] - desired[..., :2], axis=-1)
+        position = [0, 1, 3] if self.pick else [0, 1]
+        offset = np.linalg.norm(achieved[..., position] - desired[..., position], axis=-1)
         turn = np.abs((achieved[..., 2] - desired[..., 2] + np.pi / 2) % np.pi - np.pi / 2)
         inside = (offset <= self.position_tolerance_m) & (turn <= self.angle_tolerance_rad)
+        if self.pick:
+            inside &= achieved[..., 4] >= desired[..., 4]
         reward = inside.astype(np.float32) - 1.0
         return float(reward) if reward.ndim == 0 else reward
 
@@ -104,6 +132,7 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         }
 
     def reset(self, **kwargs: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        self._attach_height_m = None
         observation, info = self.env.reset(**kwargs)
         return self._goal_observation(observation), info
 
