@@ -10,7 +10,7 @@ algo_kwargs:
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
   buffer_size: 1000000
-  learning_starts: 1000
+  learning_starts: 1500       # 375 steps per env: HER samples only once an episode (300) ended
   batch_size: 256
   learning_rate: 1.0e-3
   gamma: 0.98                  # a pick is about 80 decisions: a longer horizon than Reach's
