@@ -43,6 +43,7 @@ def test_rows_give_success_errors_and_training_steps(tmp_path):
 
 def test_plot_labels_name_the_run():
     assert policy_label("ebvs") == "ebvs"
+    assert policy_label("ebvs:configs/policy/exact_pixels.yaml") == "ebvs exact_pixels"
     assert policy_label("ppo:runs/ppo_reach_state/best_model.zip") == "ppo ppo_reach_state"
 
 
@@ -57,7 +58,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
 
 
 ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder
-    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs' or 'ALGO:PATH'"),
+    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH'"),
     (["--policy", "ppo:{tmp}/missing.zip"], "no trained model at {tmp}/missing.zip"),
     (["--config", "nonsense"], "neither a YAML file nor a preset; presets: dim"),
     (["--episodes", "0"], "argument --episodes: must be at least 1 (an integer), got '0'"),

@@ -113,7 +113,9 @@ def test_the_saving_algorithm_is_read_from_the_zip(tmp_path):
 
 
 ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder, {zip}: PPO's
-    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs' or 'ALGO:PATH'"),
+    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH'"),
+    (["--policy", "ebvs:{tmp}/bad.yaml"], "ebvs:{tmp}/bad.yaml: unknown key(s) 'scene' in"),
+    (["--policy", "ebvs:{tmp}/no.yaml"], "ebvs:{tmp}/no.yaml: config file {tmp}/no.yaml does not"),
     (["--policy", "nope:x.zip"], "unknown algorithm 'nope'; known: a2c"),
     (["--policy", "ppo:{tmp}/missing.zip"], "no trained model at {tmp}/missing.zip"),
     (["--policy", "ppo:{tmp}/notes.txt"], "{tmp}/notes.txt is not a model saved by Stable-"),
@@ -195,6 +197,15 @@ def test_evaluate_is_a_python_function(tmp_path):
         evaluate.evaluate("ebvs", REACH_V1, ["circle"], 1)
     with pytest.raises(evaluate.EvaluationError, match="not empty"):
         evaluate.evaluate("ebvs", REACH_V1, ["triangle"], 1, out=out)
+
+
+def test_a_policy_yaml_configures_the_scripted_controller(make_env):
+    from ebvs_gym.train.agents import load_policy
+
+    env = make_env(REACH_V1, obs_mode="features")
+    policy = load_policy("ebvs:configs/policy/exact_pixels.yaml", env)
+    assert policy.config.pixel_origin == "sensor_centre"
+    assert load_policy("ebvs", env).config.pixel_origin == "principal_point"
 
 
 def test_help_shows_every_default(capsys):

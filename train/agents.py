@@ -17,6 +17,7 @@ from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.config import EnvConfig
 
 if TYPE_CHECKING:
+    from ebvs_gym.policies import EBVSPolicyConfig
     from ebvs_gym.train.config import TrainConfig
 
 __all__ = [
@@ -24,16 +25,20 @@ __all__ = [
     "PolicyError",
     "PolicyPredictor",
     "algorithm_class",
+    "is_scripted",
     "load_policy",
     "normalizer_path",
     "policy_obs_mode",
     "run_agent_view",
     "run_env_config",
     "saved_algorithm",
+    "scripted_config",
 ]
 
 T = TypeVar("T")
 MODEL_HINT = "a .zip saved by ebvs-train, e.g. runs/NAME/best_model.zip"
+SCRIPTED = "ebvs"  # the scripted controller: "ebvs", or "ebvs:YAML" with its config
+SPEC_FORMS = "'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH' (e.g. ppo:runs/x/best_model.zip)"
 
 
 class PolicyError(ValueError):
@@ -84,9 +89,31 @@ def _algorithms() -> dict[str, type]:
     }
 
 
+def is_scripted(spec: str) -> bool:
+    """Whether ``spec`` names the scripted controller: ``ebvs`` or ``ebvs:POLICY.yaml``."""
+    return spec == SCRIPTED or spec.startswith(f"{SCRIPTED}:")
+
+
+def scripted_config(spec: str) -> EBVSPolicyConfig:
+    """The controller's gains and speeds: the defaults for ``ebvs``, the YAML's for
+    ``ebvs:POLICY.yaml`` (laid over the defaults, e.g. ``configs/policy/exact_pixels.yaml``).
+
+    Raises:
+        PolicyError: no such file, or a key or value `EBVSPolicyConfig` refuses (named).
+    """
+    from ebvs_gym.policies import EBVSPolicyConfig
+
+    if spec == SCRIPTED:
+        return EBVSPolicyConfig()
+    try:
+        return EBVSPolicyConfig.from_yaml(spec.split(":", 1)[1])
+    except ConfigError as exc:
+        raise PolicyError(f"--policy {spec}: {exc}") from None
+
+
 def _run_config(spec: str) -> dict[str, Any] | None:
     """The ``config.yaml`` that ebvs-train wrote beside an agent's model, or None."""
-    if spec == "ebvs":
+    if is_scripted(spec):
         return None
     _, path = _split(spec)
     run_config = Path(path).parent / "config.yaml"
@@ -150,24 +177,25 @@ def policy_obs_mode(spec: str) -> str | None:
     """The obs mode a policy spec needs: the run's config for agents, "features" for ebvs.
 
     Raises:
-        PolicyError: a spec that is neither ``ebvs`` nor ``ALGO:PATH``, an unreadable
-            ``config.yaml`` beside the model.
+        PolicyError: a spec of none of the forms ``ebvs``, ``ebvs:YAML``, ``ALGO:PATH``, an
+            unreadable ``config.yaml`` beside the model.
     """
-    if spec == "ebvs":
+    if is_scripted(spec):
         return "features"
     data = _run_config(spec)
     return None if data is None else data.get("obs_mode")
 
 
 def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
-    """The policy named by ``spec``: ``ebvs`` or ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``).
+    """The policy named by ``spec``: ``ebvs`` (``ebvs:POLICY.yaml``: with that config) or
+    ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``).
 
     Raises:
         PolicyError: a spec of neither form, an unknown algorithm, no model file, a zip saved
             by another algorithm, a policy whose observations or actions are not ``env``'s.
     """
-    if spec == "ebvs":
-        from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, ServoGeometry
+    if is_scripted(spec):
+        from ebvs_gym.policies import EBVSPolicy, ServoGeometry
 
         config = env.unwrapped.config
         obs_mode = env.unwrapped.obs_mode
@@ -179,7 +207,7 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
         return EBVSPolicy(
             env.observation_space,
             env.action_space,
-            EBVSPolicyConfig(),
+            scripted_config(spec),
             ServoGeometry.nominal(config),
             env.unwrapped.layout,
         )
@@ -297,8 +325,6 @@ def _split(spec: str) -> tuple[str, str]:
         PolicyError: no colon in ``spec``.
     """
     if ":" not in spec:
-        raise PolicyError(
-            f"--policy {spec!r} must be 'ebvs' or 'ALGO:PATH' (e.g. ppo:runs/x/best_model.zip)"
-        )
+        raise PolicyError(f"--policy {spec!r} must be {SPEC_FORMS}")
     algo, path = spec.split(":", 1)
     return algo, path

@@ -20,6 +20,7 @@ import re
 import textwrap
 from pathlib import Path
 
+from ebvs_gym.train.agents import SCRIPTED, SPEC_FORMS, is_scripted
 from ebvs_gym.train.evaluate import (
     EpisodeResult,
     EvaluationError,
@@ -62,7 +63,7 @@ def training(spec: str) -> tuple[str, str]:
     Raises:
         EvaluationError: a summary.json that is not a run's (no ``env_steps`` and ``wall_s``).
     """
-    if spec == "ebvs":
+    if is_scripted(spec):
         return "0 (scripted)", "-"
     summary = _algo_and_run(spec)[1] / "summary.json"
     if not summary.exists():
@@ -78,9 +79,10 @@ def training(spec: str) -> tuple[str, str]:
 
 
 def policy_label(spec: str) -> str:
-    """A short name for a plot: 'ebvs', or the algorithm and the run's folder."""
-    if ":" not in spec:
-        return spec
+    """A short name for a plot: 'ebvs' (with its YAML's stem), or the algorithm and the run's
+    folder."""
+    if is_scripted(spec):
+        return " ".join([SCRIPTED, *(Path(p).stem for p in spec.split(":", 1)[1:])])
     algo, run = _algo_and_run(spec)
     return f"{algo} {run.name}"
 
@@ -141,7 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         required=True,
         default=argparse.SUPPRESS,
-        help="'ebvs' or ALGO:PATH; repeat",
+        help=f"{SPEC_FORMS}; repeat",
     )
     add(
         "--env",

@@ -30,6 +30,7 @@ from typing import Any, NoReturn
 import gymnasium as gym
 import numpy as np
 from ebvs_gym.train.agents import (
+    SPEC_FORMS,
     PolicyError,
     PolicyPredictor,
     load_policy,
@@ -686,7 +687,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``ebvs-eval`` command line."""
     parser = OneLineParser(prog="ebvs-eval", description=__doc__.split("\n\n")[0])
     add = parser.add_argument
-    add("--policy", default="ebvs", help="'ebvs' or ALGO:PATH (e.g. ppo:runs/x/best_model.zip)")
+    add("--policy", default="ebvs", help=SPEC_FORMS)
     add("--env", default=ebvs_gym.ENV_IDS[0], choices=ebvs_gym.ENV_IDS, help="the task")
     add("--episodes", type=positive_int, default=20, help="episodes per shape")
     add("--shape", default="all", choices=[*SHAPES, "all"], help="all: every shape in turn")

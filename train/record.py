@@ -27,7 +27,14 @@ from typing import TYPE_CHECKING, Any, NoReturn
 
 import gymnasium as gym
 import numpy as np
-from ebvs_gym.train.agents import PolicyPredictor, algorithm_class, load_policy, policy_obs_mode
+from ebvs_gym.train.agents import (
+    SPEC_FORMS,
+    PolicyPredictor,
+    algorithm_class,
+    is_scripted,
+    load_policy,
+    policy_obs_mode,
+)
 from ebvs_gym.train.evaluate import EpisodeResult, run_episode
 from tqdm import tqdm
 
@@ -189,7 +196,7 @@ def _policy_mode(policy_spec: str, obs_mode: str) -> str:
     """The obs mode the policy is fed; checks the spec (and the model file) on the way."""
     try:
         needed = policy_obs_mode(policy_spec)
-        if policy_spec != "ebvs":
+        if not is_scripted(policy_spec):
             algo, path = policy_spec.split(":", 1)
             algorithm_class(algo)
             if not Path(path).is_file():
@@ -330,7 +337,7 @@ def record(
                 ],
                 env=shown,
                 eval_env=shown,
-                algorithm_name=EXPERT_NAME if policy_spec == "ebvs" else policy_spec,
+                algorithm_name=EXPERT_NAME if is_scripted(policy_spec) else policy_spec,
                 author="ebvs-gym (ebvs-record)",
                 description=f"{len(buffers)} episodes of --policy {policy_spec} on {env_id} "
                 f"(shapes {', '.join(shape_list)}), {obs_mode!r} observations, by ebvs-record",
@@ -394,7 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     add = parser.add_argument
-    add("--policy", dest="policy_spec", required=True, help="'ebvs' or ALGO:PATH of an SB3 zip")
+    add("--policy", dest="policy_spec", required=True, help=SPEC_FORMS)
     add("--env", dest="env_id", required=True, choices=ebvs_gym.ENV_IDS)
     add("--episodes", required=True, type=_positive_int, help="episodes per shape")
     add("--obs-mode", required=True, choices=OBS_MODES, help="the observations stored")
