@@ -104,8 +104,9 @@ class Config:
         return type(self).from_dict(_deep_merge(self.to_dict(), overlay))
 
     def to_dict(self) -> dict[str, Any]:
-        """A plain nested dict (YAML-serialisable: tuples become lists)."""
-        return _plain(dataclasses.asdict(self))
+        """A plain nested dict (YAML-serialisable: tuples become lists); a nested config by its
+        own ``to_dict`` (a section may spell its keys otherwise than its fields)."""
+        return {f.name: _plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
 
 def _deep_merge(base: dict[str, Any], overlay: Mapping[str, Any]) -> dict[str, Any]:
@@ -119,6 +120,10 @@ def _deep_merge(base: dict[str, Any], overlay: Mapping[str, Any]) -> dict[str, A
 
 
 def _plain(value: Any) -> Any:
+    if isinstance(value, Config):
+        return value.to_dict()
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _plain(dataclasses.asdict(value))
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

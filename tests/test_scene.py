@@ -209,12 +209,12 @@ def test_set_object_in_place_matches_a_fresh_compile(scene: Scene) -> None:
     mesh = spec.mesh(f"prism_{shape}")
     verts = np.array(mesh.uservert).reshape(-1, 3) * [radius, radius, height / 0.2]
     mesh.uservert = verts.ravel().tolist()
-    for other in SHAPES:
+    for other in scene.shapes:
         if other != shape:
             spec.geom(f"object_{other}").contype = spec.geom(f"object_{other}").conaffinity = 0
     geom = spec.geom(f"object_{shape}")
     geom.mass = mass
-    for name in ("triangle", "rectangle", "pentagon"):
+    for name in scene.shapes:
         spec.geom(f"object_{name}").mass = mass if name == shape else 0.0
     fresh = spec.compile()
     fdata = mujoco.MjData(fresh)
@@ -414,8 +414,8 @@ def test_bad_input_raises_clear_errors(scene: Scene) -> None:
         scene.command_twist("fast")
     with pytest.raises(ValueError, match="reference 'tool'"):
         scene.command_twist(np.zeros(6), reference="tool")
-    with pytest.raises(ValueError, match="hexagon"):
-        scene.set_object("hexagon", 0.05, 0.04, (0.7, 0.0), 0.0)
+    with pytest.raises(ValueError, match="'octagon' is not one of"):
+        scene.set_object("octagon", 0.05, 0.04, (0.7, 0.0), 0.0)
     with pytest.raises(ValueError, match="circumradius_m"):
         scene.set_object("triangle", 0.5, 0.04, (0.7, 0.0), 0.0)
     with pytest.raises(ValueError, match="xy_m"):

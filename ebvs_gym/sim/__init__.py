@@ -9,7 +9,9 @@ Usage::
     scene.step(10)                              # ten 2 ms physics substeps
 
 See :mod:`ebvs_gym.sim.scene` for frames, suction gating and object changes,
-:mod:`ebvs_gym.sim.robot` for the inner loop and :mod:`ebvs_gym.sim.model` for the model.
+:mod:`ebvs_gym.sim.robot` for the inner loop, :mod:`ebvs_gym.sim.model` for the model and
+:mod:`ebvs_gym.sim.shapes` for the shape registry (``register_shape``: a new prism is one
+entry).
 """
 
 from ebvs_gym.sim.config import (
@@ -27,8 +29,10 @@ from ebvs_gym.sim.config import (
 )
 from ebvs_gym.sim.robot import REFERENCES, ArmController
 from ebvs_gym.sim.scene import Region, Scene
+from ebvs_gym.sim.shapes import PAPER_SHAPES, Shape, register_shape, shape_names
 
 __all__ = [
+    "PAPER_SHAPES",
     "REFERENCES",
     "SHAPES",
     "TWIST_AXES",
@@ -43,5 +47,8 @@ __all__ = [
     "RenderConfig",
     "Scene",
     "SceneConfig",
+    "Shape",
     "TableConfig",
+    "register_shape",
+    "shape_names",
 ]

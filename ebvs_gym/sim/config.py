@@ -10,14 +10,26 @@ along +x (see :class:`TableConfig`).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 from ebvs_gym.config import Config, ConfigError, bounds, choices
+from ebvs_gym.sim.shapes import (
+    CIRCUMRADIUS_BOUNDS_M,
+    HEIGHT_BOUNDS_M,
+    MASS_BOUNDS_KG,
+    PAPER_SHAPES,
+    PrismConfig,
+    get_shape,
+    shape_names,
+)
 
 __all__ = [
     "CIRCUMRADIUS_BOUNDS_M",
     "HEIGHT_BOUNDS_M",
     "MASS_BOUNDS_KG",
+    "PAPER_SHAPES",
     "SHAPES",
     "TWIST_AXES",
     "ArmConfig",
@@ -31,17 +43,12 @@ __all__ = [
     "TableConfig",
 ]
 
-SHAPES = ("triangle", "rectangle", "pentagon")
-"""The paper's objects: a triangular prism, a cuboid and a pentagonal prism."""
+SHAPES = PAPER_SHAPES
+"""The paper's objects: a triangular prism, a cuboid and a pentagonal prism (every shape the
+scene can hold is in the registry, :func:`ebvs_gym.sim.shapes.shape_names`)."""
 
 TWIST_AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
 """Names of the camera-twist components, in the order of the twist vector."""
-
-# Ranges shared by the config and by Scene.set_object (ours: objects a pair of 1 cm cups
-# spaced 4 cm can grip, that the camera sees whole from the working height).
-CIRCUMRADIUS_BOUNDS_M = (0.02, 0.15)
-HEIGHT_BOUNDS_M = (0.01, 0.15)
-MASS_BOUNDS_KG = (0.005, 2.0)
 
 _RGBA = bounds(0.0, 1.0)
 
@@ -178,41 +185,130 @@ class TableConfig(Config):
 
 
 @dataclass(frozen=True)
-class PrismConfig(Config):
-    """Defaults of one prism shape (ours: the paper gives no sizes or masses).
+class ObjectConfig(Config):
+    """The prism objects: one per registered shape (:mod:`ebvs_gym.sim.shapes`).
 
-    The same for every shape, so that a partial YAML overlay of one shape keeps its other
-    defaults. A circumradius of 8 cm leaves every shape's top face room for both cups (the
-    triangle's inradius, r/2 = 4 cm, exceeds the 3 cm from the cups' centre to a lip's edge).
+    In a mapping (YAML), each shape's defaults are a key of its name, laid over the registry's
+    (``object: {kite: {mass_kg: 0.2}}``), beside the fields below; ``rectangle_aspect`` is
+    v0's key for ``rectangle.aspect`` (it wins where both are given). In code,
+    :meth:`prism` (or the attribute of the shape's name, ``config.object.triangle``) gives a
+    shape's :class:`PrismConfig`, and :meth:`replace` takes shape names too.
     """
 
-    circumradius_m: float = field(default=0.08, metadata=bounds(*CIRCUMRADIUS_BOUNDS_M))
-    height_m: float = field(default=0.04, metadata=bounds(*HEIGHT_BOUNDS_M))
-    rgba: tuple[float, float, float, float] = field(default=(0.12, 0.12, 0.12, 1.0), metadata=_RGBA)
-    """Dark, against the light table (design)."""
-    mass_kg: float = field(default=0.15, metadata=bounds(*MASS_BOUNDS_KG))
-
-
-@dataclass(frozen=True)
-class ObjectConfig(Config):
-    """The prism objects: extruded regular polygons (the rectangle: a cuboid of fixed aspect)."""
-
-    triangle: PrismConfig = PrismConfig()
-    rectangle: PrismConfig = PrismConfig()
-    pentagon: PrismConfig = PrismConfig()
-    default_shape: str = field(default="rectangle", metadata=choices(*SHAPES))
-    rectangle_aspect: float = field(default=0.6, metadata=bounds(0.2, 1.0))
-    """Short side / long side of the cuboid's top face (ours; its circumradius is half the
-    diagonal). Fixed at build time: scaling keeps it."""
+    prisms: tuple[tuple[str, PrismConfig], ...] = ()
+    """The shapes whose defaults differ from the registry's, by name (sorted: a config has
+    one spelling)."""
+    default_shape: str = "rectangle"
+    """The shape of a Scene before any reset: one of the registered shapes."""
     friction: float = field(default=1.0, metadata=bounds(0.1, 2.0))
     toppled_tilt_deg: float = field(default=20.0, metadata=bounds(1.0, 90.0))
     """Scene.object_toppled: the prism's axis tilts more than this from vertical (ours)."""
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        names = shape_names()
+        if self.default_shape not in names:
+            raise ConfigError(
+                f"ObjectConfig.default_shape={self.default_shape!r} is not one of "
+                f"{', '.join(names)}"
+            )
+        prisms = {}
+        for name, prism in self.prisms:
+            if name not in names:
+                raise ConfigError(
+                    f"ObjectConfig.{name}: no such shape; registered: {', '.join(names)}"
+                )
+            if name in prisms:
+                raise ConfigError(f"ObjectConfig.prisms names {name!r} twice")
+            try:
+                get_shape(name).check_aspect(prism.aspect, f"ObjectConfig.{name}.aspect")
+            except ValueError as exc:
+                raise ConfigError(str(exc)) from None
+            if prism != get_shape(name).prism:
+                prisms[name] = prism
+        object.__setattr__(self, "prisms", tuple(sorted(prisms.items())))
+
     def prism(self, shape: str) -> PrismConfig:
-        """The defaults of ``shape`` (one of SHAPES)."""
-        if shape not in SHAPES:
-            raise ValueError(f"shape {shape!r} is not one of {', '.join(SHAPES)}")
-        return getattr(self, shape)
+        """The defaults of ``shape`` (a registered shape's name).
+
+        Raises:
+            ValueError: an unknown shape.
+        """
+        entry = get_shape(shape)
+        return dict(self.prisms).get(shape, entry.prism)
+
+    @property
+    def rectangle_aspect(self) -> float:
+        """Short side / long side of the cuboid's top face (``rectangle.aspect``)."""
+        return self.prism("rectangle").aspect
+
+    def __getattr__(self, name: str) -> PrismConfig:
+        # Only for names that are not attributes: a shape's defaults (config.object.kite).
+        if name.startswith("_") or name == "prisms" or name not in shape_names():
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        return self.prism(name)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, _where: str = "") -> ObjectConfig:
+        """Build from a mapping of the fields and of shape names; errors name the key."""
+        where = _where or cls.__name__
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"{where} must be a mapping, not {type(data).__name__}")
+        names = shape_names()
+        plain = ("default_shape", "friction", "toppled_tilt_deg")
+        allowed = (*plain, *names, "rectangle_aspect")
+        unknown = sorted(set(data) - set(allowed))
+        if unknown:
+            raise ConfigError(
+                f"unknown key(s) {', '.join(map(repr, unknown))} in {where}; "
+                f"allowed: {', '.join(sorted(allowed))}"
+            )
+        prisms = {}
+        for name in names:
+            if name not in data:
+                continue
+            value = data[name]
+            if isinstance(value, Mapping):
+                base = get_shape(name).prism.to_dict()
+                value = PrismConfig.from_dict({**base, **value}, _where=f"{where}.{name}")
+            elif not isinstance(value, PrismConfig):
+                raise ConfigError(f"{where}.{name} must be a mapping, not {type(value).__name__}")
+            prisms[name] = value
+        if "rectangle_aspect" in data:  # v0's key
+            aspect = data["rectangle_aspect"]
+            if isinstance(aspect, bool) or not isinstance(aspect, (int, float)):
+                raise ConfigError(f"{where}.rectangle_aspect must be a number, got {aspect!r}")
+            try:
+                get_shape("rectangle").check_aspect(float(aspect), f"{where}.rectangle_aspect")
+            except ValueError as exc:
+                raise ConfigError(str(exc)) from None
+            rectangle = prisms.get("rectangle", get_shape("rectangle").prism)
+            prisms["rectangle"] = rectangle.replace(aspect=float(aspect))
+        fields = {k: data[k] for k in plain if k in data}
+        fields["prisms"] = tuple(prisms.items())
+        return super().from_dict(fields, _where=where)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every registered shape's defaults by name, then the fields (YAML-serialisable)."""
+        out: dict[str, Any] = {name: self.prism(name).to_dict() for name in shape_names()}
+        out.update(
+            default_shape=self.default_shape,
+            friction=self.friction,
+            toppled_tilt_deg=self.toppled_tilt_deg,
+        )
+        return out
+
+    def replace(self, **changes: Any) -> ObjectConfig:
+        """A copy with fields or shapes' defaults changed (``replace(kite=PrismConfig(...))``)."""
+        shapes = {k: changes.pop(k) for k in list(changes) if k in shape_names()}
+        if "rectangle_aspect" in changes:
+            aspect = changes.pop("rectangle_aspect")
+            shapes["rectangle"] = shapes.get("rectangle", self.prism("rectangle")).replace(
+                aspect=aspect
+            )
+        if shapes:
+            changes["prisms"] = tuple({**dict(self.prisms), **shapes}.items())
+        return super().replace(**changes)
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,8 @@ actuator, site and camera is named, Menagerie style):
   with their lips at the body origins, adhesion actuators ``suction_left`` / ``suction_right``,
   and site ``cups_center`` midway between the lips, with the camera's axes.
 - ``table`` (a box whose top is z = 0), ``floor``, and the ``object`` body with a free joint and
-  one convex mesh geom per shape (``object_triangle`` ...); the Scene hides all but the active
+  one convex mesh ``prism_<name>`` and geom ``object_<name>`` per registered shape
+  (:mod:`ebvs_gym.sim.shapes`: ``object_triangle`` ...); the Scene hides all but the active
   one (group 5, alpha 0) and turns their collisions off; see :mod:`ebvs_gym.sim.scene`.
 - cameras ``event_camera`` and ``scene_view``; one directional light ``top_light`` without
   shadows; no headlight; every material has zero specular and shininess (design: a moving
@@ -32,8 +33,9 @@ import mujoco
 import numpy as np
 
 from ebvs_gym.config import ConfigError
-from ebvs_gym.sim.config import SHAPES, SceneConfig
+from ebvs_gym.sim.config import SceneConfig
 from ebvs_gym.sim.robot import solve_top_down_ik
+from ebvs_gym.sim.shapes import get_shape, shape_names, unit_polygon
 
 __all__ = [
     "ACTUATOR_NAMES",
@@ -48,6 +50,7 @@ __all__ = [
     "DHParameters",
     "build_model",
     "camera_rotation_in_flange",
+    "model_shapes",
     "prism_inertia",
     "prism_polygon",
 ]
@@ -122,26 +125,25 @@ def camera_rotation_in_flange() -> np.ndarray:
     return np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 
-def prism_polygon(shape: str, circumradius_m: float, aspect: float) -> np.ndarray:
-    """Counter-clockwise top-face vertices (n, 2) about the centroid, a vertex towards +x.
+def prism_polygon(shape: str, circumradius_m: float, aspect: float | None = None) -> np.ndarray:
+    """Counter-clockwise top-face vertices (n, 2) about the centroid (the registry's polygon).
 
     Args:
-        shape: one of SHAPES. The rectangle's long side is along x.
-        circumradius_m: centre-to-vertex distance (the rectangle: half its diagonal).
-        aspect: the rectangle's short side / long side (ignored by the regular polygons).
+        shape: a registered shape (:mod:`ebvs_gym.sim.shapes`). The paper's: a vertex
+            towards +x; the rectangle's long side along x.
+        circumradius_m: centroid to the farthest vertex (the rectangle: half its diagonal).
+        aspect: a parametric shape's (the rectangle's short side / long side); None: the
+            registry's default. Ignored by shapes of fixed vertices (the regular polygons).
 
     Returns:
-        float64 (n, 2): n = 3, 4 or 5.
+        float64 (n, 2).
+
+    Raises:
+        ValueError: an unknown shape, or an aspect out of the shape's bounds.
     """
-    if shape == "rectangle":
-        phi = math.atan(aspect)
-        angles = np.array([phi, math.pi - phi, math.pi + phi, 2 * math.pi - phi])
-    elif shape in SHAPES:
-        n = {"triangle": 3, "pentagon": 5}[shape]
-        angles = 2 * math.pi * np.arange(n) / n
-    else:
-        raise ValueError(f"shape {shape!r} is not one of {', '.join(SHAPES)}")
-    return circumradius_m * np.column_stack([np.cos(angles), np.sin(angles)])
+    if not get_shape(shape).parametric:
+        aspect = None
+    return circumradius_m * unit_polygon(shape, aspect)
 
 
 def prism_inertia(polygon: np.ndarray, height_m: float, mass_kg: float) -> np.ndarray:
@@ -183,6 +185,8 @@ class BuiltModel:
     """Arm joint angles (6,) of the ``home`` keyframe."""
     servo_kp: np.ndarray
     servo_kv: np.ndarray
+    shapes: tuple[str, ...] = ()
+    """The shapes the model holds a mesh and geom of (the registry's when it was built)."""
 
 
 def build_model(config: SceneConfig) -> BuiltModel:
@@ -228,7 +232,21 @@ def build_model(config: SceneConfig) -> BuiltModel:
     ctrl = np.zeros(model.nu)
     ctrl[:6] = q_home
     spec.add_key(name="home", qpos=qpos.tolist(), ctrl=ctrl.tolist())
-    return BuiltModel(spec=spec, model=spec.compile(), home_qpos=q_home, servo_kp=kp, servo_kv=kv)
+    return BuiltModel(
+        spec=spec,
+        model=spec.compile(),
+        home_qpos=q_home,
+        servo_kp=kp,
+        servo_kv=kv,
+        shapes=model_shapes(model),
+    )
+
+
+def model_shapes(model: mujoco.MjModel) -> tuple[str, ...]:
+    """The shapes a compiled model holds (its ``object_<name>`` geoms), in geom order."""
+    body = model.body("object").id
+    names = (model.geom(i).name for i in np.flatnonzero(model.geom_bodyid == body))
+    return tuple(n.removeprefix("object_") for n in names if n.startswith("object_"))
 
 
 def _quat_from_matrix(rotation: np.ndarray) -> list[float]:
@@ -520,7 +538,7 @@ def _tool(spec: mujoco.MjSpec, config: SceneConfig, flange) -> None:
         actuator.ctrllimited = True
 
 
-def _prism_mesh(shape: str, aspect: float) -> tuple[list, list, list, list]:
+def _prism_mesh(shape: str, aspect: float | None) -> tuple[list, list, list, list]:
     """Unit-circumradius prism of REFERENCE_PRISM_HEIGHT centred on its centroid, with one
     normal per face so side faces shade flat (MuJoCo would smooth shared-vertex normals)."""
     poly = prism_polygon(shape, 1.0, aspect)
@@ -549,8 +567,8 @@ def _object(spec: mujoco.MjSpec, config: SceneConfig) -> None:
     start = np.array([*config.arm.home_xy_m, obj.prism(obj.default_shape).height_m / 2])
     body = spec.worldbody.add_body(name="object", pos=start.tolist())
     body.add_freejoint(name="object_freejoint")
-    for shape in SHAPES:
-        verts, faces, normals, face_normals = _prism_mesh(shape, obj.rectangle_aspect)
+    for shape in shape_names():
+        verts, faces, normals, face_normals = _prism_mesh(shape, obj.prism(shape).aspect)
         spec.add_mesh(
             name=f"prism_{shape}",
             uservert=verts,

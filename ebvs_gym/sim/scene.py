@@ -13,17 +13,19 @@ Frames and conventions:
   the principal point of MuJoCo's symmetric frustum is ((W - 1) / 2, (H - 1) / 2).
 - Yaw: the heading in world xy of the camera's x axis (:meth:`Scene.camera_yaw`), which is also
   the direction from ``cup_left`` to ``cup_right``; at ``home`` it is 0 (image x along +x).
-- Object: the body frame sits at the prism's centroid (half its height above the base face),
-  z along the prism axis, a vertex of the top face towards +x (the rectangle: its long side
-  along x). :meth:`Scene.object_pose` is that frame.
+- Object: the body frame sits at the prism's centroid (half its height above the base face,
+  over the top face's area centroid), z along the prism axis, x and y those of the shape's
+  registered polygon (:mod:`ebvs_gym.sim.shapes`; the paper's: a vertex of the top face
+  towards +x, the rectangle's long side along x). :meth:`Scene.object_pose` is that frame.
 
 Suction (design: "suction acts only while both cups touch the object"): each cup carries a
 MuJoCo adhesion actuator; before every physics substep, both adhesion controls are set to 1 if
 suction is on and both cup geoms are in contact with the object (the contacts of the current
 state), and to 0 otherwise. One cup alone never pulls.
 
-Object changes without recompiling: the model holds one convex prism mesh per shape, compiled at
-unit circumradius. :meth:`Scene.set_object` shows and enables the chosen shape's geom (the
+Object changes without recompiling: the model holds one convex prism mesh per shape registered
+when it was built (:attr:`Scene.shapes`), compiled at unit circumradius, centred on its
+centroid. :meth:`Scene.set_object` shows and enables the chosen shape's geom (the
 others are hidden in geom group 5, transparent, and collide with nothing), scales its mesh
 vertices in place (an axis-aligned scaling, radial and along the prism axis, keeps the convex
 hull's topology, so MuJoCo's hull graph stays valid), updates the geom's bounding volumes and
@@ -46,7 +48,6 @@ from ebvs_gym.sim.config import (
     CIRCUMRADIUS_BOUNDS_M,
     HEIGHT_BOUNDS_M,
     MASS_BOUNDS_KG,
-    SHAPES,
     SceneConfig,
 )
 from ebvs_gym.sim.model import (
@@ -149,6 +150,7 @@ class Scene:
         workspace: the paper's 1.2 m x 1.0 m rectangle (world xy).
         sampling_region: the part of it that objects' centres are drawn from (reachable).
         table_top: the table's top face (z = 0), the workspace and its margin.
+        shapes: the shapes its model holds (the registry's when it was built).
     """
 
     def __init__(self, config: SceneConfig | None = None) -> None:
@@ -187,7 +189,12 @@ class Scene:
         joint = model.joint("object_freejoint").id
         self._object_qadr = model.jnt_qposadr[joint]
         self._object_dadr = model.jnt_dofadr[joint]
-        self._shape_geoms = {s: model.geom(f"object_{s}").id for s in SHAPES}
+        self.shapes = built.shapes
+        self._shape_geoms = {s: model.geom(f"object_{s}").id for s in self.shapes}
+        # Each shape's top face at unit circumradius, as its mesh was built.
+        self._unit_polygons = {
+            s: prism_polygon(s, 1.0, config.object.prism(s).aspect) for s in self.shapes
+        }
         self._shape_meshes = {s: model.geom_dataid[g] for s, g in self._shape_geoms.items()}
         self._reference_mesh = {}
         for shape, geom in self._shape_geoms.items():
@@ -199,7 +206,7 @@ class Scene:
             axis = rotation.reshape(3, 3).T @ np.array([0.0, 0.0, 1.0])
             self._reference_mesh[shape] = (self._mesh_arrays(mesh, copy=True), axis)
         self._mesh_versions = np.zeros(model.nmesh, dtype=np.int64)
-        self._mesh_scale = {s: (1.0, REFERENCE_PRISM_HEIGHT) for s in SHAPES}
+        self._mesh_scale = {s: (1.0, REFERENCE_PRISM_HEIGHT) for s in self.shapes}
         self.workspace = Region(
             config.table.workspace_near_edge_m,
             config.table.workspace_near_edge_m + config.table.workspace_depth_m,
@@ -227,8 +234,9 @@ class Scene:
         self.object_circumradius_m = 0.0
         self.object_height_m = 0.0
         self.object_mass_kg = 0.0
+        self._object_polygon = np.zeros((0, 2))
         self._object_qpos = np.zeros(7)
-        for shape in SHAPES:  # every mesh at its shape's default size, hidden ones included
+        for shape in self.shapes:  # every mesh at its shape's default size, hidden ones included
             prism = config.object.prism(shape)
             self._scale_mesh(shape, prism.circumradius_m, prism.height_m)
         default = config.object.prism(config.object.default_shape)
@@ -268,9 +276,9 @@ class Scene:
         """Make the object a prism of this shape and size, resting on the table, at rest.
 
         Args:
-            shape: one of SHAPES.
-            circumradius_m: centre-to-vertex distance of the top face (the rectangle: half
-                its diagonal; its aspect is ObjectConfig.rectangle_aspect).
+            shape: one of :attr:`shapes`.
+            circumradius_m: the top face's centroid to its farthest vertex (the rectangle:
+                half its diagonal; its aspect is the config's ``object.rectangle.aspect``).
             height_m: prism height.
             xy_m: centroid position in world xy.
             yaw_rad: rotation about the vertical (0: a vertex towards +x).
@@ -281,8 +289,11 @@ class Scene:
             ValueError: unknown shape, out-of-range or non-finite value.
             TypeError: a value of the wrong type.
         """
-        if not isinstance(shape, str) or shape not in SHAPES:
-            raise ValueError(f"shape {shape!r} is not one of {', '.join(SHAPES)}")
+        if not isinstance(shape, str) or shape not in self.shapes:
+            raise ValueError(
+                f"shape {shape!r} is not one of this scene's {', '.join(self.shapes)} (a shape "
+                "registered after a Scene was built needs a new Scene)"
+            )
         radius = _finite_scalar(circumradius_m, "circumradius_m", *CIRCUMRADIUS_BOUNDS_M)
         height = _finite_scalar(height_m, "height_m", *HEIGHT_BOUNDS_M)
         xy = _finite_vector(xy_m, 2, "xy_m")
@@ -308,17 +319,27 @@ class Scene:
         model.mat_rgba[model.geom_matid[self._shape_geoms[shape]]] = colour
         if self._mesh_scale[shape] != (radius, height):
             self._scale_mesh(shape, radius, height)
-        polygon = prism_polygon(shape, radius, self.config.object.rectangle_aspect)
+        polygon = radius * self._unit_polygons[shape]
         inertia = prism_inertia(polygon, height, mass)
         body = self._object_body
         model.body_mass[body] = mass
-        model.body_inertia[body] = np.diag(inertia)  # diagonal: symmetric polygons
-        model.body_ipos[body] = 0.0
-        model.body_iquat[body] = (1.0, 0.0, 0.0, 0.0)
+        model.body_ipos[body] = 0.0  # the polygon is centred on its centroid
+        if abs(inertia[0, 1]) <= 1e-9 * inertia[2, 2]:  # symmetric polygons: diagonal
+            model.body_inertia[body] = np.diag(inertia)
+            model.body_iquat[body] = (1.0, 0.0, 0.0, 0.0)
+        else:  # principal axes (the prism axis is one of them)
+            moments, axes = np.linalg.eigh(inertia)
+            if np.linalg.det(axes) < 0:
+                axes[:, 0] = -axes[:, 0]
+            model.body_inertia[body] = moments
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, np.ascontiguousarray(axes).ravel())
+            model.body_iquat[body] = quat
         self.object_shape = shape
         self.object_circumradius_m = radius
         self.object_height_m = height
         self.object_mass_kg = mass
+        self._object_polygon = polygon
         self._object_qpos = np.array(
             [xy[0], xy[1], height / 2, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
         )
@@ -448,12 +469,14 @@ class Scene:
         return np.concatenate([qvel[:3], rotation @ qvel[3:]])  # free joint: ω is body-frame
 
     def object_top_center(self) -> np.ndarray:
-        """Centre of the object's top face (3,), world."""
+        """Centre of the object's top face (3,), world: its area centroid (the paper's e_grasp
+        reference, the object's centroid seen from above; for the paper's prisms also the
+        centre of the circle through its vertices, for a kite no circle's)."""
         rotation = self.data.xmat[self._object_body].reshape(3, 3)
         return self.data.xpos[self._object_body] + rotation[:, 2] * self.object_height_m / 2
 
     def object_yaw(self) -> float:
-        """Heading of the object's x axis in world xy (rad; shapes repeat every 2π/n)."""
+        """Heading of the object's x axis in world xy (rad; a regular shape repeats every 2π/n)."""
         rotation = self.data.xmat[self._object_body].reshape(3, 3)
         return math.atan2(rotation[1, 0], rotation[0, 0])
 
@@ -464,9 +487,7 @@ class Scene:
 
     def object_corners(self) -> np.ndarray:
         """The prism's corners (2n, 3), world: the top face's n, then the bottom face's."""
-        polygon = prism_polygon(
-            self.object_shape, self.object_circumradius_m, self.config.object.rectangle_aspect
-        )
+        polygon = self._object_polygon
         half = self.object_height_m / 2
         local = np.concatenate(
             [np.column_stack([polygon, np.full(len(polygon), z)]) for z in (half, -half)]
