@@ -169,7 +169,7 @@ def test_bad_actions_are_clear_errors(make_env, action, message):
 @pytest.mark.parametrize(
     ("kwargs", "error", "message"),
     [
-        ({"shape": "hexagon"}, ValueError, "shape='hexagon' is not one of"),
+        ({"shape": "octagon"}, ValueError, "shape='octagon' is not one of"),
         ({"obs_mode": "pixels"}, ValueError, "obs_mode='pixels' is not one of"),
         ({"reward_mode": "shaped"}, ValueError, "reward_mode='shaped'"),
         ({"config": {"task": {"lift_heigth_m": 0.2}}}, ConfigError, "unknown key.*lift_heigth_m"),

@@ -36,10 +36,11 @@ from ebvs_gym.envs.features import (
 from ebvs_gym.envs.render import HumanWindow, composite_view
 from ebvs_gym.envs.search import SweepPlan, SweepProgress
 from ebvs_gym.envs.sensor import EventSensor
-from ebvs_gym.envs.task import SHAPE_CHOICES, Task, signed_alignment_rad
+from ebvs_gym.envs.task import Task, shape_choices, signed_alignment_rad
 from ebvs_gym.events import empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion
-from ebvs_gym.sim import SHAPES, Scene
+from ebvs_gym.sim import Scene
+from ebvs_gym.sim.shapes import PAPER_SHAPES
 
 __all__ = [
     "OBS_MODES",
@@ -47,6 +48,7 @@ __all__ = [
     "STATE_NAMES",
     "STATE_NAMES_GOAL",
     "EBVSEnv",
+    "UnsupportedShapeError",
     "make_observation_space",
 ]
 
@@ -56,13 +58,19 @@ SETTLE_S = 0.1  # the object settles on the table before the episode's clock sta
 ELAPSED_SCALE_S = 10.0  # the "elapsed" entry is tanh(t / this)
 
 
+# v0's state: a one-hot of the paper's shapes (is_triangle, is_rectangle, is_pentagon), as
+# published; another shape has no entry there (see EBVSEnv.check_state_shape).
 STATE_NAMES = (
     "object_dx", "object_dy", "object_dz", "alignment_sin", "alignment_cos", "object_radius",
-    "is_triangle", "is_rectangle", "is_pentagon", *PROPRIOCEPTION,
+    *(f"is_{shape}" for shape in PAPER_SHAPES), *PROPRIOCEPTION,
 )  # fmt: skip
 # With config.observation.goal (v1): the true goal in the action's frame, as the features'
 # goal block estimates it, the cups' height over the top face, the size, and the motion.
 STATE_NAMES_GOAL = (*GOAL, "goal_dz", "object_radius", *PROPRIOCEPTION, *MOTION)
+
+
+class UnsupportedShapeError(ValueError):
+    """A shape this env's observation cannot express (v0's "state": the paper's three)."""
 
 
 def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
@@ -99,6 +107,9 @@ class EBVSEnv(gym.Env, EzPickle):
     task_class: ClassVar[type[Task]]
     # The preset a version's defaults come from (configs/env/NAME.yaml); None: the code's.
     base_config: ClassVar[str | None] = None
+    # This class's id, and the id whose "state" observation has no shape one-hot (v1's).
+    env_id: ClassVar[str] = ""
+    goal_state_env_id: ClassVar[str] = ""
 
     def __init__(
         self,
@@ -110,8 +121,8 @@ class EBVSEnv(gym.Env, EzPickle):
         return_events: bool = False,
     ):
         EzPickle.__init__(self, shape, obs_mode, reward_mode, render_mode, config, return_events)
-        if shape not in SHAPE_CHOICES:
-            raise ValueError(f"shape={shape!r} is not one of {', '.join(SHAPE_CHOICES)}")
+        if shape not in shape_choices():
+            raise ValueError(f"shape={shape!r} is not one of {', '.join(shape_choices())}")
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode={obs_mode!r} is not one of {', '.join(OBS_MODES)}")
         if reward_mode not in REWARD_MODES:
@@ -121,6 +132,8 @@ class EBVSEnv(gym.Env, EzPickle):
             raise ValueError(f"render_mode={render_mode!r} is not one of {modes}")
         self.config = load_env_config(config, base=self.base_config)
         self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
+        if shape != "random":
+            self.check_state_shape(shape)
         self.return_events = return_events
         # The class lists every mode; an env, those that work here (Gymnasium's checker
         # makes one env per listed mode): "human" only where a window can open.
@@ -165,6 +178,21 @@ class EBVSEnv(gym.Env, EzPickle):
         self._last_events = None
 
     # -- Gymnasium API -----------------------------------------------------------------------
+    def check_state_shape(self, shape: str) -> None:
+        """Raise UnsupportedShapeError (a ValueError) where this env's observation cannot
+        express ``shape``: v0's
+        "state" has a one-hot of the paper's three shapes only (STATE_NAMES)."""
+        if self.obs_mode != "state" or self.config.observation.goal or shape in PAPER_SHAPES:
+            return
+        name = self.env_id or type(self).__name__
+        instead = "obs_mode 'features', 'dict' or 'surfaces', which express every shape"
+        if self.goal_state_env_id:
+            instead = f"use {self.goal_state_env_id} (its state has no shape one-hot) or {instead}"
+        raise UnsupportedShapeError(
+            f"shape={shape!r}: the 'state' observation of {name} has a one-hot of the paper's "
+            f"shapes only ({', '.join(PAPER_SHAPES)}); {instead}"
+        )
+
     @property
     def feature_names(self) -> tuple[str, ...]:
         """Names of the entries of the "features" observation, in order."""
@@ -409,7 +437,8 @@ class EBVSEnv(gym.Env, EzPickle):
             height = -rel[2] / 0.1
             parts = [goal_block(truth), [height, radius], self._proprioception(), self._motion()]
         else:
-            shape = np.array([task.current_shape == s for s in SHAPES], dtype=np.float64)
+            self.check_state_shape(task.current_shape)
+            shape = np.array([task.current_shape == s for s in PAPER_SHAPES], dtype=np.float64)
             trig = [np.sin(angle), np.cos(angle), radius]
             parts = [rel, trig, shape, self._proprioception()]
         return np.clip(np.concatenate(parts), -STATE_BOUND, STATE_BOUND).astype(np.float32)

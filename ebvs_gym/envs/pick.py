@@ -14,7 +14,8 @@ class EBVSPickEnv(EBVSEnv):
 
     The experiment of *Neuromorphic Eye-in-Hand Visual Servoing* (Muthusamy et al.) in
     MuJoCo. A UR10 carries an event camera (DAVIS240C, 240 x 180) and two vacuum cups at its
-    flange, 0.5 m above a table; a prism (triangular, cuboid or pentagonal) lies somewhere in
+    flange, 0.5 m above a table; a prism (the paper's triangular, cuboid or pentagonal one,
+    or any shape of the registry, `ebvs_gym.sim.shapes`) lies somewhere in
     the 1.2 m x 1.0 m workspace, usually outside the camera's initial view. The agent must
     find it (explore), bring the cups over its centre (reach), turn the cup axis toward a
     corner (align), descend along the optical axis, switch the suction on and lift the object
@@ -53,10 +54,12 @@ class EBVSPickEnv(EBVSEnv):
       the workspace, cup-axis yaw, suction command, each cup's contact, attached).
     - `"dict"` (default): `Dict(surfaces=..., features=...)`.
     - `"state"`: `Box(-5, 5, (18,), float32)`, privileged ground truth (object position
-      relative to the cups, alignment, size, shape) plus proprioception: for upper-bound
-      baselines only. Nothing reads the event camera then, so it is not simulated (4-6x
-      faster in training, `bench/RESULTS.md`; `info["n_events"]` and
-      `info["frames_rendered"]` stay 0) unless `render_mode` or `return_events` asks for it.
+      relative to the cups, alignment, size, a one-hot of the paper's three shapes) plus
+      proprioception: for upper-bound baselines only. Another shape has no one-hot entry:
+      it is refused (a ValueError naming `EBVSPick-v1`, whose state has no one-hot).
+      Nothing reads the event camera then, so it is not simulated (4-6x faster in
+      training, `bench/RESULTS.md`; `info["n_events"]` and `info["frames_rendered"]` stay
+      0) unless `render_mode` or `return_events` asks for it.
 
     Nothing but `"state"` carries ground truth about the object.
 
@@ -71,10 +74,11 @@ class EBVSPickEnv(EBVSEnv):
     ## Starting State
 
     The arm at its `home` keyframe (camera looking straight down, 0.5 m above the table, over
-    the workspace centre), suction off. The object's shape (`shape`, or drawn when
-    `"random"`), size (circumradius 5-7 cm, height 4-6 cm), position anywhere in the reachable
-    workspace and yaw are drawn from the task's random stream; sensor noise from its own
-    stream. `reset(seed=...)` fixes both.
+    the workspace centre), suction off. The object's shape (`shape`: a registered shape's
+    name, or `"random"`: one of the paper's three, drawn as published), size (circumradius,
+    its centroid to its farthest vertex, 5-7 cm; height 4-6 cm), position anywhere in the
+    reachable workspace and yaw are drawn from the task's random stream; sensor noise from
+    its own stream. `reset(seed=...)` fixes both.
 
     ## Episode End
 
@@ -106,6 +110,8 @@ class EBVSPickEnv(EBVSEnv):
     """
 
     task_class = PickTask
+    env_id = "ebvs_gym/EBVSPick-v0"
+    goal_state_env_id = "ebvs_gym/EBVSPick-v1"
 
 
 class EBVSPickV1Env(EBVSPickEnv):
@@ -155,3 +161,4 @@ class EBVSPickV1Env(EBVSPickEnv):
     """
 
     base_config = "v1"
+    env_id = "ebvs_gym/EBVSPick-v1"

@@ -55,6 +55,8 @@ class EBVSReachEnv(EBVSEnv):
     """
 
     task_class = ReachTask
+    env_id = "ebvs_gym/EBVSReach-v0"
+    goal_state_env_id = "ebvs_gym/EBVSReach-v1"
 
 
 class EBVSReachV1Env(EBVSReachEnv):
@@ -119,3 +121,4 @@ class EBVSReachV1Env(EBVSReachEnv):
     """
 
     base_config = "v1"
+    env_id = "ebvs_gym/EBVSReach-v1"

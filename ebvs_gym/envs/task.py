@@ -11,19 +11,31 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ebvs_gym.envs.config import TaskConfig
-from ebvs_gym.sim import SHAPES, Scene
+from ebvs_gym.sim import Scene
+from ebvs_gym.sim.shapes import PAPER_SHAPES, get_shape, shape_names
 
 __all__ = [
-    "SHAPE_CHOICES",
     "PickTask",
     "ReachTask",
     "Task",
     "TaskStatus",
     "alignment_error_rad",
+    "shape_choices",
     "signed_alignment_rad",
 ]
 
-SHAPE_CHOICES = (*SHAPES, "random")
+
+def shape_choices() -> tuple[str, ...]:
+    """The envs' ``shape=`` values: every registered shape, and ``"random"`` (one of the
+    paper's three, drawn as published)."""
+    return (*shape_names(), "random")
+
+
+def __getattr__(name: str):
+    # SHAPE_CHOICES follows the registry (a shape registered later is in it).
+    if name == "SHAPE_CHOICES":
+        return shape_choices()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def signed_alignment_rad(cup_yaw: float, center_xy: np.ndarray, vertices_xy: np.ndarray) -> float:
@@ -58,24 +70,33 @@ class Task:
     """Samples the object and judges the episode; subclasses define success and reward."""
 
     def __init__(self, config: TaskConfig, scene: Scene, shape: str, reward_mode: str):
-        if shape not in SHAPE_CHOICES:
-            raise ValueError(f"shape={shape!r} is not one of {', '.join(SHAPE_CHOICES)}")
+        if shape not in (*scene.shapes, "random"):
+            raise ValueError(
+                f"shape={shape!r} is not one of {', '.join((*scene.shapes, 'random'))}"
+            )
         self.config = config
         self.scene = scene
         self.shape = shape
         self.reward_mode = reward_mode
         self.np_random = np.random.default_rng()  # replaced by the env's stream at reset
-        self.current_shape = SHAPES[0]
+        self.current_shape = PAPER_SHAPES[0]
         self.grasp_error_mm = float("nan")
 
     def reset(self) -> None:
-        """Place a new object: shape, size, position anywhere reachable, yaw."""
+        """Place a new object: shape, size, position anywhere reachable, yaw.
+
+        ``"random"`` draws one of the paper's three shapes (PAPER_SHAPES, with the stream and
+        order published: seeded episodes stay the same); a shape's size range is its
+        registry entry's, else ``TaskConfig.circumradius_range_m``.
+        """
         cfg, rng = self.config, self.np_random
-        self.current_shape = self.shape if self.shape != "random" else str(rng.choice(SHAPES))
+        random = self.shape == "random"
+        self.current_shape = str(rng.choice(PAPER_SHAPES)) if random else self.shape
+        radius_range = get_shape(self.current_shape).circumradius_range_m
         xy = self.scene.sampling_region.sample(rng)
         self.scene.set_object(
             self.current_shape,
-            circumradius_m=float(rng.uniform(*cfg.circumradius_range_m)),
+            circumradius_m=float(rng.uniform(*(radius_range or cfg.circumradius_range_m))),
             height_m=float(rng.uniform(*cfg.height_range_m)),
             xy_m=xy,
             yaw_rad=float(rng.uniform(-np.pi, np.pi)),
