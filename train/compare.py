@@ -37,7 +37,7 @@ from ebvs_gym.train.evaluate import (
 )
 
 import ebvs_gym
-from ebvs_gym.sim import SHAPES
+from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names
 
 __all__ = ["build_parser", "main", "training"]
 
@@ -153,7 +153,12 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"repeat (default: {' and '.join(DEFAULT_ENV_IDS)})",
     )
     add("--episodes", type=positive_int, default=10, help="episodes per shape")
-    add("--shape", default="all", choices=[*SHAPES, "all"], help="all: every shape in turn")
+    add(
+        "--shape",
+        default="all",
+        choices=[*shape_names(), "all"],
+        help="all: the paper's three shapes in turn",
+    )
     add("--seed", type=non_negative_int, default=0, help="episode i is reset with seed + i")
     add("--config", help="env config over the env ids': preset name or YAML path")
     add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
@@ -170,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     env_ids = getattr(args, "env", DEFAULT_ENV_IDS)
     runs = list(itertools.product(env_ids, args.policy))
-    shapes = list(SHAPES) if args.shape == "all" else [args.shape]
+    shapes = list(PAPER_SHAPES) if args.shape == "all" else [args.shape]
     out = Path(args.out)
     rows: list[list[str]] = []
     try:

@@ -43,9 +43,9 @@ from tqdm import tqdm
 
 import ebvs_gym
 from ebvs_gym.config import ConfigError
-from ebvs_gym.envs.base import OBS_MODES
+from ebvs_gym.envs.base import OBS_MODES, UnsupportedShapeError
 from ebvs_gym.envs.config import EnvConfig, load_env_config
-from ebvs_gym.sim import SHAPES
+from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names
 
 __all__ = [
     "PAPER_ENV_IDS",
@@ -183,7 +183,8 @@ def _annotated(env: gym.Env, policy: Any, phase: int) -> np.ndarray:
 def summarise(results: list[EpisodeResult]) -> dict[str, dict[str, float]]:
     """Table II rows per shape and over all shapes."""
     rows: dict[str, dict[str, float]] = {}
-    groups = {s: [r for r in results if r.shape == s] for s in SHAPES}
+    names = dict.fromkeys([*shape_names(), *(r.shape for r in results)])  # the registry's order
+    groups = {s: [r for r in results if r.shape == s] for s in names}
     groups["all"] = results
     for name, group in groups.items():
         if not group:
@@ -218,8 +219,12 @@ def format_table(rows: dict[str, dict[str, float]], with_paper: bool = True) -> 
         "| mean time to grasp (s) |"
     )
     lines = [head, "|" + "---|" * 7]
+    # The paper's "all" is over its three shapes: beside ours only where ours is too.
+    paper_rows = dict(PAPER_TABLE_II)
+    if not set(rows) - {"all"} <= set(PAPER_SHAPES):
+        del paper_rows["all"]
     for name, r in rows.items():
-        paper = PAPER_TABLE_II.get(name) if with_paper else None
+        paper = paper_rows.get(name) if with_paper else None
 
         def both(key: str, fmt: str, r: dict = r, paper: dict | None = paper) -> str:
             ours = format_value(r[key], fmt)
@@ -379,7 +384,8 @@ def evaluate(
     Args:
         policy: ``ebvs`` (the scripted controller) or ``ALGO:PATH`` (a trained SB3 zip).
         env_id: an EBVS env id, e.g. ``ebvs_gym/EBVSPick-v0``.
-        shapes: the shapes evaluated in turn, each of `ebvs_gym.sim.SHAPES`.
+        shapes: the shapes evaluated in turn, each a registered one
+            (`ebvs_gym.sim.shapes.shape_names`).
         episodes: episodes per shape; episode ``i`` is reset with ``seed + i``.
         seed: the first episode's seed for every shape.
         config: a preset name, YAML path, mapping or EnvConfig, over the id's defaults.
@@ -533,7 +539,7 @@ def check_policy(
         EvaluationError: a bad policy, env id, config or obs mode, or a policy that cannot
             take the env's observations.
     """
-    env, _ = _open(policy, env_id, SHAPES[0], config, _obs_mode(policy, obs_mode), None, None)
+    env, _ = _open(policy, env_id, PAPER_SHAPES[0], config, _obs_mode(policy, obs_mode), None, None)
     env.close()
 
 
@@ -541,8 +547,9 @@ def _check_arguments(
     shapes: Sequence[str], episodes: int, seed: int, max_episode_steps: int | None
 ) -> None:
     """Raise EvaluationError for shapes, counts or seeds that make no evaluation."""
-    if not shapes or not set(shapes) <= set(SHAPES):
-        raise EvaluationError(f"shapes {list(shapes)}: each must be one of {', '.join(SHAPES)}")
+    if not shapes or not set(shapes) <= set(shape_names()):
+        names = ", ".join(shape_names())
+        raise EvaluationError(f"shapes {list(shapes)}: each must be one of {names}")
     if episodes < 1:
         raise EvaluationError(f"episodes must be at least 1, got {episodes}")
     if seed < 0:
@@ -601,7 +608,7 @@ def _open(
         named = isinstance(config, (str, Path)) and str(config) not in str(exc)
         where = f"--config {config}: " if named else ""
         raise EvaluationError(f"{where}{exc}") from None
-    except PolicyError as exc:
+    except (PolicyError, UnsupportedShapeError) as exc:
         raise EvaluationError(str(exc)) from None
     try:
         env = run_agent_view(policy, env)
@@ -690,7 +697,12 @@ def build_parser() -> argparse.ArgumentParser:
     add("--policy", default="ebvs", help=SPEC_FORMS)
     add("--env", default=ebvs_gym.ENV_IDS[0], choices=ebvs_gym.ENV_IDS, help="the task")
     add("--episodes", type=positive_int, default=20, help="episodes per shape")
-    add("--shape", default="all", choices=[*SHAPES, "all"], help="all: every shape in turn")
+    add(
+        "--shape",
+        default="all",
+        choices=[*shape_names(), "all"],
+        help="all: the paper's three shapes in turn",
+    )
     add("--seed", type=non_negative_int, default=0, help="episode i is reset with seed + i")
     add("--config", help="env config over the env id's: preset name or YAML path")
     add("--obs-mode", choices=OBS_MODES, help="None: the run's config.yaml's, else features")
@@ -724,7 +736,7 @@ def main(argv: list[str] | None = None) -> int:
         results = evaluate(
             args.policy,
             args.env,
-            list(SHAPES) if args.shape == "all" else [args.shape],
+            list(PAPER_SHAPES) if args.shape == "all" else [args.shape],
             args.episodes,
             seed=args.seed,
             config=args.config,

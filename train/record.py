@@ -42,8 +42,8 @@ import ebvs_gym
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import OBS_MODES, make_observation_space
 from ebvs_gym.envs.config import EnvConfig, base_config_of, load_env_config
-from ebvs_gym.envs.task import SHAPE_CHOICES
-from ebvs_gym.sim import SHAPES
+from ebvs_gym.envs.task import shape_choices
+from ebvs_gym.sim.shapes import PAPER_SHAPES
 
 if TYPE_CHECKING:
     from minari import MinariDataset
@@ -186,9 +186,11 @@ def datasets_root(data_path: str | Path | None) -> Iterator[Path]:
 def _resolve_shapes(shapes: str | Sequence[str]) -> list[str]:
     """The shapes in recording order (``all`` spelled out), each checked."""
     names = [shapes] if isinstance(shapes, str) else list(shapes)
-    names = [s for name in names for s in (SHAPES if name == "all" else [name])]
-    if not names or not set(names) <= set(SHAPE_CHOICES):
-        raise RecordError(f"shapes {shapes!r}: each must be one of {', '.join(SHAPE_CHOICES)}, all")
+    names = [s for name in names for s in (PAPER_SHAPES if name == "all" else [name])]
+    if not names or not set(names) <= set(shape_choices()):
+        raise RecordError(
+            f"shapes {shapes!r}: each must be one of {', '.join(shape_choices())}, all"
+        )
     return names
 
 
@@ -410,7 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--shape",
         dest="shapes",
         default="random",
-        choices=[*SHAPE_CHOICES, "all"],
+        choices=[*shape_choices(), "all"],
         help="(default: %(default)s)",
     )
     add("--seed", type=int, default=0, help="episode i is reset with seed + i (default: 0)")
