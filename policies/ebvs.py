@@ -24,7 +24,7 @@ from ebvs_gym.config import Config, bounds, choices
 from ebvs_gym.envs.estimate import goal_offset_m
 from ebvs_gym.envs.features import FeatureLayout
 from ebvs_gym.envs.search import SweepPlan
-from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
+from ebvs_gym.perception.polygon import circumcentre, polygon_centroid, rotation_to_far_corner
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
 
@@ -65,11 +65,21 @@ class EBVSPolicyConfig(Config):
     # A polygon has at least three corners; with fewer in view the object is cut off (ours).
     min_corners: int = field(default=3, metadata=bounds(1, 16))
     # The point servoed onto p_cc: the paper's mean of the corners ("mean", perception's
-    # centroid), or the centre of the circle through them ("circumcentre", ours): the prisms
-    # are cyclic, so a missed corner does not pull it (a pentagon seen with three corners puts
-    # their mean 20 px off). Falls back to the mean when no circle fits within the residual.
+    # centroid), or the centre of the circle through them ("circumcentre", ours): the paper's
+    # prisms are cyclic, so a missed corner does not pull it (a pentagon seen with three
+    # corners puts their mean 20 px off). Where no circle fits within the residual (a false
+    # corner, part of the object out of view, or a polygon no circle passes through: the
+    # kite seen by its four corners), the corners' mean is first brought to the image centre
+    # (partial_view_patience_s, below); after that wait ``unfitted_centre`` is servoed:
+    # "mean", their mean (the default: the published behaviour on every corner set, noisy
+    # ones included), or "polygon", the area centroid of the polygon they span (their convex
+    # hull): for any convex prism seen whole its centroid, the grasp error's reference (the
+    # kite's four corners: 0.9-1.2 mm from their mean). Three corners always fit a circle: a
+    # kite seen by three is servoed on their circle's centre, 15-34 mm off its centroid; no
+    # rule on the corners alone tells it from a triangle (docs/design.md, Policies).
     grasp_centre: str = field(default="circumcentre", metadata=choices("circumcentre", "mean"))
     circle_residual_px: float = field(default=3.0, metadata=bounds(0.0, 100.0))
+    unfitted_centre: str = field(default="mean", metadata=choices("mean", "polygon"))
     # How long, once per episode, to wait for the whole object (see _reach) before servoing
     # whatever centre the corners give: long enough to bring a cut-off view to the centre,
     # short enough that a noisy sensor's spurious corners cost little of the episode.
@@ -234,17 +244,28 @@ class EBVSPolicy:
         world_velocity = world_velocity / max(np.linalg.norm(world_velocity), 1e-9) * speed
         return geo.camera_twist_from_world(world_velocity, obs)
 
-    def _error_px(self, obs: dict) -> tuple[np.ndarray, np.ndarray, bool]:
+    def _error_px(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, np.ndarray, bool]:
         """The object's centre as configured (``grasp_centre``), p_cc (px), and whether the
         corners seen describe the whole object (at least ``min_corners`` of them, and with the
-        circumcentre a circle through them)."""
+        circumcentre a circle through them).
+
+        With the circumcentre: the circle's centre where one fits the corners; where none
+        does, their mean while the episode's wait at the image centre lasts, then
+        ``unfitted_centre`` (their mean, or the centroid of their polygon: a non-cyclic
+        prism's centroid when all its corners are seen).
+        """
         geo, cfg = self.geometry, self.config
         centre = geo.pixels(np.array([obs["centroid_x"], obs["centroid_y"]]), cfg.pixel_origin)
         corners = geo.pixels(obs["corners"][obs["corner_mask"]], self.config.pixel_origin)
         whole = len(corners) >= cfg.min_corners
         if cfg.grasp_centre == "circumcentre":
             fitted = circumcentre(corners, cfg.circle_residual_px)
-            centre = centre if fitted is None else fitted
+            waited = st.partial_s >= cfg.partial_view_patience_s
+            if fitted is not None:
+                centre = fitted
+            elif waited and whole and cfg.unfitted_centre == "polygon":
+                polygon = polygon_centroid(corners)
+                centre = centre if polygon is None else polygon
             whole = whole and fitted is not None
         desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]), cfg.pixel_origin)
         return centre, desired, whole
@@ -253,9 +274,10 @@ class EBVSPolicy:
         geo, cfg = self.geometry, self.config
         if obs["centroid_valid"] < 0.5:
             return np.zeros(6)
-        centroid, desired, whole = self._error_px(obs)
+        centroid, desired, whole = self._error_px(st, obs)
         # Fewer corners than a polygon has, or corners no circle passes through: part of the
-        # object is out of view or a corner is false, and their centre is not the object's.
+        # object is out of view, a corner is false, or the polygon is not cyclic (the kite),
+        # and the centre is not yet known to be the object's.
         # Bring them to the image centre first, where the whole object fits (p_cc sits
         # off-centre and would keep the rest cut off) and perception re-checks its corners;
         # give up waiting after a while: a still camera sees nothing new, and a noisy sensor's
@@ -283,7 +305,7 @@ class EBVSPolicy:
         geo, cfg = self.geometry, self.config
         yaw = geo.camera_yaw(obs)
         if st.yaw_goal is None:
-            st.yaw_goal = yaw + geo.yaw_change_for(self._rotation_to_grasp(obs))
+            st.yaw_goal = yaw + geo.yaw_change_for(self._rotation_to_grasp(st, obs))
         remaining = float(wrap_to_period(st.yaw_goal - yaw, 2 * np.pi))
         if abs(remaining) < np.radians(cfg.align_tolerance_deg):
             st.phase, st.aligned, st.centred_steps = Phase.REACH, True, 0
@@ -297,10 +319,10 @@ class EBVSPolicy:
             twist[:3] = rotation_compensation(wz, geo.cups_offset_m)
         return twist
 
-    def _rotation_to_grasp(self, obs: dict) -> float:
+    def _rotation_to_grasp(self, st: _EpisodeState, obs: dict) -> float:
         """Camera rotation θ about its z that brings the cup axis onto a far corner (mod π)."""
         geo = self.geometry
-        centroid, _, _ = self._error_px(obs)
+        centroid, _, _ = self._error_px(st, obs)
         corners = geo.pixels(obs["corners"][obs["corner_mask"]], self.config.pixel_origin)
         return rotation_to_far_corner(
             corners, centroid, geo.cup_axis_image_angle, self.config.farthest_corner_ratio

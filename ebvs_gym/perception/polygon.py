@@ -8,15 +8,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["circumcentre", "rotation_to_far_corner"]
+__all__ = ["circumcentre", "polygon_centroid", "rotation_to_far_corner"]
 
 
 def circumcentre(points: np.ndarray, max_residual_px: float) -> np.ndarray | None:
     """Centre of the circle through the corners seen (least squares), or None if no circle fits.
 
-    Every prism here is cyclic (regular polygons, rectangles): its vertices lie on a circle
-    about its centroid, so three corners or more give the centroid even when the others were
-    missed, where their mean would be pulled toward the corners seen.
+    The paper's prisms are cyclic (regular polygons, a rectangle): their vertices lie on a
+    circle about the centroid, so three corners or more give the centroid even when the others
+    were missed, where their mean would be pulled toward the corners seen. A polygon that is
+    not cyclic (the kite) may still have its corners within ``max_residual_px`` of a circle:
+    the centre is then that circle's, not its centroid (see `polygon_centroid`).
 
     Args:
         points: (N, 2) corners (px).
@@ -41,6 +43,54 @@ def circumcentre(points: np.ndarray, max_residual_px: float) -> np.ndarray | Non
     if np.sqrt(np.mean((radii - radius) ** 2)) > max_residual_px:
         return None
     return centre
+
+
+def polygon_centroid(points: np.ndarray) -> np.ndarray | None:
+    """Area centroid of the convex polygon the corners span (their convex hull), or None.
+
+    For a convex prism seen whole it is the centroid, whatever the polygon (a cyclic one or
+    not); a missed corner pulls it (less than it pulls their mean), a false corner outside
+    the polygon too, one inside it not at all.
+
+    Args:
+        points: (N, 2) corners (px).
+
+    Returns:
+        The centroid (2,) (px), or None: fewer than three corners or a hull of no area.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(points) < 3:
+        return None
+    hull = _convex_hull(points)
+    if len(hull) < 3:
+        return None
+    x, y = hull[:, 0], hull[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = cross.sum() / 2
+    spread = np.ptp(points, axis=0).max()
+    if not area > 1e-6 * spread**2:
+        return None
+    return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6 * area)
+
+
+def _convex_hull(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex hull (Andrew's monotone chain), collinear points dropped."""
+    ordered = points[np.lexsort((points[:, 1], points[:, 0]))]
+
+    def chain(seq: np.ndarray) -> list[np.ndarray]:
+        out: list[np.ndarray] = []
+        for p in seq:
+            while len(out) >= 2:
+                (ax, ay), (bx, by) = out[-2], out[-1]
+                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > 0:
+                    break
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = chain(ordered), chain(ordered[::-1])
+    return np.array(lower[:-1] + upper[:-1])
 
 
 def rotation_to_far_corner(
