@@ -37,7 +37,8 @@ QUAD = ((1.2, 0.3), (0.4, 1.0), (-0.6, 0.7), (0.0, -0.5))
 @pytest.fixture
 def quad():
     """A shape registered for one test only (a model built meanwhile holds it)."""
-    shape = register_shape(Shape("quad", QUAD, PrismConfig(mass_kg=0.2, rgba=(0.2, 0.1, 0.1, 1))))
+    prism = PrismConfig(mass_kg=0.2, rgba=(0.2, 0.1, 0.1, 1))
+    shape = register_shape(Shape("quad", QUAD, prism, circumradius_range_m=(0.03, 0.035)))
     yield shape
     unregister_shape("quad")
 
@@ -61,6 +62,14 @@ def test_a_registered_shape_appears_in_every_name_and_the_model(quad):
     assert EnvConfig.from_dict(overlaid.to_dict()) == overlaid
     spec = _build_spec(SceneConfig())
     assert spec.mesh("prism_quad") is not None and spec.geom("object_quad") is not None
+
+
+def test_a_registered_shape_is_drawn_in_its_own_size_range(quad, make_env):
+    env = make_env("ebvs_gym/EBVSPick-v1", shape="quad", obs_mode="state")
+    for seed in range(3):
+        _, info = env.reset(seed=seed)
+        assert info["shape"] == "quad"
+        assert 0.03 <= env.unwrapped.scene.object_circumradius_m <= 0.035
 
 
 def test_a_registered_shape_rests_and_answers_the_geometric_queries(quad):
@@ -207,11 +216,19 @@ def test_v0_state_has_no_one_hot_for_a_new_shape_and_names_the_v1_id(make_env, e
     assert info["shape"] == "triangle" and obs[6:9].tolist() == [1.0, 0.0, 0.0]
 
 
-def test_eval_refuses_v0_state_with_a_new_shape_in_one_line():
+def test_eval_and_record_refuse_v0_state_with_a_new_shape_in_one_line(tmp_path, capsys):
+    from ebvs_gym.train import record
     from ebvs_gym.train.evaluate import EvaluationError, evaluate
 
     with pytest.raises(EvaluationError, match="EBVSPick-v1"):
         evaluate("ebvs", "ebvs_gym/EBVSPick-v0", ["kite"], 1, obs_mode="state", progress=False)
+    argv = ["--policy", "ebvs", "--env", "ebvs_gym/EBVSReach-v0", "--episodes", "1",
+            "--obs-mode", "state", "--shape", "hexagon", "--out", "probe",
+            "--data-path", str(tmp_path)]  # fmt: skip
+    with pytest.raises(SystemExit) as exited:
+        record.main(argv)
+    assert exited.value.code == 2 and "use ebvs_gym/EBVSReach-v1" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # nothing recorded
 
 
 # What shape="random" drew for seeds 0-19 before the registry (the code at 3ff703f): shape,

@@ -223,8 +223,10 @@ def format_table(rows: dict[str, dict[str, float]], with_paper: bool = True) -> 
     paper_rows = dict(PAPER_TABLE_II)
     if not set(rows) - {"all"} <= set(PAPER_SHAPES):
         del paper_rows["all"]
+    shown = False
     for name, r in rows.items():
         paper = paper_rows.get(name) if with_paper else None
+        shown = shown or paper is not None
 
         def both(key: str, fmt: str, r: dict = r, paper: dict | None = paper) -> str:
             ours = format_value(r[key], fmt)
@@ -236,7 +238,7 @@ def format_table(rows: dict[str, dict[str, float]], with_paper: bool = True) -> 
             f"| {both('max_grasp_error_mm', '.1f')} | {both('max_n_switch', 'd')} "
             f"| {format_value(r['mean_time_to_grasp_s'], '.1f')} |"
         )
-    if with_paper:
+    if shown:
         lines.append("")
         lines.append("Paper's values (real UR10, 5 trials per shape) in parentheses.")
     return "\n".join(lines)

@@ -40,7 +40,7 @@ from tqdm import tqdm
 
 import ebvs_gym
 from ebvs_gym.config import ConfigError
-from ebvs_gym.envs.base import OBS_MODES, make_observation_space
+from ebvs_gym.envs.base import OBS_MODES, UnsupportedShapeError, make_observation_space
 from ebvs_gym.envs.config import EnvConfig, base_config_of, load_env_config
 from ebvs_gym.envs.task import shape_choices
 from ebvs_gym.sim.shapes import PAPER_SHAPES
@@ -432,7 +432,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         dataset = record(**vars(parser.parse_args(argv)))
-    except RecordError as exc:
+    except (RecordError, UnsupportedShapeError) as exc:  # before any dataset is written
         parser.error(str(exc))
     info = dataset.storage.metadata[METADATA_KEY]
     print(

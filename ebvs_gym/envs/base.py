@@ -178,11 +178,12 @@ class EBVSEnv(gym.Env, EzPickle):
         self._last_events = None
 
     # -- Gymnasium API -----------------------------------------------------------------------
-    def check_state_shape(self, shape: str) -> None:
-        """Raise UnsupportedShapeError (a ValueError) where this env's observation cannot
-        express ``shape``: v0's
-        "state" has a one-hot of the paper's three shapes only (STATE_NAMES)."""
-        if self.obs_mode != "state" or self.config.observation.goal or shape in PAPER_SHAPES:
+    def check_state_shape(self, shape: str, obs_mode: str | None = None) -> None:
+        """Raise UnsupportedShapeError (a ValueError) where the observation ``obs_mode`` (None:
+        this env's) cannot express ``shape``: v0's "state" has a one-hot of the paper's three
+        shapes only (STATE_NAMES)."""
+        mode = obs_mode or self.obs_mode
+        if mode != "state" or self.config.observation.goal or shape in PAPER_SHAPES:
             return
         name = self.env_id or type(self).__name__
         instead = "obs_mode 'features', 'dict' or 'surfaces', which express every shape"
@@ -437,7 +438,7 @@ class EBVSEnv(gym.Env, EzPickle):
             height = -rel[2] / 0.1
             parts = [goal_block(truth), [height, radius], self._proprioception(), self._motion()]
         else:
-            self.check_state_shape(task.current_shape)
+            self.check_state_shape(task.current_shape, "state")  # whoever asks for it
             shape = np.array([task.current_shape == s for s in PAPER_SHAPES], dtype=np.float64)
             trig = [np.sin(angle), np.cos(angle), radius]
             parts = [rel, trig, shape, self._proprioception()]
