@@ -162,3 +162,43 @@ def test_without_the_filter_noise_alone_makes_corners():
         peaks[enabled] = (len(pipe.corners), pipe.n_corner_events)
     assert peaks[True] == (0, 0)
     assert peaks[False][0] >= 20 and peaks[False][1] > 1000
+
+
+def test_motion_reliability_scores_leading_trailing_and_parallel_corners():
+    from ebvs_gym.perception.tracking import motion_reliability
+
+    triangle = regular_polygon(3, 30.0)  # a vertex pointing along +x
+    rng = np.random.default_rng(0)
+    order = rng.permutation(3)
+    scores = motion_reliability(triangle[order], np.tile([50.0, 0.0], (3, 1)))
+    # The tip leads with both edges (cos 60 deg); the two others lead one edge, trail the back one.
+    np.testing.assert_allclose(scores[np.argsort(order)], [0.5, -0.5, -0.5], atol=1e-9)
+    square = regular_polygon(4, 30.0, np.pi / 4)  # edges along x and y
+    np.testing.assert_allclose(
+        motion_reliability(square, np.tile([0.0, 40.0], (4, 1))), 0, atol=1e-9
+    )
+    assert (motion_reliability(triangle, np.zeros((3, 2))) == 1.0).all()  # no motion
+    assert (motion_reliability(triangle[:2], np.ones((2, 2))) == 1.0).all()  # no polygon
+
+
+def test_velocity_aware_tracking_keeps_the_corner_a_turn_of_motion_silences():
+    """Tracking a pentagon, the motion turns so that one corner has a leading and a trailing
+    edge: it stops firing. The paper's check reverts to detection and loses it; the
+    velocity-aware check expects the silence and carries the corner along."""
+    template = regular_polygon(5, 30.0, 0.3)
+    a = np.deg2rad(BALANCED_DIRECTIONS_DEG["pentagon"])
+    traj = Trajectory(
+        (70.0, 60.0), (50 * np.cos(a), 50 * np.sin(a)), phases=((0.8, (60.0, 0.0), 0.0),)
+    )
+    events = polygon_events(template, traj, 2.0)
+    outcome = {}
+    for aware in (False, True):
+        pipe = EventPipeline(PerceptionConfig().merged({"tracking": {"velocity_aware": aware}}))
+        for chunk, t in chunks(events, 20_000, 2_000_000):
+            pipe.process(chunk, until_us=t, motion=image_motion(traj, (t - 20_000) * 1e-6))
+        d = np.hypot(
+            *(pipe.corners[:, None] - traj.vertices(template, 2.0)[None]).transpose(2, 0, 1)
+        )
+        outcome[aware] = (pipe.n_switch, int((d.min(axis=0) <= 2.0).sum()))
+    assert outcome[False][0] >= 1 and outcome[False][1] < 5
+    assert outcome[True] == (0, 5)

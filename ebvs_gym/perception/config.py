@@ -217,6 +217,12 @@ class TrackingConfig(Config):
             a corner that no longer fires events is lost, or was never one).
         max_failed_checks: this many failed checks in a row revert to detection: one N_switch
             (3).
+        velocity_aware: judge each tracked corner by how well the current image motion keeps
+            it firing (`ebvs_gym.perception.tracking.motion_reliability`, the paper's proposed
+            remedy): a corner the motion silences fails no check and survives a re-detection
+            (ours, off: the paper's behaviour).
+        min_reliability: a corner scoring below this is expected to be silenced (0.34: the
+            motion within 20 degrees of an edge, or leading one edge and trailing the other).
     """
 
     enabled: bool = True
@@ -231,6 +237,8 @@ class TrackingConfig(Config):
     min_check_corner_events: int = field(default=20, metadata=bounds(0, 1_000_000))
     min_corner_updates: int = field(default=3, metadata=bounds(0, 1_000_000))
     max_failed_checks: int = field(default=3, metadata=bounds(1, 1000))
+    velocity_aware: bool = False
+    min_reliability: float = field(default=0.34, metadata=bounds(-1.0, 1.0))
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ from ebvs_gym.perception.heatmap import CornerHeatMap
 from ebvs_gym.perception.motion import ImageMotion, compose_affine
 from ebvs_gym.perception.sae import SurfaceOfActiveEvents
 from ebvs_gym.perception.save import Contiguity, SaveSurface
-from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker
+from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker, motion_reliability
 
 __all__ = ["EventPipeline", "PerceptionFeatures"]
 
@@ -159,6 +159,7 @@ class EventPipeline:
         self._next_update_us = 0
         self._frame_us = 0  # the stored map and tracked corners are as of this time
         self._segments: list[_Segment] = []
+        self._latest_motion: ImageMotion | None = None  # the last process() call's hint
         self.n_switch = 0
         self.n_events = 0
         self.n_filtered_events = 0
@@ -296,6 +297,7 @@ class EventPipeline:
             else (int(events["t"][-1]) if events.size else self._time_us)
         )
         self._add_segment(motion, self._time_us, end)
+        self._latest_motion = motion
         self._cache.clear()
         self.n_events += events.size
         # Filter, SAE and detector do not depend on the update instants: one pass each.
@@ -432,6 +434,14 @@ class EventPipeline:
                 total = step if total is None else compose_affine(step, total)
         return total
 
+    def _unreliable(self, points: np.ndarray) -> np.ndarray | None:
+        """The corners the latest hint's motion is expected to silence (velocity-aware
+        tracking); None when it is off or there is no hint."""
+        motion, cfg = self._latest_motion, self.config.tracking
+        if not cfg.velocity_aware or motion is None:
+            return None
+        return motion_reliability(points, motion.velocity(points)) < cfg.min_reliability
+
     def _hint_speed(self, points: np.ndarray) -> float | None:
         """Largest image speed at ``points`` from the hint of the latest segment, if any."""
         motion = self._segments[-1].motion if self._segments else None
@@ -455,7 +465,8 @@ class EventPipeline:
         if tracker.active and t_us >= tracker.next_check_us:
             tracker.next_check_us += cfg.tracking.recheck_period_us
             peaks, values = self.heatmap.peaks(t_us)
-            outcome = tracker.check(peaks, values, self._hint_speed(tracker.corners))
+            unreliable = self._unreliable(tracker.corners)
+            outcome = tracker.check(peaks, values, self._hint_speed(tracker.corners), unreliable)
             self.recheck_log.append((t_us, outcome))
             if tracker.lost:
                 tracker.stop()

@@ -9,6 +9,14 @@ the strongest) has no tracked corner near it, and also when a tracked corner was
 updated since the previous check (ours); the threshold grows with image speed, and a check
 with too few corner events since the previous one is skipped. Consecutive
 failures revert to detection; the pipeline counts each reversion as one N_switch.
+
+Velocity-aware reliability (the paper's proposed remedy, its Discussion; ours, an option): an
+edge parallel to the image motion fires no events, and one leading the motion fires the other
+polarity than one trailing it, so a corner with a leading and a trailing edge is a line end to
+a per-polarity detector and stops firing corner events. `motion_reliability` scores each
+tracked corner from its velocity and the directions of its two edges; a check does not hold
+an unreliable corner's silence or its missing peak against the tracking (the corner is carried
+along by the motion hint meanwhile): an expected loss reverts nothing, costs no N_switch.
 """
 
 from __future__ import annotations
@@ -20,7 +28,7 @@ from numba import njit
 
 from ebvs_gym.perception.config import TrackingConfig
 
-__all__ = ["CheckOutcome", "CornerTracker", "directed_distance"]
+__all__ = ["CheckOutcome", "CornerTracker", "directed_distance", "motion_reliability"]
 
 CheckOutcome = Literal["pass", "fail", "skip"]
 
@@ -58,6 +66,48 @@ def directed_distance(a: np.ndarray, b: np.ndarray) -> float:
         return float("inf")
     d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
     return float(d.min(axis=1).max())
+
+
+def motion_reliability(corners: np.ndarray, velocities: np.ndarray) -> np.ndarray:
+    """How well the image motion keeps each corner of a convex polygon firing, in [-1, 1].
+
+    An edge fires events of one polarity where it leads the motion and of the other where it
+    trails, none where it is parallel to it; a corner detector that works per polarity (eHarris
+    does) sees a corner only where both of its edges fire the same polarity. So a corner whose
+    edges both lead (or both trail) fires, and one with a leading and a trailing edge is a line
+    end to each polarity: silent. The score is the smaller component of the motion's unit
+    vector along the two edges' outward normals, of the same sign: positive when both lead or
+    both trail (1: the motion along the corner's bisector), negative when one leads and the
+    other trails. A corner's edges run to its neighbours in angular order about the corners'
+    mean.
+
+    Args:
+        corners: (K, 2) px.
+        velocities: (K, 2) px/s, the image velocity at each corner.
+
+    Returns:
+        (K,) scores; all 1 with fewer than three corners (no polygon) or where a corner does
+        not move.
+    """
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
+    velocities = np.asarray(velocities, dtype=np.float64).reshape(-1, 2)
+    scores = np.ones(len(corners))
+    if len(corners) < 3:
+        return scores
+    centre = corners.mean(axis=0)
+    order = np.argsort(np.arctan2(*(corners - centre).T[::-1]))
+    ring, v = corners[order], velocities[order]
+    following = np.roll(ring, -1, axis=0)
+    normals = np.stack([following[:, 1] - ring[:, 1], ring[:, 0] - following[:, 0]], axis=1)
+    outward = np.sign(((0.5 * (ring + following) - centre) * normals).sum(axis=1))
+    normals *= (outward / np.maximum(np.hypot(*normals.T), 1e-12))[:, None]  # edge i -> i + 1
+    speed = np.hypot(*v.T)
+    unit = v / np.maximum(speed, 1e-12)[:, None]
+    after = (normals * unit).sum(axis=1)  # along the edge from corner i to the next
+    before = (np.roll(normals, 1, axis=0) * unit).sum(axis=1)  # and from the previous one
+    both = np.maximum(np.minimum(after, before), np.minimum(-after, -before))
+    scores[order] = np.where(speed > 1e-9, both, 1.0)
+    return scores
 
 
 class CornerTracker:
@@ -119,7 +169,11 @@ class CornerTracker:
         self._at_last_check = self._at_last_check @ affine[:, :2].T + affine[:, 2]
 
     def check(
-        self, peaks: np.ndarray, values: np.ndarray, hint_speed_px_per_s: float | None
+        self,
+        peaks: np.ndarray,
+        values: np.ndarray,
+        hint_speed_px_per_s: float | None,
+        unreliable: np.ndarray | None = None,
     ) -> CheckOutcome:
         """Compare the tracked corners with heat-map ``peaks`` (M, 2); counts failures.
 
@@ -128,6 +182,9 @@ class CornerTracker:
             values: their heat-map values (M,).
             hint_speed_px_per_s: image speed at the corners from a motion hint; None estimates
                 it from the tracked corners' own motion since the previous check.
+            unreliable: (K,) bool, the tracked corners the motion is expected to silence
+                (`motion_reliability`): neither their missing peak nor their few updates fail
+                the check. None: every corner is held to both.
 
         Returns:
             The outcome; after it, ``failed_checks`` counts the failures in a row.
@@ -147,10 +204,11 @@ class CornerTracker:
             return "skip"
         limit = cfg.recheck_threshold_px + cfg.recheck_speed_gain_s * speed
         strong = peaks[values >= cfg.recheck_peak_fraction * values.max()] if len(peaks) else peaks
+        held = np.ones(len(self.corners), bool) if unreliable is None else ~unreliable
         differ = max(
-            directed_distance(self.corners, peaks), directed_distance(strong, self.corners)
+            directed_distance(self.corners[held], peaks), directed_distance(strong, self.corners)
         )
-        if differ > limit or (updates.size and updates.min() < cfg.min_corner_updates):
+        if differ > limit or (held.any() and updates[held].min() < cfg.min_corner_updates):
             self.failed_checks += 1
             return "fail"
         self.failed_checks = 0
