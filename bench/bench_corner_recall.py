@@ -9,9 +9,17 @@ pipeline in 20 ms chunks with the exact image-motion hint. At the end of each st
 - worst error: the largest distance from a reported corner to its nearest vertex;
 - N_switch: the pipeline's reversions from tracking to detection.
 
-Prints the table per shape, speed and rotation, and the cases that missed a vertex::
+With ``--turn`` each stream starts with 0.6 s at 50 px/s in the direction that keeps every
+corner firing best (the fewest corners `expected_silent`, then the largest least |cos|), so
+that tracking starts on all of them, then turns to the tested direction: the env's case
+(explore, then reach toward the object), where a corner the new motion silences is lost or
+kept.
 
-    MUJOCO_GL=egl python bench/bench_corner_recall.py [--set tracking.velocity_aware=true]
+Each stream runs through the paper's tracking and the velocity-aware one
+(``tracking.velocity_aware``). Prints the table per shape, speed and rotation, and the cases
+that missed a vertex::
+
+    python bench/bench_corner_recall.py [--turn]
 """
 
 from __future__ import annotations
@@ -21,9 +29,9 @@ import itertools
 import time
 
 import numpy as np
-import yaml
 
 from ebvs_gym.perception import EventPipeline, PerceptionConfig
+from ebvs_gym.perception.tracking import expected_silent, motion_heading
 from ebvs_gym.testing import Trajectory, chunks, image_motion, polygon_events, regular_polygon
 
 SIDES = {"triangle": 3, "square": 4, "pentagon": 5, "hexagon": 6}
@@ -32,79 +40,109 @@ SPEEDS_PX_PER_S = (50.0, 150.0)
 ROTATION_RAD_PER_S = (0.0, 0.5)
 RADIUS_PX, TRAVEL_PX, MAX_DURATION_S, CHUNK_US = 30.0, 100.0, 1.5, 20_000
 MATCH_PX = 2.0
+TURN_AFTER_S, FIRST_SPEED_PX_PER_S = 0.6, 50.0
+
+
+def unit(direction_rad: float) -> np.ndarray:
+    return np.array([np.cos(direction_rad), np.sin(direction_rad)])
+
+
+def firing_direction(template: np.ndarray) -> float:
+    """The direction (rad, every degree) with the fewest corners expected silent, then the
+    largest least |heading|."""
+    cfg = PerceptionConfig().tracking
+
+    def badness(angle: float) -> tuple[int, float]:
+        v = np.tile(unit(angle), (len(template), 1))
+        silent = expected_silent(template, v, cfg.silent_across_cos, cfg.silent_behind_cos)
+        return int(silent.sum()), -float(np.abs(motion_heading(template, v)).min())
+
+    return float(min(np.deg2rad(np.arange(360)), key=badness))
 
 
 def case(
-    sides: int, direction_deg: float, speed: float, omega: float
+    sides: int, direction_deg: float, speed: float, omega: float, turn: bool = False
 ) -> tuple[np.ndarray, Trajectory, float]:
     """The template, its trajectory across the image centre and the stream's length (s)."""
-    a = np.deg2rad(direction_deg)
-    v = speed * np.array([np.cos(a), np.sin(a)])
+    template = regular_polygon(sides, RADIUS_PX, 0.3)
+    v = speed * unit(np.deg2rad(direction_deg))
     duration = min(MAX_DURATION_S, TRAVEL_PX / speed)
-    start = np.array([120.0, 90.0]) - 0.5 * duration * v
-    return (
-        regular_polygon(sides, RADIUS_PX, 0.3),
-        Trajectory(tuple(start), tuple(v), omega),
-        duration,
-    )
+    centre = np.array([120.0, 90.0]) - 0.5 * duration * v  # where the tested motion starts
+    if not turn:
+        return template, Trajectory(tuple(centre), tuple(v), omega), duration
+    first = FIRST_SPEED_PX_PER_S * unit(firing_direction(template))
+    start = centre - TURN_AFTER_S * first
+    phases = ((TURN_AFTER_S, tuple(v), omega),)
+    return template, Trajectory(tuple(start), tuple(first), 0.0, phases), TURN_AFTER_S + duration
 
 
-def score(config: PerceptionConfig, sides: int, direction: float, speed: float, omega: float):
-    """(recall, worst error px, n_switch) of one stream at its end."""
-    template, trajectory, duration = case(sides, direction, speed, omega)
+def score(
+    configs: list[PerceptionConfig],
+    sides: int,
+    direction: float,
+    speed: float,
+    omega: float,
+    turn: bool,
+) -> list[tuple[float, float, int]]:
+    """(recall, worst error px, n_switch) at the end of one stream, for each config."""
+    template, trajectory, duration = case(sides, direction, speed, omega, turn)
     events = polygon_events(template, trajectory, duration)
-    pipe = EventPipeline(config)
     end_us = round(duration * 1e6) // CHUNK_US * CHUNK_US
-    for chunk, t in chunks(events, CHUNK_US, end_us):
-        pipe.process(chunk, until_us=t, motion=image_motion(trajectory, (t - CHUNK_US) * 1e-6))
-    truth, corners = trajectory.vertices(template, end_us * 1e-6), pipe.corners
-    if not len(corners):
-        return 0.0, float("inf"), pipe.n_switch
-    d = np.hypot(*(corners[:, None, :] - truth[None]).transpose(2, 0, 1))
-    return float(np.mean(d.min(axis=0) <= MATCH_PX)), float(d.min(axis=1).max()), pipe.n_switch
-
-
-def overrides(pairs: list[str]) -> dict:
-    """``a.b=value`` pairs as a nested mapping (values parsed as YAML)."""
-    tree: dict = {}
-    for pair in pairs:
-        key, _, value = pair.partition("=")
-        node = tree
-        *parents, leaf = key.split(".")
-        for part in parents:
-            node = node.setdefault(part, {})
-        node[leaf] = yaml.safe_load(value)
-    return tree
+    truth = trajectory.vertices(template, end_us * 1e-6)
+    scores = []
+    for config in configs:
+        pipe = EventPipeline(config)
+        for chunk, t in chunks(events, CHUNK_US, end_us):
+            motion = image_motion(trajectory, (t - CHUNK_US) * 1e-6)
+            pipe.process(chunk, until_us=t, motion=motion)
+        corners = pipe.corners
+        if not len(corners):
+            scores.append((0.0, float("inf"), pipe.n_switch))
+            continue
+        d = np.hypot(*(corners[:, None, :] - truth[None]).transpose(2, 0, 1))
+        recall = float(np.mean(d.min(axis=0) <= MATCH_PX))
+        scores.append((recall, float(d.min(axis=1).max()), pipe.n_switch))
+    return scores
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--set", nargs="*", default=[], help="perception config key=value")
+    parser.add_argument("--turn", action="store_true", help="first along the firing direction")
     args = parser.parse_args()
-    config = PerceptionConfig().merged(overrides(args.set))
-    print(
-        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, perception {args.set or 'defaults'}"
-    )
-    columns = ["shape", "speed (px/s)", "rotation (rad/s)", "cases", "recall", "worst error (px)"]
-    print("| " + " | ".join([*columns, "mean N_switch"]) + " |\n" + "|---" * 7 + "|")
-    misses, all_recall, all_worst = [], [], []
+    paper = PerceptionConfig()
+    configs = {
+        "paper": paper,
+        "velocity-aware": paper.merged({"tracking": {"velocity_aware": True}}),
+    }
+    print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, turn {args.turn}")
+    cells = [f"{k} {c}" for k in configs for c in ("recall", "worst (px)", "N_switch")]
+    columns = ["shape", "speed (px/s)", "rotation (rad/s)", "cases", *cells]
+    print("| " + " | ".join(columns) + " |\n" + "|---" * len(columns) + "|")
+    totals = {k: ([], []) for k in configs}
+    misses = []
     for name, speed, omega in itertools.product(SIDES, SPEEDS_PX_PER_S, ROTATION_RAD_PER_S):
-        rows = [score(config, SIDES[name], d, speed, omega) for d in DIRECTIONS_DEG]
-        recall, worst, switches = (np.array(c) for c in zip(*rows, strict=True))
-        misses += [
-            (name, speed, omega, d, r) for d, r in zip(DIRECTIONS_DEG, recall, strict=True) if r < 1
+        runs = [
+            score(list(configs.values()), SIDES[name], d, speed, omega, args.turn)
+            for d in DIRECTIONS_DEG
         ]
-        all_recall += list(recall)
-        all_worst += list(worst)
-        print(
-            f"| {name} | {speed:.0f} | {omega:.1f} | {len(rows)} | {recall.mean():.1%} | "
-            f"{worst.max():.1f} | {switches.mean():.2f} |",
-            flush=True,
-        )
-    print(f"\nall: recall {np.mean(all_recall):.2%}, worst error {np.max(all_worst):.1f} px")
-    print("missed a vertex (shape, speed, rotation, direction, recall):")
-    for miss in misses:
-        print(f"  {miss[0]} {miss[1]:.0f} px/s {miss[2]:.1f} rad/s {miss[3]} deg: {miss[4]:.0%}")
+        cells = []
+        for k, key in enumerate(configs):
+            recall, worst, switches = (np.array(c) for c in zip(*[r[k] for r in runs], strict=True))
+            totals[key][0].extend(recall)
+            totals[key][1].extend(worst)
+            cells += [f"{recall.mean():.1%}", f"{worst.max():.1f}", f"{switches.mean():.2f}"]
+            misses += [
+                (key, name, speed, omega, d, r)
+                for d, r in zip(DIRECTIONS_DEG, recall, strict=True)
+                if r < 1
+            ]
+        row = [name, f"{speed:.0f}", f"{omega:.1f}", str(len(runs)), *cells]
+        print("| " + " | ".join(row) + " |", flush=True)
+    for key, (recall, worst) in totals.items():
+        print(f"\n{key}: recall {np.mean(recall):.2%}, worst error {np.max(worst):.1f} px")
+    print("missed a vertex (config, shape, speed, rotation, direction, recall):")
+    for key, name, speed, omega, d, r in misses:
+        print(f"  {key}: {name} {speed:.0f} px/s {omega:.1f} rad/s {d} deg: {r:.0%}")
 
 
 if __name__ == "__main__":

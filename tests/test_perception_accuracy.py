@@ -164,21 +164,23 @@ def test_without_the_filter_noise_alone_makes_corners():
     assert peaks[False][0] >= 20 and peaks[False][1] > 1000
 
 
-def test_motion_reliability_scores_leading_trailing_and_parallel_corners():
-    from ebvs_gym.perception.tracking import motion_reliability
+def test_the_corners_a_motion_silences_are_those_across_it_and_straight_behind():
+    from ebvs_gym.perception.tracking import expected_silent, motion_heading
 
     triangle = regular_polygon(3, 30.0)  # a vertex pointing along +x
-    rng = np.random.default_rng(0)
-    order = rng.permutation(3)
-    scores = motion_reliability(triangle[order], np.tile([50.0, 0.0], (3, 1)))
-    # The tip leads with both edges (cos 60 deg); the two others lead one edge, trail the back one.
-    np.testing.assert_allclose(scores[np.argsort(order)], [0.5, -0.5, -0.5], atol=1e-9)
-    square = regular_polygon(4, 30.0, np.pi / 4)  # edges along x and y
-    np.testing.assert_allclose(
-        motion_reliability(square, np.tile([0.0, 40.0], (4, 1))), 0, atol=1e-9
-    )
-    assert (motion_reliability(triangle, np.zeros((3, 2))) == 1.0).all()  # no motion
-    assert (motion_reliability(triangle[:2], np.ones((2, 2))) == 1.0).all()  # no polygon
+    order = np.random.default_rng(0).permutation(3)
+    heading = motion_heading(triangle[order], np.tile([50.0, 0.0], (3, 1)))
+    np.testing.assert_allclose(heading[np.argsort(order)], [1.0, -0.5, -0.5], atol=1e-9)
+    assert not expected_silent(triangle, np.tile([50.0, 0.0], (3, 1)), 0.35, -0.85).any()
+    # The pentagon of the measurements: moving along +x its corner at 89 deg heads across;
+    # moving up (-y) that corner trails straight behind. Both fired under a fifth of the
+    # median corner's events (bench/bench_corner_recall.py's streams).
+    pentagon = regular_polygon(5, 30.0, 0.3)
+    for velocity in ([60.0, 0.0], [0.0, -60.0]):
+        silent = expected_silent(pentagon, np.tile(velocity, (5, 1)), 0.35, -0.85)
+        assert silent[1], velocity
+    assert (motion_heading(triangle, np.zeros((3, 2))) == 1.0).all()  # no motion
+    assert (motion_heading(triangle[:2], np.ones((2, 2))) == 1.0).all()  # no polygon
 
 
 def test_velocity_aware_tracking_keeps_the_corner_a_turn_of_motion_silences():

@@ -217,12 +217,15 @@ class TrackingConfig(Config):
             a corner that no longer fires events is lost, or was never one).
         max_failed_checks: this many failed checks in a row revert to detection: one N_switch
             (3).
-        velocity_aware: judge each tracked corner by how well the current image motion keeps
-            it firing (`ebvs_gym.perception.tracking.motion_reliability`, the paper's proposed
-            remedy): a corner the motion silences fails no check and survives a re-detection
-            (ours, off: the paper's behaviour).
-        min_reliability: a corner scoring below this is expected to be silenced (0.34: the
-            motion within 20 degrees of an edge, or leading one edge and trailing the other).
+        velocity_aware: judge each tracked corner by whether the current image motion keeps
+            it firing (`ebvs_gym.perception.tracking.expected_silent`, the paper's proposed
+            remedy): a corner the motion is expected to silence fails no check (ours, off: the
+            paper's behaviour).
+        silent_across_cos: a corner heading across the motion, |cos| below this between its
+            velocity and the direction it points in, is expected to be silent (ours: 0.35,
+            about 70-110 degrees, from the measurements).
+        silent_behind_cos: so is one trailing straight behind, cos below this (ours: -0.85,
+            within about 30 degrees).
     """
 
     enabled: bool = True
@@ -238,7 +241,8 @@ class TrackingConfig(Config):
     min_corner_updates: int = field(default=3, metadata=bounds(0, 1_000_000))
     max_failed_checks: int = field(default=3, metadata=bounds(1, 1000))
     velocity_aware: bool = False
-    min_reliability: float = field(default=0.34, metadata=bounds(-1.0, 1.0))
+    silent_across_cos: float = field(default=0.35, metadata=bounds(0.0, 1.0))
+    silent_behind_cos: float = field(default=-0.85, metadata=bounds(-1.0, 0.0))
 
 
 @dataclass(frozen=True)

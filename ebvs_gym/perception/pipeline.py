@@ -30,7 +30,7 @@ from ebvs_gym.perception.heatmap import CornerHeatMap
 from ebvs_gym.perception.motion import ImageMotion, compose_affine
 from ebvs_gym.perception.sae import SurfaceOfActiveEvents
 from ebvs_gym.perception.save import Contiguity, SaveSurface
-from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker, motion_reliability
+from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker, expected_silent
 
 __all__ = ["EventPipeline", "PerceptionFeatures"]
 
@@ -440,7 +440,8 @@ class EventPipeline:
         motion, cfg = self._latest_motion, self.config.tracking
         if not cfg.velocity_aware or motion is None:
             return None
-        return motion_reliability(points, motion.velocity(points)) < cfg.min_reliability
+        velocities = motion.velocity(points)
+        return expected_silent(points, velocities, cfg.silent_across_cos, cfg.silent_behind_cos)
 
     def _hint_speed(self, points: np.ndarray) -> float | None:
         """Largest image speed at ``points`` from the hint of the latest segment, if any."""

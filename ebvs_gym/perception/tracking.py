@@ -10,13 +10,15 @@ updated since the previous check (ours); the threshold grows with image speed, a
 with too few corner events since the previous one is skipped. Consecutive
 failures revert to detection; the pipeline counts each reversion as one N_switch.
 
-Velocity-aware reliability (the paper's proposed remedy, its Discussion; ours, an option): an
-edge parallel to the image motion fires no events, and one leading the motion fires the other
-polarity than one trailing it, so a corner with a leading and a trailing edge is a line end to
-a per-polarity detector and stops firing corner events. `motion_reliability` scores each
-tracked corner from its velocity and the directions of its two edges; a check does not hold
-an unreliable corner's silence or its missing peak against the tracking (the corner is carried
-along by the motion hint meanwhile): an expected loss reverts nothing, costs no N_switch.
+Velocity-aware reliability (the paper's proposed remedy, its Discussion; ours, an option): how
+many corner events a corner fires depends on the image motion and the edges that meet at it.
+Measured with eHarris on exact streams of regular pentagons and hexagons in 36 directions,
+a corner heading across the motion (one edge leading, the other trailing: opposite
+polarities, a line end to each) or trailing straight behind it fires a fraction of the
+others' events, often none; one leading the motion fires most. `expected_silent` flags
+those corners from their velocity and heading; a check does not hold their silence or their
+missing peak against the tracking (the corner is carried along by the motion hint
+meanwhile): an expected loss reverts nothing and costs no N_switch.
 """
 
 from __future__ import annotations
@@ -28,7 +30,13 @@ from numba import njit
 
 from ebvs_gym.perception.config import TrackingConfig
 
-__all__ = ["CheckOutcome", "CornerTracker", "directed_distance", "motion_reliability"]
+__all__ = [
+    "CheckOutcome",
+    "CornerTracker",
+    "directed_distance",
+    "expected_silent",
+    "motion_heading",
+]
 
 CheckOutcome = Literal["pass", "fail", "skip"]
 
@@ -68,46 +76,37 @@ def directed_distance(a: np.ndarray, b: np.ndarray) -> float:
     return float(d.min(axis=1).max())
 
 
-def motion_reliability(corners: np.ndarray, velocities: np.ndarray) -> np.ndarray:
-    """How well the image motion keeps each corner of a convex polygon firing, in [-1, 1].
-
-    An edge fires events of one polarity where it leads the motion and of the other where it
-    trails, none where it is parallel to it; a corner detector that works per polarity (eHarris
-    does) sees a corner only where both of its edges fire the same polarity. So a corner whose
-    edges both lead (or both trail) fires, and one with a leading and a trailing edge is a line
-    end to each polarity: silent. The score is the smaller component of the motion's unit
-    vector along the two edges' outward normals, of the same sign: positive when both lead or
-    both trail (1: the motion along the corner's bisector), negative when one leads and the
-    other trails. A corner's edges run to its neighbours in angular order about the corners'
-    mean.
+def motion_heading(corners: np.ndarray, velocities: np.ndarray) -> np.ndarray:
+    """The cosine between each corner's image velocity and the direction it points in (from
+    the corners' mean to it): 1 leading the motion, 0 across it, -1 trailing straight behind.
 
     Args:
         corners: (K, 2) px.
         velocities: (K, 2) px/s, the image velocity at each corner.
 
     Returns:
-        (K,) scores; all 1 with fewer than three corners (no polygon) or where a corner does
-        not move.
+        (K,) cosines; 1 with fewer than three corners (no polygon) or where a corner does not
+        move.
     """
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
     velocities = np.asarray(velocities, dtype=np.float64).reshape(-1, 2)
-    scores = np.ones(len(corners))
     if len(corners) < 3:
-        return scores
-    centre = corners.mean(axis=0)
-    order = np.argsort(np.arctan2(*(corners - centre).T[::-1]))
-    ring, v = corners[order], velocities[order]
-    following = np.roll(ring, -1, axis=0)
-    normals = np.stack([following[:, 1] - ring[:, 1], ring[:, 0] - following[:, 0]], axis=1)
-    outward = np.sign(((0.5 * (ring + following) - centre) * normals).sum(axis=1))
-    normals *= (outward / np.maximum(np.hypot(*normals.T), 1e-12))[:, None]  # edge i -> i + 1
-    speed = np.hypot(*v.T)
-    unit = v / np.maximum(speed, 1e-12)[:, None]
-    after = (normals * unit).sum(axis=1)  # along the edge from corner i to the next
-    before = (np.roll(normals, 1, axis=0) * unit).sum(axis=1)  # and from the previous one
-    both = np.maximum(np.minimum(after, before), np.minimum(-after, -before))
-    scores[order] = np.where(speed > 1e-9, both, 1.0)
-    return scores
+        return np.ones(len(corners))
+    points = corners - corners.mean(axis=0)
+    norms = np.hypot(*points.T) * np.hypot(*velocities.T)
+    cosines = (points * velocities).sum(axis=1) / np.maximum(norms, 1e-12)
+    return np.where(norms > 1e-9, cosines, 1.0)
+
+
+def expected_silent(
+    corners: np.ndarray, velocities: np.ndarray, across_cos: float, behind_cos: float
+) -> np.ndarray:
+    """(K,) bool: the corners the motion is expected to silence, heading across it
+    (|cos| < ``across_cos``: one edge leads and the other trails, so each polarity sees a
+    line end) or trailing straight behind (cos < ``behind_cos``), as measured with eHarris
+    on exact streams of regular polygons (``bench/bench_corner_recall.py``, docs/design.md)."""
+    heading = motion_heading(corners, velocities)
+    return (np.abs(heading) < across_cos) | (heading < behind_cos)
 
 
 class CornerTracker:
@@ -183,7 +182,7 @@ class CornerTracker:
             hint_speed_px_per_s: image speed at the corners from a motion hint; None estimates
                 it from the tracked corners' own motion since the previous check.
             unreliable: (K,) bool, the tracked corners the motion is expected to silence
-                (`motion_reliability`): neither their missing peak nor their few updates fail
+                (`expected_silent`): neither their missing peak nor their few updates fail
                 the check. None: every corner is held to both.
 
         Returns:
