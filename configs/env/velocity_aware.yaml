@@ -1,0 +1,7 @@
+# The paper's proposed remedy for lost corners ("a filtering mechanism that determines the most
+# reliable corners for EBVS tracking based on the camera's velocity vector", its Discussion):
+# a corner the current image motion is expected to silence (heading across the motion, or
+# trailing straight behind it) fails no tracking check, so its silence costs no N_switch.
+perception:
+  tracking:
+    velocity_aware: true
