@@ -126,7 +126,7 @@ def breakdown(env: gym.Env, actions: np.ndarray, repeats: int) -> str:
     timer.wrap(u.perception, "process", "perception (EventPipeline.process)")
     timer.wrap(u, "_observation", "observation (EBVSEnv._observation)")
     timer.wrap(u.sensor, "plan", "frame planning (EventSensor.plan)")
-    timer.wrap(u.scene, "command_twist", "inner-loop command (Scene.command_twist)")
+    timer.wrap(u.scene.arm, "command_twist", "inner-loop command (ArmController.command_twist)")
     timer.wrap(u.task, "evaluate", "task and reward (Task.evaluate)")
     frames0 = u.sensor.frames_rendered
     n_events, total_s = 0, 0.0

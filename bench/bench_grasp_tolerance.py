@@ -125,7 +125,7 @@ def wrap_half_turn(angle: float) -> float:
 
 def max_alignment_deg(scene: Scene) -> float:
     """Half the smallest gap between the object's grasp directions (mod π), in degrees."""
-    offsets = scene.object_vertices_xy() - scene.object_top_center()[:2]
+    offsets = scene.object.vertices_xy() - scene.object.top_center()[:2]
     directions = np.sort(np.arctan2(offsets[:, 1], offsets[:, 0]) % np.pi)
     gaps = np.diff(np.append(directions, directions[0] + np.pi))
     return math.degrees(float(np.min(gaps[gaps > 1e-9]))) / 2
@@ -133,9 +133,9 @@ def max_alignment_deg(scene: Scene) -> float:
 
 def pose_reached(scene: Scene) -> tuple[float, float]:
     """The offset (mm) and unsigned alignment angle (deg) as the Reach task measures them."""
-    top = scene.object_top_center()
-    offset = float(np.linalg.norm(scene.cups_center()[:2] - top[:2]))
-    angle = alignment_error_rad(scene.cup_axis_yaw(), top[:2], scene.object_vertices_xy())
+    top = scene.object.top_center()
+    offset = float(np.linalg.norm(scene.gripper.center()[:2] - top[:2]))
+    angle = alignment_error_rad(scene.gripper.axis_yaw(), top[:2], scene.object.vertices_xy())
     return 1e3 * offset, math.degrees(angle)
 
 
@@ -143,7 +143,7 @@ def servo_action(
     scene: Scene, target_xy: np.ndarray, target_yaw: float, scales: np.ndarray
 ) -> tuple[np.ndarray, float, float]:
     """A P step toward the pose, suction off; returns the action, |xy error| (m), yaw error."""
-    error = target_xy - scene.cups_center()[:2]
+    error = target_xy - scene.gripper.center()[:2]
     velocity = SERVO_GAIN_PER_S * error
     speed = float(np.linalg.norm(velocity))
     if speed > scales[0]:
@@ -151,7 +151,7 @@ def servo_action(
     psi = scene.camera_yaw()
     x_axis = np.array([math.cos(psi), math.sin(psi)])  # the camera's x and y in world xy
     y_axis = np.array([math.sin(psi), -math.cos(psi)])
-    yaw_error = wrap_half_turn(target_yaw - scene.cup_axis_yaw())
+    yaw_error = wrap_half_turn(target_yaw - scene.gripper.axis_yaw())
     wz = -SERVO_GAIN_PER_S * yaw_error  # the optical axis points down: +wz turns the yaw back
     twist = np.array([velocity @ x_axis, velocity @ y_axis, 0.0, wz]) / scales
     return np.append(np.clip(twist, -1.0, 1.0), -1.0), float(np.linalg.norm(error)), yaw_error
@@ -176,7 +176,7 @@ def servo(
     """
     scene: Scene = env.unwrapped.scene
     for steps in range(SERVO_MAX_STEPS):
-        target_xy = scene.object_top_center()[:2] + offset
+        target_xy = scene.object.top_center()[:2] + offset
         action, xy_error, yaw_error = servo_action(scene, target_xy, target_yaw, scales)
         if xy_error < SERVO_DONE_M and abs(math.degrees(yaw_error)) < SERVO_DONE_DEG:
             return obs, steps, False
@@ -194,13 +194,13 @@ def grasp(env: gym.Env, obs: np.ndarray, scales: np.ndarray) -> tuple[str, int, 
         first touch (mm; None without a touch).
     """
     scene: Scene = env.unwrapped.scene
-    start_xy = scene.cups_center()[:2]
+    start_xy = scene.gripper.center()[:2]
     drift = touched_at = None
     was_attached = False
     for k in range(GRASP_MAX_STEPS):
         if touched_at is None and (obs[CUP1] > 0.5 or obs[CUP2] > 0.5):
             touched_at = k
-            drift = 1e3 * float(np.linalg.norm(scene.cups_center()[:2] - start_xy))
+            drift = 1e3 * float(np.linalg.norm(scene.gripper.center()[:2] - start_xy))
         if obs[ATTACHED] > 0.5:
             was_attached = True
             vz = -LIFT_SPEED_M_S
@@ -230,23 +230,23 @@ def run_trial(env: gym.Env, offset_mm: float, angle_deg: float, seed: int) -> Tr
     rng = np.random.default_rng([seed, POSE_STREAM])
     phi = float(rng.uniform(-math.pi, math.pi))
     sign = int(rng.choice((-1, 1)))
-    top = scene.object_top_center()
-    start_yaw = scene.cup_axis_yaw()
-    grasp_yaw = start_yaw + signed_alignment_rad(start_yaw, top[:2], scene.object_vertices_xy())
+    top = scene.object.top_center()
+    start_yaw = scene.gripper.axis_yaw()
+    grasp_yaw = start_yaw + signed_alignment_rad(start_yaw, top[:2], scene.object.vertices_xy())
     target_yaw = grasp_yaw + sign * math.radians(angle_deg)
     direction = target_yaw + phi
     offset = 1e-3 * offset_mm * np.array([math.cos(direction), math.sin(direction)])
 
     obs, steps, ended = servo(env, obs, offset, target_yaw, scales)
     reached_mm, reached_deg = pose_reached(scene)
-    miss = np.linalg.norm(scene.cups_center()[:2] - scene.object_top_center()[:2] - offset)
+    miss = np.linalg.norm(scene.gripper.center()[:2] - scene.object.top_center()[:2] - offset)
     if ended or miss > POSE_TOLERANCE_M or abs(reached_deg - angle_deg) > POSE_TOLERANCE_DEG:
         outcome, grasp_steps, drift = "servo_failed", 0, None
     else:
         outcome, grasp_steps, drift = grasp(env, obs, scales)
     return Trial(
         env.unwrapped.task.current_shape,
-        1e3 * scene.object_circumradius_m,
+        1e3 * scene.object.circumradius_m,
         offset_mm,
         angle_deg,
         seed,

@@ -5,7 +5,8 @@ median of several repeats of
 
 - ``mj_step`` alone on the scene's model (MuJoCo's cost),
 - ``Scene.step(1)`` (adds the inner loop and suction gating per substep; suction on),
-- one control step, ``command_twist`` + ``step(10)`` (a 50 Hz env step at the 2 ms timestep).
+- one control step, ``scene.arm.command_twist`` + ``step(10)`` (a 50 Hz env step at the 2 ms
+  timestep).
 """
 
 from __future__ import annotations
@@ -48,14 +49,14 @@ def main() -> None:
 
     def control(n: int) -> None:
         for i in range(n):
-            scene.command_twist(twists[i % len(twists)])
+            scene.arm.command_twist(twists[i % len(twists)])
             scene.step(10)
 
     scene.reset()
     raw_rate = _median_rate(raw, args.substeps, args.repeats)
     scene.reset()
-    scene.set_suction(True)
-    scene.command_twist(twists[0])
+    scene.gripper.set_suction(True)
+    scene.arm.command_twist(twists[0])
     step_rate = _median_rate(substeps, args.substeps, args.repeats)
     scene.reset()
     control_rate = _median_rate(control, args.substeps // 10, args.repeats)

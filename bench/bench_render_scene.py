@@ -56,7 +56,7 @@ def record_sweep_states(scene: Scene, n_frames: int) -> tuple[np.ndarray, int]:
     planner = EventSensor(scene, DVSConfig(), SamplingConfig())
     states, times = [scene.data.qpos.copy()], [scene.data.time]
     for twist in itertools.cycle(sweep_twists(env_config.control_period_s)):
-        scene.command_twist(twist)
+        scene.arm.command_twist(twist)
         chunks, rest = planner.plan(env_config.substeps, twist)
         for k in chunks:
             scene.step(k)

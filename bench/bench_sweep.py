@@ -42,7 +42,7 @@ def run_sweep(scene: Scene, sensor: EventSensor, twists: np.ndarray, substeps: i
     """Drive one sweep, control step by control step, as the env does; returns the events."""
     n_events = 0
     for twist in twists:
-        scene.command_twist(twist)
+        scene.arm.command_twist(twist)
         chunks, rest = sensor.plan(substeps, twist)
         for k in chunks:
             scene.step(k)

@@ -157,5 +157,5 @@ def place_object_under_sweep(scene: Scene, shape: str | None = None) -> np.ndarr
     rotation, centre = scene.camera_pose()
     direction = rotation[:2, 0] / np.linalg.norm(rotation[:2, 0])  # the camera's x, in world xy
     xy = centre[:2] + direction * SWEEP_LENGTH_M / 2
-    scene.set_object(shape, prism.circumradius_m, prism.height_m, xy, SWEEP_OBJECT_YAW_RAD)
+    scene.object.set(shape, prism.circumradius_m, prism.height_m, xy, SWEEP_OBJECT_YAW_RAD)
     return xy

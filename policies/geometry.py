@@ -47,13 +47,13 @@ class ServoGeometry:
         f, cx, cy = scene.intrinsics
         rotation, centre = scene.camera_pose()
         # The cup axis in the image: a world heading α appears at the image angle yaw - α.
-        axis_angle = wrap_to_period(scene.camera_yaw() - scene.cup_axis_yaw(), np.pi)
+        axis_angle = wrap_to_period(scene.camera_yaw() - scene.gripper.axis_yaw(), np.pi)
         work, region = scene.workspace, scene.sampling_region
         return cls(
             focal_px=float(f),
             center_px=np.array([cx, cy], dtype=np.float64),
             sensor_size=(config.scene.camera.width, config.scene.camera.height),
-            cups_offset_m=rotation.T @ (scene.cups_center() - centre),
+            cups_offset_m=rotation.T @ (scene.gripper.center() - centre),
             cup_axis_image_angle=float(axis_angle),
             workspace_low=np.array([work.x_min, work.y_min]),
             workspace_high=np.array([work.x_max, work.y_max]),

@@ -90,7 +90,7 @@ def test_observations_stay_in_their_spaces(make_env):
 def _event_observations(env, object_xy, actions):
     unwrapped = env.unwrapped
     env.reset(seed=0)
-    unwrapped.scene.set_object("triangle", 0.06, 0.05, object_xy, 0.4)
+    unwrapped.scene.object.set("triangle", 0.06, 0.05, object_xy, 0.4)
     unwrapped.sensor.reset(seed=7)
     unwrapped.perception.reset()
     return [env.step(a)[0] for a in actions]
@@ -118,7 +118,9 @@ def test_hand_driven_pick_succeeds(make_env):
     layout = FeatureLayout(8)
     env.reset(seed=0)
     scene = env.unwrapped.scene
-    scene.set_object("rectangle", 0.06, 0.05, scene.cups_center()[:2], scene.cup_axis_yaw() + 0.54)
+    scene.object.set(
+        "rectangle", 0.06, 0.05, scene.gripper.center()[:2], scene.gripper.axis_yaw() + 0.54
+    )
     down, suck = np.array([0, 0, 1.0, 0, -1.0], np.float32), False
     for _ in range(400):
         action = down.copy()
@@ -139,7 +141,7 @@ def test_reach_success_needs_the_hold(make_env):
     env = make_env(REACH, obs_mode="features", shape="pentagon")
     env.reset(seed=0)
     scene = env.unwrapped.scene
-    scene.set_object("pentagon", 0.06, 0.05, scene.cups_center()[:2], scene.cup_axis_yaw())
+    scene.object.set("pentagon", 0.06, 0.05, scene.gripper.center()[:2], scene.gripper.axis_yaw())
     still = np.zeros(5, np.float32)
     steps = 0
     for _ in range(100):

@@ -48,7 +48,7 @@ def test_the_state_goal_is_the_truth_in_the_action_frame(make_env):
     obs, _ = env.reset(seed=4)
     scene = env.unwrapped.scene
     rotation, _ = scene.camera_pose()
-    truth = rotation.T @ (scene.object_top_center() - scene.cups_center())
+    truth = rotation.T @ (scene.object.top_center() - scene.gripper.center())
     offset = 0.5 * obs[[STATE["goal_dx"], STATE["goal_dy"]]]
     np.testing.assert_allclose(offset, truth[:2], atol=1e-5)
     # +vx for one 0.1 s step (0.15 m/s) takes 15 mm off goal_dx and leaves goal_dy.
@@ -61,12 +61,12 @@ def test_the_state_goal_is_the_truth_in_the_action_frame(make_env):
 def test_turning_about_the_cups_reduces_the_goal_angle_and_keeps_them_in_place(make_env):
     env = make_env(REACH_V1, obs_mode="state")
     obs, _ = env.reset(seed=4)
-    angle, cups = obs[STATE["goal_angle"]] * np.pi / 2, env.unwrapped.scene.cups_center()
+    angle, cups = obs[STATE["goal_angle"]] * np.pi / 2, env.unwrapped.scene.gripper.center()
     turn = np.array([0, 0, 0, np.sign(angle), -1], np.float32)  # 0.6 rad/s for 0.1 s
     after, *_ = env.step(turn)
     turned = abs(angle) - abs(after[STATE["goal_angle"]] * np.pi / 2)
     assert turned == pytest.approx(0.06, abs=0.015)
-    assert np.linalg.norm(env.unwrapped.scene.cups_center()[:2] - cups[:2]) < 0.002
+    assert np.linalg.norm(env.unwrapped.scene.gripper.center()[:2] - cups[:2]) < 0.002
 
 
 def test_cost_reward_never_pays_and_a_failure_costs_more_than_any_episode(make_env):
@@ -94,7 +94,7 @@ def test_a_cup_on_the_table_fails_v0_only(make_env, env_id, fails):
     for seed in range(20):  # an object well away from the cups' path down
         env.reset(seed=seed)
         scene = env.unwrapped.scene
-        if np.linalg.norm(scene.object_top_center()[:2] - scene.cups_center()[:2]) > 0.25:
+        if np.linalg.norm(scene.object.top_center()[:2] - scene.gripper.center()[:2]) > 0.25:
             break
     down = np.array([0, 0, 1, 0, -1], np.float32)
     failure = ""
@@ -123,7 +123,7 @@ def test_the_estimated_goal_follows_the_true_one_under_the_expert(make_env):
         if named["goal_visible"] > 0.5:
             scene = env.unwrapped.scene
             rotation, _ = scene.camera_pose()
-            truth = (rotation.T @ (scene.object_top_center() - scene.cups_center()))[:2]
+            truth = (rotation.T @ (scene.object.top_center() - scene.gripper.center()))[:2]
             errors.append(
                 np.linalg.norm(0.5 * np.array([named["goal_dx"], named["goal_dy"]]) - truth)
             )
@@ -168,7 +168,7 @@ def test_v1_skips_only_frames_identical_to_the_last(make_env):
         margin = 2.0 * 500.0 * n_substeps * sensor.scene.model.opt.timestep + 1.0
         scene = sensor.scene
         empty.append(
-            not points_near_image(scene.project(scene.object_corners()), 240, 180, margin)
+            not points_near_image(scene.project(scene.object.corners()), 240, 180, margin)
             and sensor._table_fills_view(margin)
         )
         return chunks, rest
@@ -255,7 +255,7 @@ def test_frame_planning_cuts_motion_into_pixel_steps_and_skips_stillness(make_en
     twist = np.array([0.15, 0.0, 0.0, 0.0, 0.0, 0.0])
     # Pure translation along x: the nearest point (the object's top) moves f v / Z, exactly.
     focal, _, _ = scene.intrinsics
-    depth = scene.camera_height_m() - scene.object_top_center()[2]
+    depth = scene.camera_height_m() - scene.object.top_center()[2]
     per_substep = focal * 0.15 / depth * scene.model.opt.timestep
     chunks, rest = sensor.plan(n, twist)
     assert sum(chunks) + rest == n

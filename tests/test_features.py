@@ -33,7 +33,7 @@ def test_known_perception_round_trips_through_the_features(make_env, env_id):
     by_x = np.argsort(decoded[:, 0])
     np.testing.assert_allclose(decoded[by_x], corners[np.argsort(corners[:, 0])], atol=1e-4)
     scene = env.scene
-    np.testing.assert_allclose(geometry.gripper_xy(named), scene.cups_center()[:2], atol=1e-5)
+    np.testing.assert_allclose(geometry.gripper_xy(named), scene.gripper.center()[:2], atol=1e-5)
     assert geometry.camera_yaw(named) == pytest.approx(scene.camera_yaw())
     desired = geometry.pixels([named["desired_x"], named["desired_y"]])
     np.testing.assert_allclose(desired, env._desired_point(), atol=1e-4)

@@ -16,7 +16,7 @@ from ebvs_gym.envs import render
 from ebvs_gym.perception import EventPipeline
 from ebvs_gym.perception.cli import composite_frame, time_label
 from ebvs_gym.perception.config import PerceptionConfig
-from ebvs_gym.sim.scene import Region
+from ebvs_gym.sim import Region
 from ebvs_gym.testing import Trajectory, polygon_events, regular_polygon
 
 W, H, S = 240, 180, render.SCALE
@@ -41,7 +41,7 @@ def moving_env():
     )
     env.reset(seed=0)
     u = env.unwrapped
-    u.scene.set_object("triangle", 0.06, 0.05, u.scene.cups_center()[:2], 0.4)
+    u.scene.object.set("triangle", 0.06, 0.05, u.scene.gripper.center()[:2], 0.4)
     u.sensor.reset(seed=7)
     u.perception.reset()
     move = np.array([0.3, 0.2, 0.0, 0.0, -1.0], np.float32)
@@ -137,7 +137,8 @@ def figures(monkeypatch):
 
 def fake_env(top):
     scene = SimpleNamespace(
-        workspace=Region(0.25, 1.25, -0.6, 0.6), object_top_center=lambda: np.array([*top, 0.05])
+        workspace=Region(0.25, 1.25, -0.6, 0.6),
+        object=SimpleNamespace(top_center=lambda: np.array([*top, 0.05])),
     )
     return SimpleNamespace(
         unwrapped=SimpleNamespace(scene=scene, config=SimpleNamespace(control_period_s=0.02))

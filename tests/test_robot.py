@@ -106,7 +106,7 @@ def test_tilt_and_yaw_errors_point_back_to_the_reference() -> None:
 def test_camera_jacobian_matches_finite_differences(scene: Scene) -> None:
     model, data = scene.model, mujoco.MjData(scene.model)
     rng = np.random.default_rng(2)
-    qadr, dadr = scene.robot.qpos_adr, scene.robot.dof_adr
+    qadr, dadr = scene.arm.qpos_adr, scene.arm.dof_adr
     q0 = scene.home_qpos + rng.uniform(-0.2, 0.2, 6)
     site = model.site("cups_center").id
 
@@ -141,8 +141,8 @@ def test_ik_reaches_top_down_poses(scene: Scene) -> None:
             target,
             0.5,
             scene.home_qpos,
-            scene.robot.qpos_adr,
-            scene.robot.dof_adr,
+            scene.arm.qpos_adr,
+            scene.arm.dof_adr,
         )
         assert residual < 1e-8
         np.testing.assert_allclose(data.site_xpos[site], target, atol=1e-8)
@@ -154,21 +154,21 @@ def test_ik_reaches_top_down_poses(scene: Scene) -> None:
 # ---------------------------------------------------------------- the loop in the scene
 def test_locked_components_of_the_command_are_ignored(scene: Scene) -> None:
     scene.reset()
-    free = scene.command_twist([0.05, 0.0, 0.0, 0.0, 0.0, 0.0])
+    free = scene.arm.command_twist([0.05, 0.0, 0.0, 0.0, 0.0, 0.0])
     scene.reset()
-    with_locked = scene.command_twist([0.05, 0.0, 0.0, 0.7, -0.4, 0.0])
+    with_locked = scene.arm.command_twist([0.05, 0.0, 0.0, 0.7, -0.4, 0.0])
     np.testing.assert_allclose(with_locked, free, atol=1e-12)
 
 
 def test_tilt_drift_is_corrected_not_just_held(scene: Scene) -> None:
     scene.reset()
     # Disturb the wrist by 2 degrees: zeroing wx, wy would keep the tilt; feedback removes it.
-    scene.data.qpos[scene.robot.qpos_adr[4]] += math.radians(2.0)
+    scene.data.qpos[scene.arm.qpos_adr[4]] += math.radians(2.0)
     mujoco.mj_forward(scene.model, scene.data)
-    scene.robot.q_target[:] = scene.data.qpos[scene.robot.qpos_adr]
+    scene.arm.q_target[:] = scene.data.qpos[scene.arm.qpos_adr]
     assert _tilt_deg(scene.camera_pose()[0]) == pytest.approx(2.0, abs=1e-6)
     for _ in range(50):
-        scene.command_twist(np.zeros(6))
+        scene.arm.command_twist(np.zeros(6))
         scene.step(10)
     assert _tilt_deg(scene.camera_pose()[0]) < 0.05
 
@@ -177,7 +177,7 @@ def test_height_lock_holds_the_optical_centre_height() -> None:
     scene = Scene(SceneConfig(inner_loop=InnerLoopConfig(locked_axes=("vz", "wx", "wy"))))
     height = scene.camera_height_m()
     for _ in range(50):
-        scene.command_twist([0.1, 0.0, 0.1, 0.0, 0.0, 0.5])  # vz is locked: ignored
+        scene.arm.command_twist([0.1, 0.0, 0.1, 0.0, 0.0, 0.5])  # vz is locked: ignored
         scene.step(10)
     assert abs(scene.camera_height_m() - height) < 1e-3
     assert np.linalg.norm(scene.camera_pose()[1][:2] - scene.config.arm.home_xy_m) > 0.05
@@ -185,9 +185,9 @@ def test_height_lock_holds_the_optical_centre_height() -> None:
 
 def test_speed_limits_scale_the_whole_motion(scene: Scene) -> None:
     scene.reset()
-    slow = scene.command_twist([0.0, 0.0, 0.0, 0.0, 0.0, 0.1])
-    fast = scene.command_twist([0.0, 0.0, 0.0, 0.0, 0.0, 100.0])
-    limits = scene.robot.speed_limits
+    slow = scene.arm.command_twist([0.0, 0.0, 0.0, 0.0, 0.0, 0.1])
+    fast = scene.arm.command_twist([0.0, 0.0, 0.0, 0.0, 0.0, 100.0])
+    limits = scene.arm.speed_limits
     assert np.max(np.abs(fast) / limits) == pytest.approx(1.0)
     # Same direction as the unsaturated command.
     cosine = fast @ slow / (np.linalg.norm(fast) * np.linalg.norm(slow))

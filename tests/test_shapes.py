@@ -69,13 +69,13 @@ def test_a_registered_shape_is_drawn_in_its_own_size_range(quad, make_env):
     for seed in range(3):
         _, info = env.reset(seed=seed)
         assert info["shape"] == "quad"
-        assert 0.03 <= env.unwrapped.scene.object_circumradius_m <= 0.035
+        assert 0.03 <= env.unwrapped.scene.object.circumradius_m <= 0.035
 
 
 def test_a_registered_shape_rests_and_answers_the_geometric_queries(quad):
     scene = Scene()
-    assert scene.shapes == (*PAPER_SHAPES, "hexagon", "kite", "quad")
-    scene.set_object("quad", 0.06, 0.04, (0.8, 0.1), 0.4)
+    assert scene.object.shapes == (*PAPER_SHAPES, "hexagon", "kite", "quad")
+    scene.object.set("quad", 0.06, 0.04, (0.8, 0.1), 0.4)
     inertia = prism_inertia(prism_polygon("quad", 0.06), 0.04, 0.2)
     assert abs(inertia[0, 1]) > 1e-6 * inertia[2, 2]  # not symmetric: principal axes
     body = scene.model.body("object").id
@@ -83,8 +83,8 @@ def test_a_registered_shape_rests_and_answers_the_geometric_queries(quad):
         np.sort(scene.model.body_inertia[body]), np.linalg.eigvalsh(inertia), rtol=1e-9
     )
     scene.step(500)  # a second on the table
-    assert not scene.object_toppled() and scene.warning_counts() == {}
-    assert scene.object_pose()[0][2] == pytest.approx(0.02, abs=5e-4)
+    assert not scene.object.toppled() and scene.warning_counts() == {}
+    assert scene.object.pose()[0][2] == pytest.approx(0.02, abs=5e-4)
     _assert_mesh_matches_corners(scene)
 
 
@@ -93,7 +93,7 @@ def test_a_scene_built_before_a_shape_was_registered_refuses_it():
     register_shape(Shape("late", ((1, 0), (0, 1), (-1, 0), (0, -0.5))))
     try:
         with pytest.raises(ValueError, match="needs a new Scene"):
-            scene.set_object("late", 0.06, 0.04, (0.8, 0.1), 0.0)
+            scene.object.set("late", 0.06, 0.04, (0.8, 0.1), 0.0)
     finally:
         unregister_shape("late")
 
@@ -183,15 +183,15 @@ def test_new_shapes_work_in_every_env_with_features(make_env, env_id, shape):
         obs, _, terminated, _, info = env.step(env.action_space.sample() * 0.3)
         assert env.observation_space.contains(obs) and not terminated
     scene = env.unwrapped.scene
-    assert scene.object_shape == shape and not scene.object_toppled()
+    assert scene.object.shape == shape and not scene.object.toppled()
     low, high = env.unwrapped.config.task.circumradius_range_m
-    assert low <= scene.object_circumradius_m <= high
+    assert low <= scene.object.circumradius_m <= high
     # The world polygon is the registry's, turned by the object's yaw and moved to its centre.
-    yaw, top = scene.object_yaw(), scene.object_top_center()
+    yaw, top = scene.object.yaw(), scene.object.top_center()
     turn = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
-    expected = scene.object_circumradius_m * unit_polygon(shape) @ turn.T + top[:2]
-    np.testing.assert_allclose(scene.object_vertices_xy(), expected, atol=1e-4)
-    centroid, _ = polygon_area_centroid(scene.object_vertices_xy())
+    expected = scene.object.circumradius_m * unit_polygon(shape) @ turn.T + top[:2]
+    np.testing.assert_allclose(scene.object.vertices_xy(), expected, atol=1e-4)
+    centroid, _ = polygon_area_centroid(scene.object.vertices_xy())
     np.testing.assert_allclose(centroid, top[:2], atol=1e-9)  # e_grasp's reference: the centroid
     _assert_mesh_matches_corners(scene)
 
@@ -257,8 +257,8 @@ def test_random_draws_the_paper_shapes_with_the_published_stream(make_env, env_i
         draws.append(
             (
                 env.task.current_shape,
-                round(scene.object_circumradius_m, 6),
-                round(float(scene.object_pose()[0][0]), 6),
+                round(scene.object.circumradius_m, 6),
+                round(float(scene.object.pose()[0][0]), 6),
             )
         )
     assert draws == PUBLISHED_DRAWS
@@ -315,14 +315,14 @@ def test_after_the_wait_a_non_cyclic_polygon_is_servoed_on_the_unfitted_centre(u
 
 
 def _assert_mesh_matches_corners(scene: Scene) -> None:
-    """The active geom's mesh, as simulated, has its vertices at Scene.object_corners."""
-    model, data, geom = scene.model, scene.data, scene.object_geom_id
+    """The active geom's mesh, as simulated, has its vertices at PrismObject.corners."""
+    model, data, geom = scene.model, scene.data, scene.object.geom_id
     mesh = model.geom_dataid[geom]
     local = model.mesh_vert[model.mesh_vertadr[mesh] :][: model.mesh_vertnum[mesh]]
     world = local @ data.geom_xmat[geom].reshape(3, 3).T + data.geom_xpos[geom]
-    corners = scene.object_corners()
+    corners = scene.object.corners()
     gaps = np.linalg.norm(world[:, None] - corners[None], axis=2)
     assert gaps.min(axis=0).max() < 1e-6 and gaps.min(axis=1).max() < 1e-6
     assert (
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"object_{scene.object_shape}") == geom
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"object_{scene.object.shape}") == geom
     )

@@ -15,9 +15,9 @@ def pick(make_env):
 def place(env, offset_xy, yaw_rad=0.0, height_m=0.05):
     """The object's top-face centre ``offset_xy`` from the cups' centre, resting on the table."""
     scene = env.scene
-    xy = scene.cups_center()[:2] + np.asarray(offset_xy)
-    scene.set_object("rectangle", circumradius_m=0.06, height_m=height_m, xy_m=xy, yaw_rad=yaw_rad)
-    env.task._initial_height = float(scene.object_pose()[0][2])
+    xy = scene.gripper.center()[:2] + np.asarray(offset_xy)
+    scene.object.set("rectangle", circumradius_m=0.06, height_m=height_m, xy_m=xy, yaw_rad=yaw_rad)
+    env.task._initial_height = float(scene.object.pose()[0][2])
 
 
 @pytest.mark.parametrize("offset_m", [0.004, 0.03, 0.5])
@@ -26,8 +26,8 @@ def test_pick_cost_terms_before_attaching_follow_their_formulas(pick, offset_m):
     cfg, task, scene = pick.config.task, pick.task, pick.scene
     status = task.evaluate(pick.config.control_period_s)
     terms = status.terms
-    height = scene.cups_center()[2] - scene.object_top_center()[2]
-    distance = np.linalg.norm(scene.cups_center()[:2] - scene.object_top_center()[:2])
+    height = scene.gripper.center()[2] - scene.object.top_center()[2]
+    distance = np.linalg.norm(scene.gripper.center()[:2] - scene.object.top_center()[:2])
     assert distance == pytest.approx(offset_m, abs=1e-6)
     assert terms["reward_stage"] == pytest.approx(-2 * cfg.stage_weight)
     assert terms["reward_distance"] == pytest.approx(-cfg.distance_weight * min(offset_m / 0.1, 3))

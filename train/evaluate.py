@@ -127,7 +127,7 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
     steps, done = 0, False
     path: list[tuple[float, float, int]] = []
     scene = env.unwrapped.scene
-    servo_height = SERVO_HEIGHT_FRACTION * scene.cups_center()[2]
+    servo_height = SERVO_HEIGHT_FRACTION * scene.gripper.center()[2]
     n_switch_servo = 0
     while not done:
         action, state = policy.predict(
@@ -138,7 +138,7 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
         steps += 1
         done = terminated or truncated
         phase = int(policy.phase()) if isinstance(policy, EBVSPolicy) else -1
-        cups = scene.cups_center()
+        cups = scene.gripper.center()
         path.append((float(cups[0]), float(cups[1]), phase))
         if cups[2] >= servo_height:
             n_switch_servo = int(info["n_switch"])
@@ -276,7 +276,7 @@ def plot_path(result: EpisodeResult, env: gym.Env, path: Path) -> None:
     times = dt * np.arange(1, len(phases) + 1)
     colours = {phase: f"C{i}" for i, phase in enumerate(Phase)}
     shown = [phase for phase in Phase if (phases == phase).any()]
-    top = scene.object_top_center()[:2]
+    top = scene.object.top_center()[:2]
     fig, axes = plt.subplot_mosaic(
         [["map", "legend"], ["map", "zoom"], ["time", "time"]],
         figsize=(8, 7.5),

@@ -157,7 +157,7 @@ class EBVSEnv(gym.Env, EzPickle):
         self.layout = FeatureLayout.of(cfg)
         self._arm_entries = self.layout.proprioception_indices()
         f, _, _ = self.scene.intrinsics
-        axis_angle = (self.scene.camera_yaw() - self.scene.cup_axis_yaw() + np.pi / 2) % np.pi
+        axis_angle = (self.scene.camera_yaw() - self.scene.gripper.axis_yaw() + np.pi / 2) % np.pi
         self.goal_estimator = GoalEstimator(f, axis_angle - np.pi / 2)
         region = self.scene.sampling_region
         self.search = SweepProgress(
@@ -224,8 +224,8 @@ class EBVSEnv(gym.Env, EzPickle):
     def step(self, action: np.ndarray):
         twist, suction = self._action_to_command(action)
         self._last_twist = twist
-        self.scene.command_twist(twist, reference=self.config.action.reference)
-        self.scene.set_suction(suction)
+        self.scene.arm.command_twist(twist, reference=self.config.action.reference)
+        self.scene.gripper.set_suction(suction)
         events = self._simulate(twist)
         self._perceive(events, twist)
         status = self.task.evaluate(self.config.control_period_s)
@@ -253,7 +253,7 @@ class EBVSEnv(gym.Env, EzPickle):
                 "scene_view",
                 self.sensor.width,
                 self.sensor.height,
-                mesh_versions=lambda: scene.mesh_versions,
+                mesh_versions=lambda: scene.object.meshes.versions,
             )
         return composite_view(
             scene_rgb=self._scene_view.render_rgb(),
@@ -338,7 +338,7 @@ class EBVSEnv(gym.Env, EzPickle):
             desired_px=self._desired_point(),
             depth_m=self._depth_m(),
             camera_rotation=rotation,
-            cups_xy=self.scene.cups_center()[:2],
+            cups_xy=self.scene.gripper.center()[:2],
             camera_yaw=self.scene.camera_yaw(),
             time_s=self.scene.time_s,
         )
@@ -398,14 +398,16 @@ class EBVSEnv(gym.Env, EzPickle):
 
     def _proprioception(self) -> np.ndarray:
         scene = self.scene
-        cups = scene.cups_center()
+        cups = scene.gripper.center()
         xy = (cups[:2] - scene.workspace.center) / (scene.workspace.size / 2.0)
         z = cups[2] / scene.config.working_height_m - 1.0  # the table top is z = 0
         yaw = scene.camera_yaw()
-        contacts = scene.cup_contacts()
+        gripper = scene.gripper
+        contacts = gripper.contacts()
         return np.array([
             xy[0], xy[1], z, np.sin(yaw), np.cos(yaw),
-            float(scene.suction), float(contacts[0]), float(contacts[1]), float(scene.attached()),
+            float(gripper.suction), float(contacts[0]), float(contacts[1]),
+            float(gripper.attached()),
         ])  # fmt: skip
 
     def _motion(self) -> np.ndarray:
@@ -426,10 +428,10 @@ class EBVSEnv(gym.Env, EzPickle):
     def _state(self) -> np.ndarray:
         """Privileged state: true object pose relative to the cups (upper-bound baselines)."""
         scene, task = self.scene, self.task
-        top = scene.object_top_center()
-        rel = top - scene.cups_center()
-        vertices = scene.object_vertices_xy()
-        angle = signed_alignment_rad(scene.cup_axis_yaw(), top[:2], vertices)
+        top = scene.object.top_center()
+        rel = top - scene.gripper.center()
+        vertices = scene.object.vertices_xy()
+        angle = signed_alignment_rad(scene.gripper.axis_yaw(), top[:2], vertices)
         radius = np.max(np.linalg.norm(vertices - top[:2], axis=1)) / 0.1
         if self.config.observation.goal:
             rotation, _ = scene.camera_pose()
@@ -456,7 +458,7 @@ class EBVSEnv(gym.Env, EzPickle):
         offset = self.config.observation.calibrated_cups_offset_m
         if offset is None:
             rotation, centre = self.scene.camera_pose()
-            offset = rotation.T @ (self.scene.cups_center() - centre)
+            offset = rotation.T @ (self.scene.gripper.center() - centre)
         return desired_point_px(np.asarray(offset), self._depth_m(), f, np.array([cx, cy]))
 
     def _time_us(self) -> int:

@@ -51,7 +51,7 @@ class EventSensor:
             "event_camera",
             self.width,
             self.height,
-            mesh_versions=lambda: scene.mesh_versions,
+            mesh_versions=lambda: scene.object.meshes.versions,
             geom_groups=EVENT_CAMERA_GEOM_GROUPS,
         )
         self.simulator = EventSimulator(dvs, self.width, self.height)
@@ -85,10 +85,10 @@ class EventSensor:
         scene = self.scene
         twists = np.stack([commanded_twist, scene.camera_twist()])  # the step's runs between
         twist = np.abs(twists).max(axis=0)
-        object_velocity = scene.object_velocity()[:3]
+        object_velocity = scene.object.velocity()[:3]
         if not np.any(np.abs(object_velocity) > RESTING_SPEED_M_S):
             object_velocity = None
-        top_depth = scene.camera_height_m() - scene.object_top_center()[2]
+        top_depth = scene.camera_height_m() - scene.object.top_center()[2]
         speed = self._motion_bound(twist, top_depth, object_velocity)
         limit = self.sampling.max_pixel_motion_per_frame
         if self.sampling.skip_empty_views:
@@ -192,7 +192,7 @@ class EventSensor:
         scene = self.scene
         twist = np.abs(twists).max(axis=0)
         rotation, centre = scene.camera_pose()
-        corners = scene.object_corners()
+        corners = scene.object.corners()
         pixels = scene.project(corners)
         bounds = []
         if np.isnan(pixels).any():  # a corner behind the camera: the object anywhere
@@ -254,7 +254,7 @@ class EventSensor:
     def _object_box(self) -> np.ndarray | None:
         """The object's pixel box ``(x0, y0, x1, y1)`` now, widened by the region margin and
         clipped to the sensor (empty out of view); None with a corner behind the camera."""
-        pixels = self.scene.project(self.scene.object_corners())
+        pixels = self.scene.project(self.scene.object.corners())
         if np.isnan(pixels).any():
             return None
         low = np.floor(pixels.min(axis=0) - REGION_MARGIN_PX).clip(0)

@@ -70,9 +70,9 @@ class Task:
     """Samples the object and judges the episode; subclasses define success and reward."""
 
     def __init__(self, config: TaskConfig, scene: Scene, shape: str, reward_mode: str):
-        if shape not in (*scene.shapes, "random"):
+        if shape not in (*scene.object.shapes, "random"):
             raise ValueError(
-                f"shape={shape!r} is not one of {', '.join((*scene.shapes, 'random'))}"
+                f"shape={shape!r} is not one of {', '.join((*scene.object.shapes, 'random'))}"
             )
         self.config = config
         self.scene = scene
@@ -94,7 +94,7 @@ class Task:
         self.current_shape = str(rng.choice(PAPER_SHAPES)) if random else self.shape
         radius_range = get_shape(self.current_shape).circumradius_range_m
         xy = self.scene.sampling_region.sample(rng)
-        self.scene.set_object(
+        self.scene.object.set(
             self.current_shape,
             circumradius_m=float(rng.uniform(*(radius_range or cfg.circumradius_range_m))),
             height_m=float(rng.uniform(*cfg.height_range_m)),
@@ -102,24 +102,26 @@ class Task:
             yaw_rad=float(rng.uniform(-np.pi, np.pi)),
         )
         self.grasp_error_mm = float("nan")
-        self._initial_height = float(self.scene.object_pose()[0][2])
+        self._initial_height = float(self.scene.object.pose()[0][2])
 
     # -- geometry shared by both tasks ----------------------------------------------------
     def cups_to_top_xy_m(self) -> float:
         """Distance in the table plane from the cups' centre to the top-face centre."""
         return float(
-            np.linalg.norm(self.scene.cups_center()[:2] - self.scene.object_top_center()[:2])
+            np.linalg.norm(self.scene.gripper.center()[:2] - self.scene.object.top_center()[:2])
         )
 
     def alignment_error_rad(self) -> float:
-        top = self.scene.object_top_center()[:2]
-        return alignment_error_rad(self.scene.cup_axis_yaw(), top, self.scene.object_vertices_xy())
+        top = self.scene.object.top_center()[:2]
+        return alignment_error_rad(
+            self.scene.gripper.axis_yaw(), top, self.scene.object.vertices_xy()
+        )
 
     def failure(self) -> str | None:
         """Why the episode failed, or None."""
-        if not self.scene.object_in_workspace():
+        if not self.scene.object.in_workspace():
             return "object_left_workspace"
-        if self.scene.object_toppled():
+        if self.scene.object.toppled():
             return "object_toppled"
         if self.scene.arm_touches_table(cups_included=self.config.cups_touching_table_fail):
             return "arm_hit_table"
@@ -142,7 +144,7 @@ class Task:
 
     def record_grasp(self) -> None:
         """The paper's e_grasp, taken when the cups first attach: cups' centre to centroid."""
-        if np.isnan(self.grasp_error_mm) and self.scene.attached():
+        if np.isnan(self.grasp_error_mm) and self.scene.gripper.attached():
             self.grasp_error_mm = 1000.0 * self.cups_to_top_xy_m()
 
     def evaluate(self, dt_s: float) -> TaskStatus:
@@ -164,11 +166,11 @@ class PickTask(Task):
     def evaluate(self, dt_s: float) -> TaskStatus:
         cfg, scene = self.config, self.scene
         self.record_grasp()
-        cups, top = scene.cups_center(), scene.object_top_center()
+        cups, top = scene.gripper.center(), scene.object.top_center()
         distance = float(np.linalg.norm(cups - top))
-        contacts = scene.cup_contacts()
-        attached = scene.attached()
-        lift = float(scene.object_pose()[0][2]) - self._initial_height if attached else 0.0
+        contacts = scene.gripper.contacts()
+        attached = scene.gripper.attached()
+        lift = float(scene.object.pose()[0][2]) - self._initial_height if attached else 0.0
         lifted = float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0))
         if cfg.reward_scheme == "cost":
             terms = self._cost_terms(attached, lifted, cups[2] - top[2])

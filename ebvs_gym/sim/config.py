@@ -202,7 +202,7 @@ class ObjectConfig(Config):
     """The shape of a Scene before any reset: one of the registered shapes."""
     friction: float = field(default=1.0, metadata=bounds(0.1, 2.0))
     toppled_tilt_deg: float = field(default=20.0, metadata=bounds(1.0, 90.0))
-    """Scene.object_toppled: the prism's axis tilts more than this from vertical (ours)."""
+    """PrismObject.toppled: the prism's axis tilts more than this from vertical (ours)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -91,7 +91,7 @@ ACTUATOR_NAMES = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2"
 CUP_NAMES = ("cup_left", "cup_right")
 
 REFERENCE_PRISM_HEIGHT = 0.2
-"""Height of the compiled unit-circumradius prism meshes; Scene.set_object scales them. Flat
+"""Height of the compiled unit-circumradius prism meshes; PrismObject.set scales them. Flat
 (h << r), so the prism axis is MuJoCo's unique largest principal axis of the mesh."""
 
 # Collision bits: robot geoms (contype 2, conaffinity 1) touch the table, floor and object
@@ -584,9 +584,9 @@ def _object(spec: mujoco.MjSpec, config: SceneConfig) -> None:
             material=f"object_{shape}",
             rgba=list(obj.prism(shape).rgba),
             friction=[obj.friction, 0.005, 0.0001],
-            group=HIDDEN_GEOM_GROUP,  # Scene.set_object shows the active shape
+            group=HIDDEN_GEOM_GROUP,  # PrismObject.set shows the active shape
             # Compiled colliding, so MuJoCo builds the hull graph and the face polygons of
-            # multi-point contacts; Scene.set_object disables all but the active shape.
+            # multi-point contacts; PrismObject.set disables all but the active shape.
             contype=WORLD_CONTACT_BITS[0],
             conaffinity=WORLD_CONTACT_BITS[1],
         )

@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 from numba import njit
 
+from ebvs_gym.sim.checks import finite_vector
 from ebvs_gym.sim.config import TWIST_AXES, ArmConfig, InnerLoopConfig
 
 __all__ = [
@@ -289,10 +290,11 @@ def solve_top_down_ik(
 
 
 class ArmController:
-    """Resolved-rate inner loop state: the commanded twist, q̇, the servo target, the locks.
+    """The arm's resolved-rate inner loop: the commanded twist, q̇, the servo target, the locks.
 
     Args:
         model: the compiled scene model (sites ``camera_site`` and ``cups_center``).
+        data: its data, which the loop reads and drives.
         config: inner-loop settings (locks, gains, limits).
         arm: arm settings (speed limits).
         joint_names, actuator_names: the arm's six joints and their position servos, each
@@ -306,6 +308,7 @@ class ArmController:
     def __init__(
         self,
         model: mujoco.MjModel,
+        data: mujoco.MjData,
         config: InnerLoopConfig,
         arm: ArmConfig,
         joint_names: Sequence[str],
@@ -313,7 +316,7 @@ class ArmController:
         servo_kp: np.ndarray,
         servo_kv: np.ndarray,
     ) -> None:
-        self.model = model
+        self.model, self.data = model, data
         self.config = config
         joints = [model.joint(name).id for name in joint_names]
         self.qpos_adr = model.jnt_qposadr[joints].copy()
@@ -343,8 +346,9 @@ class ArmController:
         self._hold_point = np.zeros(3)
         self._jacobian_buffers = (np.zeros((3, model.nv)), np.zeros((3, model.nv)))
 
-    def reset(self, data: mujoco.MjData) -> None:
+    def reset(self) -> None:
         """Zero the command, target the current joints, hold the current pose on locked axes."""
+        data = self.data
         self.twist[:] = 0.0
         self.qdot[:] = 0.0
         self.reference = "camera"
@@ -355,20 +359,33 @@ class ArmController:
         self._hold_point = data.site_xpos[self.site_ids["camera"]].copy()
         data.ctrl[self._ctrl] = self.q_target
 
-    def command(self, data: mujoco.MjData, twist: np.ndarray, reference: str) -> np.ndarray:
-        """Store a camera twist (validated by the caller) and resolve it now.
+    def command_twist(self, twist6: Sequence[float], reference: str = "camera") -> np.ndarray:
+        """Command a camera twist until the next command; it is re-resolved at the inner rate.
+
+        Args:
+            twist6: (vx, vy, vz, wx, wy, wz) in the camera frame (m/s, rad/s), the linear part
+                that of the reference point. Locked components (InnerLoopConfig.locked_axes)
+                are ignored: the inner loop holds them.
+            reference: "camera" (the optical centre) or "cups" (the cups' centre).
 
         Returns:
-            The joint-velocity target (6,) (rad/s).
+            The joint-velocity target (6,) after limit scaling (rad/s).
+
+        Raises:
+            ValueError: wrong shape, NaN or infinite component, unknown reference.
         """
+        twist = finite_vector(twist6, 6, "twist6")
+        if reference not in REFERENCES:
+            raise ValueError(f"reference {reference!r} is not one of {', '.join(REFERENCES)}")
         if reference != self.reference:
-            self._hold_point = data.site_xpos[self.site_ids[reference]].copy()
+            self._hold_point = self.data.site_xpos[self.site_ids[reference]].copy()
             self.reference = reference
         self.twist[:] = twist
-        return self.resolve(data)
+        return self.resolve()
 
-    def resolve(self, data: mujoco.MjData) -> np.ndarray:
+    def resolve(self) -> np.ndarray:
         """Joint velocities for the stored twist at the current state (positions current)."""
+        data = self.data
         site = self.site_ids[self.reference]
         rotation = data.site_xmat[site].reshape(3, 3)
         twist = self.twist
@@ -385,11 +402,11 @@ class ArmController:
         data.ctrl[self._ctrl] = self.q_target + self.feedforward_s * self.qdot
         return self.qdot.copy()
 
-    def advance(self, data: mujoco.MjData, dt: float) -> None:
+    def advance(self, dt: float) -> None:
         """Integrate the servo target over one substep and write the servo commands."""
         step = self.qdot * dt
         self.q_target += step
-        data.ctrl[self._ctrl] += step
+        self.data.ctrl[self._ctrl] += step
 
     def _lock_feedback(self, data: mujoco.MjData, rotation: np.ndarray, site: int) -> np.ndarray:
         """Twist (6,) driving each locked component's error to zero (free components: 0)."""

@@ -53,7 +53,7 @@ __all__ = [
     "unregister_shape",
 ]
 
-# Ranges shared by the config and by Scene.set_object (ours: objects a pair of 1 cm cups
+# Ranges shared by the config and by PrismObject.set (ours: objects a pair of 1 cm cups
 # spaced 4 cm can grip, that the camera sees whole from the working height).
 CIRCUMRADIUS_BOUNDS_M = (0.02, 0.15)
 HEIGHT_BOUNDS_M = (0.01, 0.15)

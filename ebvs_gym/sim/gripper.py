@@ -1,0 +1,91 @@
+"""The twin suction cups: their contacts with the object and the adhesion they apply.
+
+Suction acts only while both cups touch the object (design): each cup carries a MuJoCo
+adhesion actuator; before every physics substep :meth:`SuctionGripper.adhere` sets both
+adhesion controls to 1 if suction is on and both cup geoms are in contact with the object (the
+contacts of the current state), and to 0 otherwise. One cup alone never pulls.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from ebvs_gym.sim.model import CUP_NAMES
+from ebvs_gym.sim.prism import PrismObject
+
+__all__ = ["SuctionGripper", "contact_geoms"]
+
+
+def contact_geoms(data: mujoco.MjData) -> np.ndarray:
+    """The geom ids (ncon, 2) of the current contacts."""
+    return data.contact.geom[: data.ncon].reshape(-1, 2)
+
+
+class SuctionGripper:
+    """The cups ``cup_left`` and ``cup_right``, their suction command and adhesion.
+
+    Args:
+        model, data: the scene's MuJoCo model and data.
+        target: the object the cups hold (its active geom is the one they can touch).
+
+    Attributes:
+        geoms: the cups' geom ids (left, right).
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, target: PrismObject) -> None:
+        self.data = data
+        self._target = target
+        self._center_site = model.site("cups_center").id
+        self._cup_sites = [model.site(f"{name}_site").id for name in CUP_NAMES]
+        self.geoms = np.array([model.geom(f"{name}_geom").id for name in CUP_NAMES])
+        self._adhesion = np.array(
+            [model.actuator(n.replace("cup", "suction")).id for n in CUP_NAMES]
+        )
+        self._suction = False
+
+    @property
+    def suction(self) -> bool:
+        """The suction command."""
+        return self._suction
+
+    def set_suction(self, on: bool) -> None:
+        """Switch the suction command (it acts only while both cups touch the object)."""
+        if not isinstance(on, (bool, np.bool_)):
+            raise TypeError(f"suction must be a bool, got {on!r}")
+        self._suction = bool(on)
+
+    def reset(self) -> None:
+        """Suction off, no adhesion."""
+        self._suction = False
+        self.data.ctrl[self._adhesion] = 0.0
+
+    def adhere(self) -> None:
+        """Gate the adhesion on the current contacts (before each physics substep)."""
+        self.data.ctrl[self._adhesion] = 1.0 if self.attached() else 0.0
+
+    def contacts(self) -> tuple[bool, bool]:
+        """Whether each cup (left, right) touches the object."""
+        geoms = contact_geoms(self.data)
+        obj = self._target.geom_id
+        # The other geom of every contact that involves the object (-1 otherwise).
+        other = np.where(
+            geoms[:, 0] == obj, geoms[:, 1], np.where(geoms[:, 1] == obj, geoms[:, 0], -1)
+        )
+        return bool((other == self.geoms[0]).any()), bool((other == self.geoms[1]).any())
+
+    def attached(self) -> bool:
+        """Suction on and both cups touching the object (the adhesion is acting)."""
+        return self._suction and all(self.contacts())
+
+    def center(self) -> np.ndarray:
+        """Midpoint of the two cup lips (3,), world."""
+        return self.data.site_xpos[self._center_site].copy()
+
+    def axis_yaw(self) -> float:
+        """Yaw of the line through both cups (rad, wrapped to [-π/2, π/2): a line has no sign)."""
+        delta = self.data.site_xpos[self._cup_sites[1]] - self.data.site_xpos[self._cup_sites[0]]
+        yaw = math.atan2(delta[1], delta[0])
+        return (yaw + math.pi / 2) % math.pi - math.pi / 2
