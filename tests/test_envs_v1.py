@@ -6,10 +6,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from ebvs_gym.camera import DVSConfig, SamplingConfig
 from ebvs_gym.camera.sampling import points_near_image
 from ebvs_gym.envs import FeatureLayout
 from ebvs_gym.envs.base import STATE_NAMES_GOAL
 from ebvs_gym.envs.config import base_config_of
+from ebvs_gym.envs.sensor import EventSensor
+from ebvs_gym.sim import Scene
 
 PICK_V1, REACH_V1 = "ebvs_gym/EBVSPick-v1", "ebvs_gym/EBVSReach-v1"
 STATE = {name: i for i, name in enumerate(STATE_NAMES_GOAL)}
@@ -264,3 +267,35 @@ def test_frame_planning_cuts_motion_into_pixel_steps_and_skips_stillness(make_en
     assert not sensor.still  # the remainder is carried
     assert sensor.plan(n, np.zeros(6)) == ([n], 0)  # it has stopped: one closing frame
     assert sensor.plan(n, np.zeros(6)) == ([], n) and sensor.still  # then nothing
+
+
+def test_frames_are_never_closer_than_the_min_frame_interval():
+    """sampling.min_frame_interval_us: a floor under the planned frames' spacing, carried
+    across control steps, the closing frame of a stop included; the default (100 µs, under one
+    2 ms substep) plans what no floor would."""
+    scene = Scene()
+    twist = np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.0])  # about 0.35 px a substep at home
+    moves, n = [twist] * 6 + [np.zeros(6)] * 3, 10  # 60 substeps of motion, then a stop
+
+    def frames(**sampling) -> list[int]:
+        """The substeps after which frames are planned (the sensor still at the end)."""
+        sensor = EventSensor(scene, DVSConfig(), SamplingConfig(**sampling))
+        try:
+            at, t = [], 0
+            for move in moves:
+                chunks, rest = sensor.plan(n, move)
+                at += [int(k) for k in t + np.cumsum(chunks)]
+                t += sum(chunks) + rest
+            assert sensor.still
+            return at
+        finally:
+            sensor.close()
+
+    free = frames()
+    assert free == list(range(3, 61, 3))  # a pixel is about 3 substeps
+    # 100 µs is 1/20 of a substep (the default); 1 µs, as small as it goes: no change.
+    assert frames(min_frame_interval_us=100) == frames(min_frame_interval_us=1) == free
+    assert frames(min_frame_interval_us=10_000) == list(range(5, 61, 5))  # 5 substeps
+    # 25 substeps, more than a control step: the stop's closing frame waits for it too
+    # (50 + 10 substeps at the end of the first still step are too soon).
+    assert frames(min_frame_interval_us=50_000) == [25, 50, 80]

@@ -10,8 +10,6 @@ from ebvs_gym.camera.sampling import (
     footprint_on_plane,
     frames_for_interval,
     image_motion_bound_px_per_s,
-    log_change_exceeds,
-    max_log_rate_per_s,
     points_near_image,
 )
 
@@ -119,33 +117,10 @@ def test_frames_for_interval_keeps_motion_per_frame_under_the_limit() -> None:
     assert frames_for_interval(1_000.0, 0.01, half) == 20
     # Never closer than min_frame_interval_us (100 µs): at most 100 frames in 10 ms.
     assert frames_for_interval(1e7, 0.01, config) == 100
-
-
-def test_frames_for_interval_follows_the_log_rate_criterion() -> None:
-    config = SamplingConfig()  # lambda = 0.5: at most 0.1 log units per frame with C = 0.2
-    assert frames_for_interval(0.0, 0.01, config, log_rate_per_s=50.0) == 5
-    assert frames_for_interval(0.0, 0.01, config, log_rate_per_s=50.0, contrast_threshold=0.1) == 10
-    assert frames_for_interval(500.0, 0.01, config, log_rate_per_s=50.0) == 5
-    assert frames_for_interval(1_000.0, 0.01, config, log_rate_per_s=50.0) == 10
-    with pytest.raises(ValueError, match="log_rate_per_s"):
-        frames_for_interval(0.0, 0.01, config, log_rate_per_s=-1.0)
     with pytest.raises(ValueError, match="speed_px_per_s"):
         frames_for_interval(np.inf, 0.01, config)
-
-
-def test_log_change_criteria() -> None:
-    config = SamplingConfig()
-    before = np.zeros((4, 5))
-    after = before.copy()
-    after[2, 3] = 0.11
-    assert log_change_exceeds(before, after, 0.2, config)
-    assert not log_change_exceeds(before, after, 0.25, config)  # 0.11 <= 0.125
-    assert max_log_rate_per_s(before, after, 0.002) == pytest.approx(55.0)
-    assert max_log_rate_per_s(before, before, 0.002) == 0.0
-    with pytest.raises(ValueError, match="shapes"):
-        log_change_exceeds(before, after[:3], 0.2, config)
     with pytest.raises(ValueError, match="interval_s"):
-        max_log_rate_per_s(before, after, 0.0)
+        frames_for_interval(1.0, -0.01, config)
 
 
 def test_points_near_image_uses_the_bounding_box_and_the_margin() -> None:

@@ -14,8 +14,6 @@ from ebvs_gym.camera.sampling import (
     footprint_on_plane,
     frames_for_interval,
     image_motion_bound_px_per_s,
-    log_change_exceeds,
-    max_log_rate_per_s,
     points_near_image,
 )
 
@@ -28,8 +26,6 @@ __all__ = [
     "footprint_on_plane",
     "frames_for_interval",
     "image_motion_bound_px_per_s",
-    "log_change_exceeds",
     "log_response",
-    "max_log_rate_per_s",
     "points_near_image",
 ]

@@ -122,10 +122,10 @@ class SamplingConfig(Config):
     Attributes:
         max_pixel_motion_per_frame: largest image motion of any scene point between two
             consecutive frames, in pixels (about one).
-        max_log_change_per_frame_c: largest change of any pixel's log intensity between two
-            consecutive frames, in units of the contrast threshold (ESIM: lambda_b = 0.5).
         min_frame_interval_us: frames are never closer than this, bounding the render cost of
-            very fast motion (ours: 100 µs, 10 kHz).
+            very fast motion: where it binds, a frame spans more than the pixel above (ours:
+            100 µs, 10 kHz; a physics substep lasts 100 µs to 2 ms, and the env renders
+            frames between substeps, so the default never binds there).
         skip_empty_views: render no frame while no edge can be in view: neither the object
             nor the table top's border within the step's image motion of the sensor. The
             table is matte and evenly lit, so such frames are identical and fire no events
@@ -141,7 +141,6 @@ class SamplingConfig(Config):
     """
 
     max_pixel_motion_per_frame: float = field(default=1.0, metadata=bounds(0.01, 100.0))
-    max_log_change_per_frame_c: float = field(default=0.5, metadata=bounds(0.01, 100.0))
     min_frame_interval_us: int = field(default=100, metadata=bounds(1, 1_000_000))
     skip_empty_views: bool = False
     render_object_region: bool = False

@@ -1,18 +1,13 @@
 """Adaptive frame sampling: how many frames an interval needs (pure functions).
 
 The event model interpolates log intensity linearly between frames, which is faithful while
-no edge moves more than about a pixel between them. Two criteria, as in ESIM:
-
-- Motion: :func:`image_motion_bound_px_per_s` bounds the image speed anywhere on the sensor
-  from the commanded camera twist, the depth range in view and the object's velocity (pushed,
-  lifted), before anything is rendered; :func:`frames_for_interval` turns it into a count.
-- Intensity: changes that no motion predicts (a light switched, an object moved while the
-  camera is still). :func:`log_change_exceeds` tells whether a probe frame differs from the
-  last one by more than ``lambda * C`` anywhere; :func:`max_log_rate_per_s` measures
-  ``max |dL/dt|`` over a pair of frames, and ``frames_for_interval(..., log_rate_per_s=...)``
-  keeps every pixel's change per frame below ``lambda * C`` (ESIM's lambda_b = 0.5). Use the
-  rate of frames during which no motion was predicted: at a moving edge the log change per
-  pixel of motion is the edge's whole contrast, which the motion criterion already covers.
+no edge moves more than about a pixel between them (ESIM's motion criterion):
+:func:`image_motion_bound_px_per_s` bounds the image speed anywhere on the sensor from the
+commanded camera twist, the depth range in view and the object's velocity (pushed, lifted),
+before anything is rendered; :func:`frames_for_interval` turns it into a count (the env's
+sensor cuts its control steps by the same bound, :meth:`ebvs_gym.envs.sensor.EventSensor.plan`).
+The scene's lights and materials do not change, so no intensity change goes unpredicted by
+motion: ESIM's intensity criterion has nothing to measure here.
 
 Conventions: OpenCV camera frame (x right, y down, z along the optical axis), SI units.
 """
@@ -30,8 +25,6 @@ __all__ = [
     "footprint_on_plane",
     "frames_for_interval",
     "image_motion_bound_px_per_s",
-    "log_change_exceeds",
-    "max_log_rate_per_s",
     "points_near_image",
 ]
 
@@ -218,97 +211,32 @@ def frames_for_interval(
     speed_px_per_s: float,
     interval_s: float,
     config: SamplingConfig,
-    log_rate_per_s: float = 0.0,
-    contrast_threshold: float = 0.2,
 ) -> int:
     """How many frames to render over an interval (evenly spaced, the last at its end).
 
-    Enough that no point moves more than ``config.max_pixel_motion_per_frame`` and no pixel's
-    log intensity more than ``config.max_log_change_per_frame_c * contrast_threshold``
-    between consecutive frames, but frames no closer than ``config.min_frame_interval_us``.
+    Enough that no point moves more than ``config.max_pixel_motion_per_frame`` between
+    consecutive frames, but frames no closer than ``config.min_frame_interval_us``.
 
     Args:
         speed_px_per_s: a bound of the image speed (:func:`image_motion_bound_px_per_s`).
         interval_s: the interval's length, seconds.
         config: the sampling criteria.
-        log_rate_per_s: a bound of ``|dL/dt|`` not explained by motion
-            (:func:`max_log_rate_per_s`); 0 when only motion changes the image.
-        contrast_threshold: the event model's contrast threshold C (log units).
 
     Returns:
         0 when the image is static (no render needed: the last frame still holds), else the
         number of frames, at least 1.
 
     Raises:
-        ValueError: a negative or non-finite speed, rate or interval, or a threshold <= 0.
+        ValueError: a negative or non-finite speed or interval.
     """
-    for name, value in (
-        ("speed_px_per_s", speed_px_per_s),
-        ("interval_s", interval_s),
-        ("log_rate_per_s", log_rate_per_s),
-    ):
+    for name, value in (("speed_px_per_s", speed_px_per_s), ("interval_s", interval_s)):
         if not (math.isfinite(value) and value >= 0.0):
             raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
-    if not contrast_threshold > 0.0:
-        raise ValueError(f"contrast_threshold must be positive, got {contrast_threshold!r}")
-    motion_frames = speed_px_per_s * interval_s / config.max_pixel_motion_per_frame
-    log_step = config.max_log_change_per_frame_c * contrast_threshold
-    intensity_frames = log_rate_per_s * interval_s / log_step
-    needed = math.ceil(max(motion_frames, intensity_frames))
+    needed = math.ceil(speed_px_per_s * interval_s / config.max_pixel_motion_per_frame)
     if needed == 0:
         return 0
     most = max(1, math.floor(interval_s * 1e6 / config.min_frame_interval_us))
     return min(needed, most)
-
-
-def max_log_rate_per_s(prev_log: np.ndarray, new_log: np.ndarray, interval_s: float) -> float:
-    """ESIM's predictor: the largest ``|dL/dt|`` over the sensor between two frames.
-
-    Args:
-        prev_log: log intensity (:func:`ebvs_gym.camera.log_response`) of the earlier frame.
-        new_log: log intensity of the later frame, same shape.
-        interval_s: the time between them, seconds (> 0).
-
-    Returns:
-        The rate, log units per second.
-
-    Raises:
-        ValueError: the shapes differ or the interval is not positive.
-    """
-    if not interval_s > 0.0:
-        raise ValueError(f"interval_s must be positive, got {interval_s!r}")
-    return _max_abs_change(prev_log, new_log) / interval_s
-
-
-def log_change_exceeds(
-    prev_log: np.ndarray, new_log: np.ndarray, contrast_threshold: float, config: SamplingConfig
-) -> bool:
-    """Whether some pixel's log intensity changed by more than ``lambda * C``.
-
-    Args:
-        prev_log: log intensity of the earlier frame.
-        new_log: log intensity of the later frame, same shape.
-        contrast_threshold: the event model's contrast threshold C (log units).
-        config: gives lambda, ``max_log_change_per_frame_c``.
-
-    Returns:
-        True when the change calls for denser frames.
-
-    Raises:
-        ValueError: the shapes differ.
-    """
-    return _max_abs_change(prev_log, new_log) > config.max_log_change_per_frame_c * (
-        contrast_threshold
-    )
-
-
-def _max_abs_change(prev_log: np.ndarray, new_log: np.ndarray) -> float:
-    prev_log, new_log = np.asarray(prev_log), np.asarray(new_log)
-    if prev_log.shape != new_log.shape:
-        raise ValueError(f"frame shapes differ: {prev_log.shape} and {new_log.shape}")
-    if prev_log.size == 0:
-        return 0.0
-    return float(np.max(np.abs(new_log - prev_log)))
 
 
 def _vector3(name: str, value: np.ndarray) -> np.ndarray:

@@ -8,6 +8,8 @@ moving one gets a frame just before any edge could have moved more than a pixel.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ebvs_gym.camera import (
@@ -62,6 +64,12 @@ class EventSensor:
         # where that is not known; see _render.
         self._table_outside: np.ndarray | None = None
         self._motion_px = 0.0  # image motion since the last frame (px), carried across steps
+        self._since_frame = 0  # physics substeps since the last frame, carried across steps
+        # sampling.min_frame_interval_us in whole substeps (frames fall between them): at
+        # least one, which is all the default asks (100 µs; a substep lasts 100 µs or more).
+        substep_us = scene.model.opt.timestep * 1e6
+        interval = round(sampling.min_frame_interval_us / substep_us, 9)  # 4000 / 2000: 2
+        self._min_frame_substeps = max(1, math.ceil(interval))
         self._time_us = 0
 
     def reset(self, seed: int) -> None:
@@ -73,14 +81,16 @@ class EventSensor:
         self.simulator.reset(self._frame, self._time_us, seed=seed)
         self._chunks = []
         self._motion_px = 0.0
+        self._since_frame = 0
 
     def plan(self, n_substeps: int, commanded_twist: np.ndarray) -> tuple[list[int], int]:
         """Cut ``n_substeps`` physics steps into chunks that each end with a frame.
 
         The image motion since the last frame is carried across control steps, and a frame is
-        taken at the last substep before it would exceed ``max_pixel_motion_per_frame``. A
-        scene that has stopped gets one closing frame, then none: a still scene costs nothing.
-        Returns the chunk lengths and the substeps left after the last frame.
+        taken at the last substep before it would exceed ``max_pixel_motion_per_frame``, but
+        never sooner than ``min_frame_interval_us`` after the last one (also carried across
+        steps). A scene that has stopped gets one closing frame, then none: a still scene
+        costs nothing. Returns the chunk lengths and the substeps left after the last frame.
         """
         scene = self.scene
         twists = np.stack([commanded_twist, scene.camera_twist()])  # the step's runs between
@@ -98,21 +108,30 @@ class EventSensor:
             edges = self._edge_motion_bound(twists, object_velocity, margin, duration)
             speed = min(speed, edges)
         per_substep = speed * scene.model.opt.timestep
+        gap, carried = self._min_frame_substeps, self._since_frame
         if per_substep * n_substeps < STILL_FRACTION * limit:
-            if self._motion_px > 0.0:  # it has just stopped: close the motion with a frame
-                self._motion_px = 0.0
+            # It has just stopped: close the motion with a frame (once the interval allows).
+            if self._motion_px > 0.0 and carried + n_substeps >= gap:
+                self._motion_px, self._since_frame = 0.0, 0
                 return [n_substeps], 0
+            self._since_frame = carried + n_substeps
             return [], n_substeps
         chunks, since_frame = [], 0
         for _ in range(n_substeps):
-            if self._motion_px + per_substep > limit and since_frame > 0:
+            if (
+                self._motion_px + per_substep > limit
+                and since_frame > 0
+                and carried + since_frame >= gap
+            ):
                 chunks.append(since_frame)
-                self._motion_px, since_frame = 0.0, 0
+                self._motion_px, since_frame, carried = 0.0, 0, 0
             self._motion_px += per_substep
             since_frame += 1
-        if self._motion_px + per_substep > limit:  # the next substep would exceed: frame now
+        # The next substep would exceed: frame now.
+        if self._motion_px + per_substep > limit and carried + since_frame >= gap:
             chunks.append(since_frame)
-            self._motion_px, since_frame = 0.0, 0
+            self._motion_px, since_frame, carried = 0.0, 0, 0
+        self._since_frame = carried + since_frame
         return chunks, since_frame
 
     def capture(self) -> None:
