@@ -51,7 +51,7 @@ def test_the_achieved_goal_is_the_observed_offset_and_far_before_any_sight(make_
     obs, _ = env.reset(seed=4)
     scene = env.unwrapped.scene
     rotation, _ = scene.camera_pose()
-    truth = rotation.T @ (scene.object_top_center() - scene.cups_center())
+    truth = rotation.T @ (scene.object.top_center() - scene.gripper.center())
     np.testing.assert_allclose(obs["achieved_goal"][:2], truth[:2], atol=1e-5)
     unseen = np.zeros(env.observation_space["observation"].shape, np.float32)  # goal_known 0
     assert env.achieved_goal(unseen)[0] == UNKNOWN_OFFSET_M
