@@ -41,4 +41,4 @@ normalize:
   rewards: true
   clip_obs: 10.0
 pretrain: null
-runs_dir: /work/main/runs
+runs_dir: runs

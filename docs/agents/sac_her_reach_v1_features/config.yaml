@@ -40,4 +40,4 @@ eval:
   seed: 10000
 normalize: null
 pretrain: null
-runs_dir: /work/main/runs
+runs_dir: runs
