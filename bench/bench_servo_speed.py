@@ -3,7 +3,8 @@
 The scripted controller on the same seeded episodes at each servo speed: the planar speed
 limit v (the env's action scale and the controller's explore and reach speeds), every other
 speed of the controller and the env's angular and axial limits scaled by v / 0.15 m/s (the
-default's planar speed); the contact speed stays (a suction cup meets the object gently).
+default's planar speed), the angular ones at most 3 rad/s (the configs' bound); the contact
+speed stays (a suction cup meets the object gently).
 Each speed's configs are written as YAML beside its episodes (``SPEED/policy.yaml``, run as
 ``--policy ebvs:SPEED/policy.yaml``; ``SPEED/env.yaml``), so any row can be rerun with
 ``ebvs-eval``. Prints a Markdown table per speed and shape (success, mean and max grasp
@@ -46,12 +47,20 @@ ENV_LIMITS = {  # the env's action scales at the default (EnvConfig.action)
 }
 
 
+MAX_ANGULAR_RAD_S = 3.0  # the bound of ActionConfig.max_angular_speed_rad_s and align_speed_rad_s
+
+
 def speed_configs(speed_m_s: float) -> tuple[dict[str, float], dict[str, dict[str, float]]]:
     """The controller's and the env's configs for a planar servo speed (m/s)."""
     scale = speed_m_s / DEFAULT_SPEED_M_S
-    policy = {key: round(value * scale, 6) for key, value in POLICY_SPEEDS.items()}
-    env = {"action": {key: round(value * scale, 6) for key, value in ENV_LIMITS.items()}}
-    return policy, env
+
+    def scaled(speeds: dict[str, float]) -> dict[str, float]:
+        return {
+            key: round(min(value * scale, MAX_ANGULAR_RAD_S) if "rad" in key else value * scale, 6)
+            for key, value in speeds.items()
+        }
+
+    return scaled(POLICY_SPEEDS), {"action": scaled(ENV_LIMITS)}
 
 
 def speed_rows(speed: float, results: list[EpisodeResult]) -> list[list[str]]:
