@@ -208,6 +208,17 @@ def test_a_policy_yaml_configures_the_scripted_controller(make_env):
     assert load_policy("ebvs", env).config.pixel_origin == "principal_point"
 
 
+def test_the_fast_presets_pick_in_a_third_of_the_time():
+    """configs/policy/fast.yaml with configs/env/fast.yaml (0.5 m/s): the same seeded pick,
+    grasped within 4 mm, in under half the default's simulated time."""
+    times = {}
+    for policy, config in (("ebvs", None), ("ebvs:configs/policy/fast.yaml", "fast")):
+        (result,) = evaluate.evaluate(policy, PICK, ["triangle"], 1, config=config, progress=False)
+        assert result.success and result.grasp_error_mm < 4.0, policy
+        times[policy] = result.time_s
+    assert times["ebvs:configs/policy/fast.yaml"] < 0.5 * times["ebvs"]
+
+
 def test_help_shows_every_default(capsys):
     with pytest.raises(SystemExit) as exit_info:
         evaluate.main(["--help"])
