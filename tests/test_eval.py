@@ -208,7 +208,7 @@ def test_a_policy_yaml_configures_the_scripted_controller(make_env):
     assert load_policy("ebvs", env).config.pixel_origin == "principal_point"
 
 
-def test_the_fast_presets_pick_in_a_third_of_the_time():
+def test_the_fast_presets_pick_in_under_half_the_time():
     """configs/policy/fast.yaml with configs/env/fast.yaml (0.5 m/s): the same seeded pick,
     grasped within 4 mm, in under half the default's simulated time."""
     times = {}
