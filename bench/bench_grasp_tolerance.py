@@ -59,7 +59,7 @@ from common import machine_line, warn_unless_one_core
 import ebvs_gym  # noqa: F401  (registers the ids)
 from ebvs_gym.envs.base import STATE_NAMES
 from ebvs_gym.envs.task import alignment_error_rad, signed_alignment_rad
-from ebvs_gym.sim import SHAPES, Scene
+from ebvs_gym.sim import PAPER_SHAPES, Scene
 
 ENV_ID = "ebvs_gym/EBVSPick-v0"
 OFFSETS_MM = (0.0, 2.5, 5.0, 7.5, 10.0, 15.0, 20.0, 25.0, 30.0)
@@ -342,7 +342,7 @@ def main(argv: list[str] | None = None) -> None:
     trials: list[Trial] = []
     limits: dict[str, float] = {}
     seed = args.seed
-    for shape in SHAPES:
+    for shape in PAPER_SHAPES:
         env = gym.make(
             ENV_ID, shape=shape, obs_mode="state", config={"action": {"reference": "cups"}}
         )
@@ -363,7 +363,7 @@ def main(argv: list[str] | None = None) -> None:
     valid = [t for t in trials if t.outcome != "servo_failed"]
     excluded = [t for t in trials if t.outcome == "servo_failed"]
     per_shape: dict[str, dict[tuple[float, float], tuple[int, int]]] = {}
-    for shape in (*SHAPES, "all"):
+    for shape in (*PAPER_SHAPES, "all"):
         per_shape[shape] = {}
         for d in offsets:
             for a in angles:
@@ -375,15 +375,15 @@ def main(argv: list[str] | None = None) -> None:
                 per_shape[shape][d, a] = (sum(t.outcome == "success" for t in cell), len(cell))
     regions = maximal_regions(per_shape["all"], offsets, angles)
     recommended = max(regions, key=lambda r: (r[0] * r[1], r[0]), default=None)
-    each_shape = [maximal_regions(per_shape[s], offsets, angles) for s in SHAPES]
+    each_shape = [maximal_regions(per_shape[s], offsets, angles) for s in PAPER_SHAPES]
 
     print(machine)
     print(
         f"{len(trials)} trials ({trials_per_cell} per cell), {len(excluded)} excluded (servo), "
         f"{wall_s:.0f} s wall ({1e3 * wall_s / max(len(trials), 1):.0f} ms a trial); "
-        f"largest angle per shape: " + ", ".join(f"{s} {limits[s]:.1f} deg" for s in SHAPES)
+        f"largest angle per shape: " + ", ".join(f"{s} {limits[s]:.1f} deg" for s in PAPER_SHAPES)
     )
-    for shape in SHAPES:
+    for shape in PAPER_SHAPES:
         print(f"\n### Grasp success, {shape} (successes/trials)\n")
         print(success_table(per_shape[shape], offsets, angles, percent=False))
     print("\n### Grasp success, all shapes\n")
@@ -419,7 +419,7 @@ def main(argv: list[str] | None = None) -> None:
         "\nmaximal regions (offset <= D mm, angle <= A deg, every cell >= 95 %): "
         + (", ".join(f"({d:g}, {a:g})" for d, a in regions) or "none")
     )
-    for shape, shape_regions in zip(SHAPES, each_shape, strict=True):
+    for shape, shape_regions in zip(PAPER_SHAPES, each_shape, strict=True):
         print(
             f"  {shape} alone: "
             + (", ".join(f"({d:g}, {a:g})" for d, a in shape_regions) or "none")

@@ -21,6 +21,7 @@ import cv2
 import numpy as np
 
 from ebvs_gym.events import EVENT_DTYPE
+from ebvs_gym.geometry import regular_polygon
 from ebvs_gym.perception import ImageMotion
 
 __all__ = [
@@ -42,12 +43,6 @@ SHAPES = {"triangle": 3, "square": 4, "pentagon": 5}
 # (the weakest at least half the strongest); parallel edges are tested apart.
 BALANCED_DIRECTIONS_DEG = {"triangle": 72.0, "square": 66.0, "pentagon": 48.0}
 _SHIFT = 4  # fractional bits of the fine-grid polygon vertices given to cv2.fillPoly
-
-
-def regular_polygon(n_sides: int, radius_px: float, angle_rad: float = 0.0) -> np.ndarray:
-    """Vertices (n, 2) of a regular polygon about the origin, the first at ``angle_rad``."""
-    a = angle_rad + 2.0 * np.pi * np.arange(n_sides) / n_sides
-    return radius_px * np.stack([np.cos(a), np.sin(a)], axis=1)
 
 
 @dataclass(frozen=True)

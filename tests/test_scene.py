@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from ebvs_gym.config import ConfigError
-from ebvs_gym.sim import SHAPES, Scene, SceneConfig
+from ebvs_gym.sim import PAPER_SHAPES, Scene, SceneConfig
 from ebvs_gym.sim.model import ACTUATOR_NAMES, JOINT_NAMES, _build_spec
 from ebvs_gym.sim.robot import rotation_vector, yaw_error
 
@@ -136,7 +136,7 @@ def test_twist_moves_the_reference_at_the_commanded_speed(scene, axis, speed, re
     np.testing.assert_allclose(scene.camera_twist(reference)[axis], speed, rtol=0.05)
 
 
-@pytest.mark.parametrize("shape", SHAPES)
+@pytest.mark.parametrize("shape", PAPER_SHAPES)
 def test_suction_lifts_only_when_both_cups_touch(scene: Scene, shape: str) -> None:
     prism = scene.config.object.prism(shape)
     for offset, expect_lift in ((0.0, True), (None, False)):
@@ -261,7 +261,7 @@ def test_set_object_in_place_matches_a_fresh_compile(scene: Scene) -> None:
     assert scene.object.pose()[0][2] == pytest.approx(height / 2, abs=5e-4)
 
 
-@pytest.mark.parametrize("shape", SHAPES)
+@pytest.mark.parametrize("shape", PAPER_SHAPES)
 def test_object_queries_follow_the_geometry(scene: Scene, shape: str) -> None:
     scene.reset()
     n = {"triangle": 3, "rectangle": 4, "pentagon": 5}[shape]
@@ -277,7 +277,7 @@ def test_object_queries_follow_the_geometry(scene: Scene, shape: str) -> None:
     assert scene.object.yaw() == pytest.approx(0.25)
     g = scene.object.geom_id
     np.testing.assert_allclose(scene.model.geom_rgba[g], (0.2, 0.1, 0.0, 1.0))
-    hidden = [scene.model.geom(f"object_{s}").id for s in SHAPES if s != shape]
+    hidden = [scene.model.geom(f"object_{s}").id for s in PAPER_SHAPES if s != shape]
     assert np.all(scene.model.geom_contype[hidden] == 0) and np.all(
         scene.model.geom_rgba[hidden, 3] == 0
     )

@@ -16,6 +16,7 @@ from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import STATE_NAMES, STATE_NAMES_GOAL, UnsupportedShapeError
 from ebvs_gym.envs.config import EnvConfig
 from ebvs_gym.envs.task import shape_choices
+from ebvs_gym.geometry import polygon_area_centroid
 from ebvs_gym.perception.polygon import circumcentre, polygon_centroid
 from ebvs_gym.sim import Scene, SceneConfig
 from ebvs_gym.sim.model import _build_spec, prism_inertia, prism_polygon
@@ -23,7 +24,6 @@ from ebvs_gym.sim.shapes import (
     PAPER_SHAPES,
     PrismConfig,
     Shape,
-    polygon_area_centroid,
     register_shape,
     shape_names,
     unit_polygon,

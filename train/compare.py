@@ -81,8 +81,10 @@ def training(spec: str) -> tuple[str, str]:
 def policy_label(spec: str) -> str:
     """A short name for a plot: 'ebvs' (with its YAML's stem), or the algorithm and the run's
     folder."""
+    if spec == SCRIPTED:
+        return spec
     if is_scripted(spec):
-        return " ".join([SCRIPTED, *(Path(p).stem for p in spec.split(":", 1)[1:])])
+        return f"{SCRIPTED} {Path(spec.split(':', 1)[1]).stem}"
     algo, run = _algo_and_run(spec)
     return f"{algo} {run.name}"
 

@@ -31,13 +31,6 @@ def shape_choices() -> tuple[str, ...]:
     return (*shape_names(), "random")
 
 
-def __getattr__(name: str):
-    # SHAPE_CHOICES follows the registry (a shape registered later is in it).
-    if name == "SHAPE_CHOICES":
-        return shape_choices()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 def signed_alignment_rad(cup_yaw: float, center_xy: np.ndarray, vertices_xy: np.ndarray) -> float:
     """Signed angle (rad) from the cup axis to the nearest grasp direction (paper, eq. for θ).
 

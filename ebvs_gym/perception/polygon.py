@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ebvs_gym.geometry import polygon_area_centroid
+
 __all__ = ["circumcentre", "polygon_centroid", "rotation_to_far_corner"]
 
 
@@ -64,14 +66,9 @@ def polygon_centroid(points: np.ndarray) -> np.ndarray | None:
     hull = _convex_hull(points)
     if len(hull) < 3:
         return None
-    x, y = hull[:, 0], hull[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    area = cross.sum() / 2
+    centroid, area = polygon_area_centroid(hull)
     spread = np.ptp(points, axis=0).max()
-    if not area > 1e-6 * spread**2:
-        return None
-    return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6 * area)
+    return centroid if area > 1e-6 * spread**2 else None
 
 
 def _convex_hull(points: np.ndarray) -> np.ndarray:

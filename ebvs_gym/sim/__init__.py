@@ -2,7 +2,7 @@
 
 Usage::
 
-    from ebvs_gym.sim import Scene, SceneConfig, SHAPES
+    from ebvs_gym.sim import Scene, SceneConfig
     scene = Scene(SceneConfig())
     scene.object.set("pentagon", 0.065, 0.04, (0.8, 0.1), 0.3)
     scene.arm.command_twist([0.05, 0, 0, 0, 0, 0])  # camera frame (OpenCV axes), m/s, rad/s
@@ -17,7 +17,6 @@ prism is one entry).
 """
 
 from ebvs_gym.sim.config import (
-    SHAPES,
     TWIST_AXES,
     ArmConfig,
     CameraMountConfig,
@@ -39,7 +38,6 @@ from ebvs_gym.sim.shapes import PAPER_SHAPES, Shape, register_shape, shape_names
 __all__ = [
     "PAPER_SHAPES",
     "REFERENCES",
-    "SHAPES",
     "TWIST_AXES",
     "ArmConfig",
     "ArmController",

@@ -30,7 +30,6 @@ __all__ = [
     "HEIGHT_BOUNDS_M",
     "MASS_BOUNDS_KG",
     "PAPER_SHAPES",
-    "SHAPES",
     "TWIST_AXES",
     "ArmConfig",
     "CameraMountConfig",
@@ -42,10 +41,6 @@ __all__ = [
     "SceneConfig",
     "TableConfig",
 ]
-
-SHAPES = PAPER_SHAPES
-"""The paper's objects: a triangular prism, a cuboid and a pentagonal prism (every shape the
-scene can hold is in the registry, :func:`ebvs_gym.sim.shapes.shape_names`)."""
 
 TWIST_AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
 """Names of the camera-twist components, in the order of the twist vector."""

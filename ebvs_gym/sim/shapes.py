@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from ebvs_gym.config import Config, bounds
+from ebvs_gym.geometry import polygon_area_centroid, regular_polygon
 
 __all__ = [
     "CIRCUMRADIUS_BOUNDS_M",
@@ -45,9 +46,7 @@ __all__ = [
     "PrismConfig",
     "Shape",
     "get_shape",
-    "polygon_area_centroid",
     "register_shape",
-    "regular_polygon",
     "shape_names",
     "unit_polygon",
     "unregister_shape",
@@ -134,28 +133,11 @@ class Shape:
             raise ValueError(f"{where}={aspect!r} is outside [{low}, {high}]")
 
 
-def regular_polygon(n: int) -> np.ndarray:
-    """Unit regular polygon (n, 2), counter-clockwise, a vertex towards +x."""
-    angles = 2 * math.pi * np.arange(n) / n
-    return np.column_stack([np.cos(angles), np.sin(angles)])
-
-
 def _rectangle(aspect: float) -> np.ndarray:
     """Unit-circumradius rectangle, its long side along x (aspect: short / long side)."""
     phi = math.atan(aspect)
     angles = np.array([phi, math.pi - phi, math.pi + phi, 2 * math.pi - phi])
     return np.column_stack([np.cos(angles), np.sin(angles)])
-
-
-def polygon_area_centroid(vertices: np.ndarray) -> tuple[np.ndarray, float]:
-    """(area centroid (2,), signed area) of a simple polygon (n, 2); counter-clockwise > 0."""
-    x, y = vertices[:, 0], vertices[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    area = cross.sum() / 2
-    if abs(area) < 1e-300:
-        return vertices.mean(axis=0), 0.0
-    return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6 * area), area
 
 
 def _normalised(vertices: Any, name: str) -> np.ndarray:
