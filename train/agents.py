@@ -21,6 +21,8 @@ if TYPE_CHECKING:
     from ebvs_gym.train.config import TrainConfig
 
 __all__ = [
+    "FrameStack",
+    "FrameStackedPolicy",
     "NormalizedPolicy",
     "PolicyError",
     "PolicyPredictor",
@@ -36,6 +38,7 @@ __all__ = [
 ]
 
 T = TypeVar("T")
+Obs = np.ndarray | dict[str, np.ndarray]
 MODEL_HINT = "a .zip saved by ebvs-train, e.g. runs/NAME/best_model.zip"
 SCRIPTED = "ebvs"  # the scripted controller: "ebvs", or "ebvs:YAML" with its config
 SPEC_FORMS = "'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH' (e.g. ppo:runs/x/best_model.zip)"
@@ -190,9 +193,13 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
     """The policy named by ``spec``: ``ebvs`` (``ebvs:POLICY.yaml``: with that config) or
     ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``).
 
+    An agent whose run stacked frames (``frame_stack`` in its ``config.yaml``) stacks
+    ``env``'s observations itself (`FrameStackedPolicy`), before any normalisation.
+
     Raises:
         PolicyError: a spec of neither form, an unknown algorithm, no model file, a zip saved
-            by another algorithm, a policy whose observations or actions are not ``env``'s.
+            by another algorithm, a policy whose observations (stacked as its run's were) or
+            actions are not ``env``'s.
     """
     if is_scripted(spec):
         from ebvs_gym.policies import EBVSPolicy, ServoGeometry
@@ -230,12 +237,15 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
     # For acting, a HER agent needs no replay buffer (HER's would demand a training env).
     inference = {"replay_buffer_class": None, "replay_buffer_kwargs": {}}
     model = algo.load(path, device="cpu", custom_objects=inference)
-    _check_spaces(spec, model, env)
+    n_stack = _from_run(spec, lambda cfg: cfg.frame_stack) or 1
+    _check_spaces(spec, model, env, n_stack)
+    policy = model
     stats = normalizer_path(Path(path))
-    if not stats.exists():
-        return model
-    with open(stats, "rb") as fh:  # VecNormalize pickles itself without its envs
-        return NormalizedPolicy(model, pickle.load(fh))
+    if stats.exists():
+        with open(stats, "rb") as fh:  # VecNormalize pickles itself without its envs
+            policy = NormalizedPolicy(model, pickle.load(fh))
+    # VecNormalize's statistics are of stacked observations: stack first, then normalise.
+    return policy if n_stack == 1 else FrameStackedPolicy(policy, n_stack, env.observation_space)
 
 
 def saved_algorithm(path: Path) -> type | None:
@@ -271,18 +281,36 @@ def saved_algorithm(path: Path) -> type | None:
     return max(candidates, key=fit, default=None)
 
 
-def _check_spaces(spec: str, model: Any, env: gym.Env) -> None:
-    """Raise PolicyError where ``model`` takes other observations or actions than ``env``'s."""
+def _check_spaces(spec: str, model: Any, env: gym.Env, n_stack: int) -> None:
+    """Raise PolicyError where ``model`` takes other observations (``env``'s, ``n_stack`` of
+    them stacked) or actions than ``env``'s."""
+    stacked = FrameStack(env.observation_space, n_stack).observation_space
     for kind, takes, given in (
-        ("observations", model.observation_space, env.observation_space),
+        ("observations", model.observation_space, stacked),
         ("actions", model.action_space, env.action_space),
     ):
         if _shapes(takes) != _shapes(given):
+            frames = f" ({n_stack} stacked, its run's frame_stack)" if n_stack > 1 else ""
             raise PolicyError(
                 f"--policy {spec} takes {kind} of shape {_shapes(takes)} but "
                 f"{getattr(env.spec, 'id', 'the env')} in obs mode {env.unwrapped.obs_mode} "
-                f"has {_shapes(given)}: use the --env, --obs-mode and --config it was trained with"
+                f"has {_shapes(given)}{frames}: use the --env, --obs-mode and --config it was "
+                f"trained with{_stack_hint(takes, env.observation_space, n_stack)}"
             )
+
+
+def _stack_hint(takes: gym.Space, given: gym.Space, n_stack: int) -> str:
+    """Where ``takes`` is the Box ``given`` stacked other than ``n_stack`` times, the
+    frame_stack the run's config.yaml must say; else nothing."""
+    if not (isinstance(takes, gym.spaces.Box) and isinstance(given, gym.spaces.Box)):
+        return ""
+    frames = int(np.prod(takes.shape)) // max(int(np.prod(given.shape)), 1)
+    if frames in (0, n_stack) or FrameStack(given, frames).observation_space.shape != takes.shape:
+        return ""
+    return (
+        f"; it takes {frames} stacked observations: the run's config.yaml beside the model must "
+        f"say frame_stack: {frames} (it gives {n_stack}; no config.yaml gives 1)"
+    )
 
 
 def _shapes(space: gym.Space) -> Any:
@@ -316,6 +344,56 @@ class NormalizedPolicy:
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         normalized = self.normalizer.normalize_obs(observation)
         return self.model.predict(normalized, state, episode_start, deterministic)
+
+
+class FrameStack:
+    """One env's observations stacked as SB3's VecFrameStack stacks them (its
+    StackedObservations): the last ``n_stack`` of an episode, the newest last (images along
+    their channels), zeros before the episode's first; a Dict space entry by entry."""
+
+    def __init__(self, observation_space: gym.Space, n_stack: int):
+        from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
+
+        self._stacked = StackedObservations(1, n_stack, observation_space)
+        self.observation_space = self._stacked.stacked_observation_space  # what it returns
+
+    def __call__(self, observation: Obs, episode_start: bool) -> Obs:
+        """``observation`` stacked with the episode's previous ones (a new array)."""
+        batch = _map(lambda x: np.asarray(x)[None], observation)  # one env's batch
+        if episode_start:
+            stacked = self._stacked.reset(batch)
+        else:
+            stacked, _ = self._stacked.update(batch, np.zeros(1, dtype=bool), [{}])
+        return _map(lambda x: x[0].copy(), stacked)
+
+
+class FrameStackedPolicy:
+    """A policy trained on stacked observations (ebvs-train's ``frame_stack``), fed one env's
+    as they come: it stacks them as VecFrameStack did, anew at every ``episode_start``."""
+
+    def __init__(self, policy: PolicyPredictor, n_stack: int, observation_space: gym.Space):
+        self.policy, self.stack = policy, FrameStack(observation_space, n_stack)
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        if episode_start is None:
+            raise PolicyError(
+                "a frame-stacked policy needs episode_start to know where episodes begin"
+            )
+        stacked = self.stack(observation, bool(episode_start[0]))
+        return self.policy.predict(stacked, state, episode_start, deterministic)
+
+
+def _map(fn: Callable[[np.ndarray], np.ndarray], observation: Obs) -> Obs:
+    """``fn`` of an observation, entry by entry for a dict one."""
+    if isinstance(observation, dict):
+        return {key: fn(value) for key, value in observation.items()}
+    return fn(observation)
 
 
 def _split(spec: str) -> tuple[str, str]:

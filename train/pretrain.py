@@ -12,6 +12,8 @@ that ``model.save`` writes and ``ALGO.load`` reads back. The loss follows the po
 Observations go through ``policy.obs_to_tensor`` and the policy's own preprocessing (images
 divided by 255 as in RL); with a VecNormalize, its observation statistics are first set from
 the dataset and the policy learns from normalised observations, as it will see them in RL.
+A model whose envs stack frames (SB3's VecFrameStack: ebvs-train's ``frame_stack``) learns
+from each episode's observations stacked as VecFrameStack stacks them, DAgger's too.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
+from ebvs_gym.train.agents import FrameStack
 from ebvs_gym.train.config import PretrainConfig
 from ebvs_gym.train.record import datasets_root
 from gymnasium import spaces
@@ -65,6 +68,22 @@ def _model_view(space: spaces.Space, vec_normalize: VecNormalize | None) -> spac
     return view(space)
 
 
+def _frame_stack(model: BaseAlgorithm | None) -> int:
+    """How many observations the model's envs stack (SB3's VecFrameStack), 1 for none."""
+    from stable_baselines3.common.vec_env import VecFrameStack, unwrap_vec_wrapper
+
+    env = None if model is None else model.get_env()
+    stacking = None if env is None else unwrap_vec_wrapper(env, VecFrameStack)
+    return 1 if stacking is None else stacking.stacked_obs.n_stack
+
+
+def _subspace(space: spaces.Space, keys: list[str] | None) -> spaces.Space:
+    """The entries ``keys`` of a Dict space (all of them for None, or another space)."""
+    if keys is None or not isinstance(space, spaces.Dict):
+        return space
+    return spaces.Dict({k: space[k] for k in keys})
+
+
 def _load_episodes(
     dataset_id: str,
     data_path: str | None,
@@ -91,19 +110,22 @@ def _load_episodes(
         if model is not None and isinstance(model.observation_space, spaces.Dict):
             keys = list(model.observation_space.spaces)  # obs_keys: the entries it takes
             if isinstance(space, spaces.Dict) and set(keys) <= set(space.spaces):
-                space = spaces.Dict({k: space[k] for k in keys})
+                space = _subspace(space, keys)
+        n_stack = _frame_stack(model)
+        stack = FrameStack(space, n_stack)
         if model is not None:
-            seen = _model_view(space, vec_normalize)
+            seen = _model_view(stack.observation_space, vec_normalize)
             if seen != model.observation_space or dataset.action_space != model.action_space:
+                frames = f" ({n_stack} stacked: {seen})" if n_stack > 1 else ""
                 raise ConfigError(
                     f"pretrain.dataset {dataset_id!r} holds observations "
-                    f"{dataset.observation_space} and actions {dataset.action_space}, but the "
-                    f"model takes {model.observation_space} and {model.action_space}: record "
-                    f"one with the run's env_id, obs_mode and env_config (ebvs-record --env, "
-                    f"--obs-mode, --config, --surface-size), or name one that matches"
+                    f"{dataset.observation_space}{frames} and actions {dataset.action_space}, "
+                    f"but the model takes {model.observation_space} and {model.action_space}: "
+                    f"record one with the run's env_id, obs_mode and env_config (ebvs-record "
+                    f"--env, --obs-mode, --config, --surface-size), or name one that matches"
                 )
         episodes = [
-            (_drop_last(_entries(e.observations, keys)), e.actions)
+            (_stacked(stack, _entries(e.observations, keys), len(e.actions)), e.actions)
             for e in dataset.iterate_episodes()
         ]
     if not episodes:
@@ -118,10 +140,24 @@ def _entries(observations: Obs, keys: list[str] | None) -> Obs:
     return {k: observations[k] for k in keys}
 
 
-def _drop_last(observations: Obs) -> Obs:
+def _stacked(stack: FrameStack, observations: Obs, length: int) -> Obs:
+    """An episode's first ``length`` observations, each stacked with those before it (one
+    per action: the last, after the last action, is dropped)."""
+    return _rows([stack(_take(observations, t), t == 0) for t in range(length)])
+
+
+def _take(observations: Obs, index: int) -> Obs:
+    """Row ``index`` of an episode's observations, entry by entry for dict ones."""
     if isinstance(observations, dict):
-        return {k: np.asarray(v)[:-1] for k, v in observations.items()}
-    return np.asarray(observations)[:-1]
+        return {k: np.asarray(v)[index] for k, v in observations.items()}
+    return np.asarray(observations)[index]
+
+
+def _rows(rows: list[Obs]) -> Obs:
+    """Observations one by one as an episode's: arrays (or dicts of them) a row each."""
+    if isinstance(rows[0], dict):
+        return {k: np.stack([row[k] for row in rows]) for k in rows[0]}
+    return np.stack(rows)
 
 
 def _concat(parts: list[Obs]) -> Obs:
@@ -407,15 +443,20 @@ def _rollout(
     seed: int,
     vec_normalize: VecNormalize | None,
 ) -> tuple[Episode, bool]:
-    """One episode of the learner acting, the expert labelling: (labelled episode, success)."""
+    """One episode of the learner acting, the expert labelling: (labelled episode, success).
+
+    The expert reads every raw observation; the learner its obs_keys, stacked as its envs
+    stack them, and that is what the episode holds.
+    """
     obs, _ = env.reset(seed=seed)
     observations, labels, state, start = [], [], None, True
     keys = list(getattr(model.observation_space, "spaces", {})) or None
+    stack = FrameStack(_subspace(env.observation_space, keys), _frame_stack(model))
     while True:
         label, state = expert.predict(
             obs, state=state, episode_start=np.array([start]), deterministic=True
         )
-        seen = _entries(obs, keys)  # the expert reads every entry, the learner its obs_keys
+        seen = stack(_entries(obs, keys), start)
         normalized = seen if vec_normalize is None else vec_normalize.normalize_obs(seen)
         action, _ = model.predict(normalized, deterministic=True)
         observations.append(seen)
@@ -424,11 +465,7 @@ def _rollout(
         start = False
         if terminated or truncated:
             break
-    if isinstance(observations[0], dict):
-        stacked = {k: np.stack([o[k] for o in observations]) for k in observations[0]}
-    else:
-        stacked = np.stack(observations)
-    return (stacked, np.stack(labels)), bool(info.get("is_success", False))
+    return (_rows(observations), np.stack(labels)), bool(info.get("is_success", False))
 
 
 def dagger(
