@@ -18,7 +18,8 @@ FAST = ["total_steps=128", "max_episode_steps=24", "n_envs=1", "vec_env=dummy",
 
 @pytest.fixture(scope="module")
 def datasets(tmp_path_factory):
-    """Two short expert episodes per (env id, obs mode) a pretraining config reads."""
+    """Two short expert episodes per (env id, obs mode, observation config) a pretraining
+    config reads."""
     from ebvs_gym.train.record import record
 
     path = tmp_path_factory.mktemp("datasets")
@@ -26,7 +27,7 @@ def datasets(tmp_path_factory):
 
     def dataset(cfg) -> tuple[str, str]:
         env_config = cfg.resolved_env_config()
-        key = (cfg.env_id, cfg.obs_mode, str(env_config.observation.surface_size))
+        key = (cfg.env_id, cfg.obs_mode, str(env_config.observation))  # sizes, v1 blocks
         if key not in made:
             name = f"ebvs/test-{len(made)}-v0"
             record("ebvs", cfg.env_id, 2, cfg.obs_mode, name, config=env_config,
