@@ -186,7 +186,7 @@ class EventSensor:
             principal_point_px=(cx, cy),
             object_velocity_m_s=None
             if object_velocity is None
-            else scene.camera_pose()[0].T @ object_velocity,
+            else scene.sensor_pose()[0].T @ object_velocity,
             max_depth_m=max(max_depth_m, MIN_DEPTH_M),
             region_px=region_px,
         )
@@ -210,7 +210,7 @@ class EventSensor:
         """
         scene = self.scene
         twist = np.abs(twists).max(axis=0)
-        rotation, centre = scene.camera_pose()
+        rotation, centre = scene.sensor_pose()
         corners = scene.object.corners()
         pixels = scene.project(corners)
         bounds = []
@@ -238,7 +238,7 @@ class EventSensor:
         scene = self.scene
         f, cx, cy = scene.intrinsics
         footprint = footprint_on_plane(
-            *scene.camera_pose(), f, (cx, cy), self.width, self.height, margin_px
+            *scene.sensor_pose(), f, (cx, cy), self.width, self.height, margin_px
         )
         return footprint is not None and bool(np.all(scene.table_top.contains(footprint)))
 

@@ -119,6 +119,16 @@ class CameraMountConfig(Config):
     frame (z along the tool axis, out of the flange). Ours: 6 cm along the flange's x; the
     optical centre 10 cm behind the lips keeps the cups out of view (design: the desired pixel
     of the cups' centre leaves the sensor close to contact)."""
+    sensor_offset_m: tuple[float, float, float] = field(
+        default=(0.0, 0.0, 0.0), metadata=bounds(-0.05, 0.05)
+    )
+    """A hand-eye calibration error (ours): the sensor's true optical centre minus the
+    calibrated one, in the calibrated camera frame (OpenCV axes). The robot moves, and computes
+    p_cc, with the calibrated frame (site ``camera_site``); the events come from the true one
+    (camera ``event_camera``, site ``sensor_site``)."""
+    sensor_tilt_deg: tuple[float, float] = field(default=(0.0, 0.0), metadata=bounds(-10.0, 10.0))
+    """The true optical axis' tilt from the calibrated one (ours): a turn about the calibrated
+    x axis, then about the turned y axis (degrees)."""
 
 
 @dataclass(frozen=True)

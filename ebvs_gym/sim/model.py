@@ -12,7 +12,10 @@ actuator, site and camera is named, Menagerie style):
   by the position servos ``shoulder_pan`` ... ``wrist_3``.
 - at the flange: camera ``event_camera`` (MuJoCo axes) with site ``camera_site`` at its optical
   centre carrying the OpenCV axes (x right, y down, z along the optical axis, parallel to the
-  tool axis); the cup bodies ``cup_left`` / ``cup_right`` (at -x / +x of the camera frame)
+  tool axis), where the robot's calibration puts it; site ``sensor_site`` (OpenCV axes) is
+  where the sensor really is: the same pose unless a hand-eye error is configured
+  (``sensor_offset_m``, ``sensor_tilt_deg``), and ``event_camera`` sits there; the cup
+  bodies ``cup_left`` / ``cup_right`` (at -x / +x of the camera frame)
   with their lips at the body origins, adhesion actuators ``suction_left`` / ``suction_right``,
   and site ``cups_center`` midway between the lips, with the camera's axes.
 - ``table`` (a box whose top is z = 0), ``floor``, and the ``object`` body with a free joint and
@@ -53,6 +56,7 @@ __all__ = [
     "model_shapes",
     "prism_inertia",
     "prism_polygon",
+    "sensor_tilt_rotation",
 ]
 
 
@@ -123,6 +127,14 @@ def camera_rotation_in_flange() -> np.ndarray:
     along the axis with the narrower field of view, which keeps them out of view.
     """
     return np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+def sensor_tilt_rotation(tilt_deg: tuple[float, float]) -> np.ndarray:
+    """The true sensor axes (columns) in the calibrated camera frame: turned about x, then y."""
+    a, b = np.radians(tilt_deg)
+    about_x = np.array([[1.0, 0.0, 0.0], [0.0, np.cos(a), -np.sin(a)], [0.0, np.sin(a), np.cos(a)]])
+    about_y = np.array([[np.cos(b), 0.0, np.sin(b)], [0.0, 1.0, 0.0], [-np.sin(b), 0.0, np.cos(b)]])
+    return about_x @ about_y
 
 
 def prism_polygon(shape: str, circumradius_m: float, aspect: float | None = None) -> np.ndarray:
@@ -493,10 +505,14 @@ def _tool(spec: mujoco.MjSpec, config: SceneConfig, flange) -> None:
         )
     flange.add_site(name="camera_site", pos=camera_pos.tolist(), quat=_quat_from_matrix(r_cv))
     flange.add_site(name="cups_center", pos=cups_centre.tolist(), quat=_quat_from_matrix(r_cv))
+    # The sensor where it really is: the calibrated frame, off by the hand-eye error.
+    sensor_pos = camera_pos + r_cv @ np.asarray(cam.sensor_offset_m)
+    r_sensor = r_cv @ sensor_tilt_rotation(cam.sensor_tilt_deg)
+    flange.add_site(name="sensor_site", pos=sensor_pos.tolist(), quat=_quat_from_matrix(r_sensor))
     flange.add_camera(
         name="event_camera",
-        pos=camera_pos.tolist(),
-        quat=_quat_from_matrix(r_cv @ np.diag([1.0, -1.0, -1.0])),  # MuJoCo: -z forward, y up
+        pos=sensor_pos.tolist(),
+        quat=_quat_from_matrix(r_sensor @ np.diag([1.0, -1.0, -1.0])),  # MuJoCo: -z forward, y up
         fovy=math.degrees(2 * math.atan(cam.height / 2 / cam.focal_length_px)),
     )
     lip_half_height = 0.005

@@ -18,8 +18,11 @@ Frames and conventions:
 - World: z up, table top z = 0, the robot's base axis at x = y = 0, the workspace in front of
   it along +x (:attr:`Scene.workspace`).
 - Camera: OpenCV axes (x right, y down, z along the optical axis); :meth:`Scene.camera_pose`
-  returns them as the columns of R_wc. Pixels: (0, 0) is the centre of the top-left pixel, so
-  the principal point of MuJoCo's symmetric frustum is ((W - 1) / 2, (H - 1) / 2).
+  returns them as the columns of R_wc (the calibrated frame, which the robot moves), and
+  :meth:`Scene.sensor_pose` the sensor's true frame (the same unless a hand-eye error is
+  configured), which :meth:`Scene.project` projects with. Pixels: (0, 0) is the centre of
+  the top-left pixel, so the principal point of MuJoCo's symmetric frustum is
+  ((W - 1) / 2, (H - 1) / 2).
 - Yaw: the heading in world xy of the camera's x axis (:meth:`Scene.camera_yaw`), which is also
   the direction from ``cup_left`` to ``cup_right``; at ``home`` it is 0 (image x along +x).
 - Object: see :mod:`ebvs_gym.sim.prism`.
@@ -105,6 +108,7 @@ class Scene:
         self.gripper = SuctionGripper(model, self.data, self.object)
         self._home_key = model.key("home").id
         self._camera_site = model.site("camera_site").id
+        self._sensor_site = model.site("sensor_site").id
         robot_bodies = [model.body(name).id for name in (*LINK_NAMES, "flange", *CUP_NAMES)]
         self._robot_geom = np.isin(model.geom_bodyid, robot_bodies)
         cam = config.camera
@@ -165,10 +169,19 @@ class Scene:
 
     # ------------------------------------------------------------------ queries
     def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """(R_wc (3, 3) with the OpenCV camera axes as columns, optical centre (3,)), world."""
+        """(R_wc (3, 3) with the OpenCV camera axes as columns, optical centre (3,)), world:
+        the calibrated camera frame, which the robot moves and computes p_cc with."""
         return (
             self.data.site_xmat[self._camera_site].reshape(3, 3).copy(),
             self.data.site_xpos[self._camera_site].copy(),
+        )
+
+    def sensor_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """As `camera_pose`, of the sensor where it really is (``sensor_offset_m``,
+        ``sensor_tilt_deg``): the frame the events are seen in."""
+        return (
+            self.data.site_xmat[self._sensor_site].reshape(3, 3).copy(),
+            self.data.site_xpos[self._sensor_site].copy(),
         )
 
     def camera_twist(self, reference: str = "camera") -> np.ndarray:
@@ -209,7 +222,7 @@ class Scene:
             raise ValueError(f"points_w must have shape (N, 3) or (3,), got {points.shape}")
         if not np.all(np.isfinite(points)):
             raise ValueError("points_w must be finite")
-        rotation, centre = self.camera_pose()
+        rotation, centre = self.sensor_pose()
         cam = (points - centre) @ rotation
         f, cx, cy = self.intrinsics
         with np.errstate(divide="ignore", invalid="ignore"):
