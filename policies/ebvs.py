@@ -28,6 +28,8 @@ from ebvs_gym.perception.polygon import circumcentre, polygon_centroid, rotation
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
 
+STALLED_AFTER_S = 0.3  # a calibration turn that has not moved for this long has ended
+
 
 class Phase(enum.IntEnum):
     """The switching strategy's phases (paper, Fig. 6 and Algorithm 1)."""
@@ -37,6 +39,7 @@ class Phase(enum.IntEnum):
     ALIGN = 2
     DESCEND = 3
     LIFT = 4
+    CALIBRATE = 5  # ours: a turn about the cups' axis that finds p_cc (calibrate_turn_deg)
 
 
 @dataclass(frozen=True)
@@ -88,6 +91,17 @@ class EBVSPolicyConfig(Config):
     align_speed_rad_s: float = field(default=0.4, metadata=bounds(0.01, 3.0))
     align_tolerance_deg: float = field(default=1.0, metadata=bounds(0.01, 45.0))
     farthest_corner_ratio: float = field(default=0.85, metadata=bounds(0.0, 1.0))
+    # Calibrate p_cc from events and the arm's motion (ours; the paper's "alignment
+    # uncertainties"): once per episode, centred on p_cc before the first alignment, turn
+    # this far about the cups' axis and centre again. The image turns about the image of
+    # that axis, so the translation that centres again tells where the object's centre must
+    # sit for the cups to land on it, whatever the hand-eye error (half of it, at 180
+    # degrees, is the cups' offset from the object); that point replaces the calibrated p_cc
+    # for the rest of the episode. 0: off (the paper).
+    calibrate_turn_deg: float = field(default=0.0, metadata=bounds(0.0, 180.0))
+    # A correction measured before (``ebvs-calibrate`` writes it): servo p_cc + this lateral
+    # offset at the object (m, camera frame) from the first step, with no turn. None: none.
+    pcc_correction_m: tuple[float, float] | None = field(default=None, metadata=bounds(-0.05, 0.05))
     # Descend along the optical axis open-loop to contact, suction on, lift (paper). Where the
     # observation has the goal block (v1), the descent also centres the cups on the estimated
     # goal at this gain (ours: a learner's descent that starts off centre is then labelled
@@ -113,7 +127,14 @@ class _EpisodeState:
     centred_steps: int = 0
     partial_s: float = 0.0  # time spent waiting for the whole object in view
     aligned: bool = False
-    yaw_goal: float | None = None  # camera yaw to reach in ALIGN (world, rad)
+    yaw_goal: float | None = None  # camera yaw to reach in ALIGN or CALIBRATE (world, rad)
+    # Centred on p_cc before CALIBRATE's turn: the cups' position (m, world) and the yaw.
+    calibration_start: tuple[np.ndarray, float] | None = None
+    last_yaw: float = 0.0  # CALIBRATE's yaw a step ago, and how long the turn has stalled
+    stalled_s: float = 0.0
+    # The measured p_cc minus the calibrated one, as a lateral offset at the object (m,
+    # camera frame): scaled to pixels at each depth. None: not calibrated.
+    correction_m: np.ndarray | None = None
 
 
 class EBVSPolicy:
@@ -178,11 +199,11 @@ class EBVSPolicy:
         single = features.ndim == 1
         batch = features[None] if single else features
         if len(self._states) != len(batch):
-            self._states = [_EpisodeState() for _ in batch]
+            self._states = [self._new_episode() for _ in batch]
         if episode_start is not None:
             for i, start in enumerate(np.atleast_1d(episode_start)):
                 if start:
-                    self._states[i] = _EpisodeState()
+                    self._states[i] = self._new_episode()
         actions = np.stack([self._act(self._states[i], f) for i, f in enumerate(batch)])
         actions = actions.astype(np.float32)
         return (actions[0] if single else actions), None
@@ -190,6 +211,15 @@ class EBVSPolicy:
     def reset(self) -> None:
         """Forget every env's phase state."""
         self._states = []
+
+    def _new_episode(self) -> _EpisodeState:
+        stored = self.config.pcc_correction_m
+        return _EpisodeState(correction_m=None if stored is None else np.array(stored))
+
+    def pcc_correction_m(self, env_index: int = 0) -> np.ndarray | None:
+        """The correction of p_cc in use (m at the object, camera frame), None before any."""
+        st = self._states[env_index] if self._states else None
+        return None if st is None or st.correction_m is None else st.correction_m.copy()
 
     def phase(self, env_index: int = 0) -> Phase:
         return self._states[env_index].phase if self._states else Phase.EXPLORE
@@ -204,7 +234,7 @@ class EBVSPolicy:
         obs = self.layout.unpack(vector)
         geo, cfg = self.geometry, self.config
         dt = self.geometry.control_period_s
-        if st.phase in (Phase.REACH, Phase.ALIGN):
+        if st.phase in (Phase.REACH, Phase.ALIGN, Phase.CALIBRATE):
             st.lost_s = 0.0 if obs["centroid_valid"] > 0.5 else st.lost_s + dt
             if st.lost_s > cfg.lost_after_s:  # the paper falls back to detection: explore again
                 st.phase, st.waypoints, st.aligned, st.centred_steps = Phase.EXPLORE, [], False, 0
@@ -215,6 +245,8 @@ class EBVSPolicy:
             twist = self._reach(st, obs)
         elif st.phase == Phase.ALIGN:
             twist = self._align(st, obs)
+        elif st.phase == Phase.CALIBRATE:
+            twist = self._calibrate(st, obs)
         elif st.phase == Phase.DESCEND:
             twist, suction = self._descend(st, obs)
         else:
@@ -268,6 +300,8 @@ class EBVSPolicy:
                 centre = centre if polygon is None else polygon
             whole = whole and fitted is not None
         desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]), cfg.pixel_origin)
+        if st.correction_m is not None:
+            desired = desired + st.correction_m * geo.focal_px / geo.object_depth_m(obs)
         return centre, desired, whole
 
     def _reach(self, st: _EpisodeState, obs: dict) -> np.ndarray:
@@ -296,20 +330,77 @@ class EBVSPolicy:
             st.centred_steps = 0
             if st.aligned:
                 st.phase = Phase.DESCEND
+            elif st.calibration_start is not None:  # centred again after CALIBRATE's turn
+                st.correction_m = self._measured_correction(st, obs)
+                st.calibration_start = None
+            elif cfg.calibrate_turn_deg > 0 and st.correction_m is None:
+                yaw = geo.camera_yaw(obs)
+                st.phase, st.calibration_start = Phase.CALIBRATE, (geo.gripper_xy(obs), yaw)
+                st.last_yaw, st.stalled_s = yaw, 0.0
+                st.yaw_goal = yaw + np.radians(cfg.calibrate_turn_deg)
             else:
                 st.phase, st.yaw_goal = Phase.ALIGN, None
             return np.zeros(6)
         return twist
 
     def _align(self, st: _EpisodeState, obs: dict) -> np.ndarray:
-        geo, cfg = self.geometry, self.config
-        yaw = geo.camera_yaw(obs)
+        geo = self.geometry
         if st.yaw_goal is None:
-            st.yaw_goal = yaw + geo.yaw_change_for(self._rotation_to_grasp(st, obs))
-        remaining = float(wrap_to_period(st.yaw_goal - yaw, 2 * np.pi))
-        if abs(remaining) < np.radians(cfg.align_tolerance_deg):
+            rotation = self._rotation_to_grasp(st, obs)
+            st.yaw_goal = geo.camera_yaw(obs) + geo.yaw_change_for(rotation)
+        twist = self._turn(st, obs)
+        if twist is None:
             st.phase, st.aligned, st.centred_steps = Phase.REACH, True, 0
             return np.zeros(6)
+        return twist
+
+    def _calibrate(self, st: _EpisodeState, obs: dict) -> np.ndarray:
+        """Turn about the cups' axis, then centre again (REACH, which measures the result).
+
+        The turn ends early where it stalls (the wrist at its joint limit): the measurement
+        takes the angle turned, whatever it is.
+        """
+        yaw, dt = self.geometry.camera_yaw(obs), self.geometry.control_period_s
+        moving = abs(wrap_to_period(yaw - st.last_yaw, 2 * np.pi)) > np.radians(0.05)
+        st.last_yaw, st.stalled_s = yaw, 0.0 if moving else st.stalled_s + dt
+        twist = self._turn(st, obs, one_way=True)
+        if twist is None or st.stalled_s > STALLED_AFTER_S:
+            st.phase, st.centred_steps = Phase.REACH, 0
+            return np.zeros(6)
+        return twist
+
+    def _measured_correction(self, st: _EpisodeState, obs: dict) -> np.ndarray:
+        """p_cc's correction (m at the object, camera frame) from CALIBRATE's turn.
+
+        A turn by Δψ (world yaw) about an axis parallel to the optical axis turns the image by
+        Δψ about the axis' image p, taking the object's centre from the calibrated p_cc d to
+        d + R(Δψ)(d - p) - (d - p); centring it again on d translates the camera by t with
+        f·t/Z = (R - I)(d - p), so p - d = (I - R)⁻¹ f·t/Z: the correction is (I - R)⁻¹ t.
+        """
+        geo = self.geometry
+        start_xy, start_yaw = st.calibration_start
+        yaw = geo.camera_yaw(obs)
+        c, s = np.cos(yaw), np.sin(yaw)
+        moved = geo.gripper_xy(obs) - start_xy  # world; the camera's axes: x (c, s), y (s, -c)
+        moved_camera = np.array([c * moved[0] + s * moved[1], s * moved[0] - c * moved[1]])
+        turned = float(wrap_to_period(yaw - start_yaw, 2 * np.pi))
+        c, s = np.cos(turned), np.sin(turned)
+        if abs(turned) < np.radians(10.0):  # too small a turn to tell
+            return np.zeros(2)
+        return np.linalg.solve(np.eye(2) - np.array([[c, -s], [s, c]]), moved_camera)
+
+    def _turn(self, st: _EpisodeState, obs: dict, one_way: bool = False) -> np.ndarray | None:
+        """The twist turning about the cups' axis towards ``st.yaw_goal``, the shorter way or
+        (``one_way``) counter-clockwise, as far as half a turn; None once there."""
+        geo, cfg = self.geometry, self.config
+        tolerance = np.radians(cfg.align_tolerance_deg)
+        remaining = st.yaw_goal - geo.camera_yaw(obs)
+        if one_way:
+            remaining = float(np.mod(remaining + tolerance, 2 * np.pi) - tolerance)
+        else:
+            remaining = float(wrap_to_period(remaining, 2 * np.pi))
+        if abs(remaining) < tolerance:
+            return None
         # Turn at constant ω, slowing only in the last control step so as not to overshoot.
         omega = min(cfg.align_speed_rad_s, abs(remaining) / self.geometry.control_period_s)
         wz = geo.camera_wz_for_yaw_rate(np.sign(remaining) * omega)
@@ -346,6 +437,8 @@ class EBVSPolicy:
         )
         twist = np.array([0, 0, speed, 0, 0, 0.0])
         offset = goal_offset_m(obs) if "goal_dx" in obs and obs["goal_known"] > 0.5 else None
+        if offset is not None and st.correction_m is not None:  # the goal is about p_cc
+            offset = offset - st.correction_m
         if (
             offset is not None
             and not touching

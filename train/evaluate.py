@@ -59,6 +59,7 @@ __all__ = [
     "clear_output",
     "evaluate",
     "main",
+    "open_episode_env",
     "run_episode",
     "run_episode_task",
     "summarise",
@@ -503,7 +504,7 @@ class EpisodeRunner:
                task.max_episode_steps, render_mode)  # fmt: skip
         if key != self._key:
             self.close()
-            self._opened = _open(
+            self._opened = open_episode_env(
                 task.policy, task.env_id, task.shape, task.config, task.obs_mode,
                 task.max_episode_steps, render_mode,
             )  # fmt: skip
@@ -541,7 +542,9 @@ def check_policy(
         EvaluationError: a bad policy, env id, config or obs mode, or a policy that cannot
             take the env's observations.
     """
-    env, _ = _open(policy, env_id, PAPER_SHAPES[0], config, _obs_mode(policy, obs_mode), None, None)
+    env, _ = open_episode_env(
+        policy, env_id, PAPER_SHAPES[0], config, _obs_mode(policy, obs_mode), None, None
+    )
     env.close()
 
 
@@ -580,7 +583,7 @@ def _obs_mode(policy: str, obs_mode: str | None) -> str:
         raise EvaluationError(str(exc)) from None
 
 
-def _open(
+def open_episode_env(
     policy: str,
     env_id: str,
     shape: str,
@@ -589,7 +592,7 @@ def _open(
     max_episode_steps: int | None,
     render_mode: str | None,
 ) -> tuple[gym.Env, PolicyPredictor]:
-    """The env of one shape and the policy loaded for it."""
+    """The env of one shape and the policy loaded for it (EvaluationError for what fails)."""
     if env_id not in ebvs_gym.ENV_IDS:
         raise EvaluationError(f"env {env_id!r} is not one of {', '.join(ebvs_gym.ENV_IDS)}")
     if obs_mode not in OBS_MODES:
