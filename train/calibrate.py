@@ -101,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("--env", default=ebvs_gym.ENV_IDS[0], choices=ebvs_gym.ENV_IDS, help="the task")
     add("--config", help="env config (the robot to calibrate): preset name or YAML path")
     add("--policy", default="ebvs", help="'ebvs' or 'ebvs:POLICY.yaml': the controller")
-    add("--episodes", type=positive_int, default=3, help="measurements (seeded episodes)")
+    add("--episodes", type=positive_int, default=5, help="measurements (seeded episodes)")
     add("--seed", type=non_negative_int, default=100_000, help="episode i: seed + i")
     add("--turn-deg", type=float, default=180.0, help="the turn about the cups' axis")
     add("--out", metavar="YAML", required=True, help="the policy YAML to write")
