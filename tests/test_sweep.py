@@ -93,3 +93,35 @@ def test_an_interrupted_tune_sweep_resumes_its_trials_from_their_checkpoints(tmp
         (tmp_path / "ppo_reach_v1_state-sweep" / "summary.json").read_text()
     ).values()
     assert row["env_steps"] >= 3000
+
+
+def _fake_run(run_dir: Path, steps: list[int], successes: list[float], rounds=None) -> None:
+    """A run folder as ebvs-train leaves it: its evaluations and, if cloned, its rounds."""
+    import numpy as np
+
+    (run_dir / "eval").mkdir(parents=True)
+    np.savez(
+        run_dir / "eval" / "evaluations.npz",
+        timesteps=np.array(steps),
+        successes=np.array([[s] for s in successes]),
+    )
+    if rounds is not None:
+        (run_dir / "pretrain").mkdir()
+        summary = {"rounds": [{"round": i + 1, "success_rate": r} for i, r in enumerate(rounds)]}
+        (run_dir / "pretrain" / "summary.json").write_text(json.dumps(summary))
+
+
+def test_imitation_runs_are_plotted_over_their_cloning_rounds(tmp_path):
+    import numpy as np
+    from ebvs_gym.train.sweep import _rounds_curve, plot_curves
+
+    _fake_run(tmp_path / "bc-seed0", [0], [0.9], rounds=[0.2, 0.6, 0.8])
+    _fake_run(tmp_path / "ppo-seed0", [0, 1000, 2000], [0.0, 0.5, 1.0])
+    x, y = _rounds_curve(tmp_path / "bc-seed0")
+    np.testing.assert_array_equal(x, [0, 1, 2, 3])
+    np.testing.assert_allclose(y, [0.2, 0.6, 0.8, 0.9])  # DAgger's rollouts, then the final
+    assert _rounds_curve(tmp_path / "ppo-seed0") is None  # RL: over its env steps
+    groups = {"bc": trials("bc", [0], []), "ppo": trials("ppo", [0], [])}
+    plot_curves(tmp_path, {"bc": groups["bc"]}, tmp_path / "bc.png")
+    plot_curves(tmp_path, groups, tmp_path / "both.png")
+    assert (tmp_path / "bc.png").stat().st_size > 0 and (tmp_path / "both.png").stat().st_size > 0

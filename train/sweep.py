@@ -194,21 +194,40 @@ def gather(runs_dir: Path, groups: dict[str, list[Trial]]) -> dict[str, dict]:
     return rows
 
 
+def _rounds_curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """An imitation-only run's success after each cloning round: each DAgger round's own
+    rollouts (the learner as the round found it), then the final evaluation; else None."""
+    pretrain, final = run_dir / "pretrain" / "summary.json", _curve(run_dir)
+    if not pretrain.exists() or final is None or final[0][-1] > 0:
+        return None
+    rounds = json.loads(pretrain.read_text()).get("rounds", [])
+    success = [r["success_rate"] for r in rounds] + [float(final[1][-1])]
+    return np.arange(len(success)), np.array(success)
+
+
 def plot_curves(runs_dir: Path, groups: dict[str, list[Trial]], path: Path) -> None:
-    """Evaluation success against env steps, every seed of every combination."""
+    """Evaluation success against env steps, every seed of every combination; for runs that
+    only imitate, against the cloning rounds (DAgger's rollouts, then the final evaluation)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    trials = [(group, trial) for group, members in groups.items() for trial in members]
+    rounds = {t.name: _rounds_curve(runs_dir / t.name) for _, t in trials}
+    by_round = all(curve is not None for curve in rounds.values())
     fig, ax = plt.subplots(figsize=(7, 4))
     for colour, (group, members) in enumerate(groups.items()):
         for k, trial in enumerate(members):
-            curve = _curve(runs_dir / trial.name)
+            curve = rounds[trial.name] if by_round else _curve(runs_dir / trial.name)
             if curve is not None:
                 label = group if k == 0 else None
                 ax.plot(*curve, "o-", ms=3, color=f"C{colour}", alpha=0.8, label=label)
-    ax.set(xlabel="env steps", ylabel="evaluation success rate", ylim=(-0.05, 1.05))
+    xlabel = "after cloning (0) and after each DAgger round; the last: the final evaluation"
+    ax.set(xlabel=xlabel if by_round else "env steps", ylabel="evaluation success rate")
+    ax.set_ylim(-0.05, 1.05)
+    if by_round:
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_title("one line per training seed", fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), fontsize=8, frameon=False)
     fig.tight_layout()

@@ -4,13 +4,12 @@
 # sees only the current step's perception and proprioception (42 features), with no frames
 # stacked. bc_reach_v1_features_stack4 is the same with the last four observations.
 # The scripted expert keeps its own memory (its phase machine and sweep), so it still
-# succeeds; the demonstrations, with an env config of `observation: {goal: false}`:
-#   printf 'observation: {goal: false}\n' > memoryless.yaml
+# succeeds; the demonstrations:
 #   ebvs-record --policy ebvs --env ebvs_gym/EBVSReach-v1 --episodes 60 --shape all
-#     --obs-mode features --seed 100000 --config memoryless.yaml --out reach-v1-memoryless-features
+#     --obs-mode features --seed 100000 --config memoryless --out reach-v1-memoryless-features
 env_id: ebvs_gym/EBVSReach-v1
 obs_mode: features
-env_config: {observation: {goal: false}}
+env_preset: memoryless         # configs/env/memoryless.yaml: observation.goal false
 frame_stack: 1
 algo: ppo
 policy: MlpPolicy

@@ -4,7 +4,7 @@
 # demonstrations (see bc_reach_v1_features_memoryless.yaml).
 env_id: ebvs_gym/EBVSReach-v1
 obs_mode: features
-env_config: {observation: {goal: false}}
+env_preset: memoryless         # configs/env/memoryless.yaml: observation.goal false
 frame_stack: 4
 algo: ppo
 policy: MlpPolicy
