@@ -163,7 +163,7 @@ def test_the_path_plot_shows_every_phase(tmp_path, figures):
     rng = np.random.default_rng(0)
     steps = [(Phase.EXPLORE, (0.5 + 0.01 * i, 0.2)) for i in range(30)]
     steps += [(Phase.REACH, top + np.array([0.3 - 0.01 * i, 0.0])) for i in range(30)]
-    for phase, n in ((Phase.ALIGN, 5), (Phase.DESCEND, 20), (Phase.LIFT, 10)):
+    for phase, n in ((Phase.CALIBRATE, 8), (Phase.ALIGN, 5), (Phase.DESCEND, 20), (Phase.LIFT, 10)):
         steps += [(phase, top + rng.normal(0, 0.002, 2)) for _ in range(n)]
     out = tmp_path / "path.png"
     evaluate.plot_path(episode(steps), fake_env(top), out)

@@ -286,7 +286,7 @@ def plot_path(result: EpisodeResult, env: gym.Env, path: Path) -> None:
     )
     ax, zoom, timeline = axes["map"], axes["zoom"], axes["time"]
 
-    near = np.isin(phases, [Phase.ALIGN, Phase.DESCEND, Phase.LIFT])
+    near = np.isin(phases, [Phase.CALIBRATE, Phase.ALIGN, Phase.DESCEND, Phase.LIFT])
     if not near.any():  # a trained agent, or no grasp tried: the path's last tenth
         near[-max(1, len(near) // 10) :] = True
     offset = 1000.0 * (xy - top)  # the close-up is in mm from the object
