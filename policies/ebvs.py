@@ -391,7 +391,7 @@ class EBVSPolicy:
 
     def _turn(self, st: _EpisodeState, obs: dict, one_way: bool = False) -> np.ndarray | None:
         """The twist turning about the cups' axis towards ``st.yaw_goal``, the shorter way or
-        (``one_way``) counter-clockwise, as far as half a turn; None once there."""
+        (``one_way``) counter-clockwise however far; None once there."""
         geo, cfg = self.geometry, self.config
         tolerance = np.radians(cfg.align_tolerance_deg)
         remaining = st.yaw_goal - geo.camera_yaw(obs)
