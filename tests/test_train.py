@@ -141,6 +141,7 @@ def test_resume_reaches_the_same_step_count(tmp_path):
         ),
         (["env_config={task: {lift_heigth_m: 1}}"], "lift_heigth_m"),
         (["env_preset=sunny"], "neither a YAML file nor a preset"),
+        (["shape=circle"], "shape 'circle' is not one of triangle"),
         (["total_steps"], "must be key=value"),
         (["obs_keys=[surfaces]"], "picks entries of a 'dict' observation"),
         (

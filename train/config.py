@@ -119,6 +119,13 @@ class TrainConfig(Config):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        from ebvs_gym.envs.task import shape_choices
+
+        if self.shape not in shape_choices():
+            raise ConfigError(
+                f"shape {self.shape!r} is not one of {', '.join(shape_choices())} (a shape of "
+                f"one's own must be registered first: ebvs_gym.sim.shapes.register_shape)"
+            )
         if self.obs_keys is not None and (self.obs_mode != "dict" or not self.obs_keys):
             raise ConfigError(
                 f"obs_keys={list(self.obs_keys)} picks entries of a 'dict' observation: "
