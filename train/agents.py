@@ -354,6 +354,7 @@ class FrameStack:
     def __init__(self, observation_space: gym.Space, n_stack: int):
         from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
 
+        self.n_stack = n_stack
         self._stacked = StackedObservations(1, n_stack, observation_space)
         self.observation_space = self._stacked.stacked_observation_space  # what it returns
 

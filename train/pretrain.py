@@ -143,11 +143,13 @@ def _entries(observations: Obs, keys: list[str] | None) -> Obs:
 def _stacked(stack: FrameStack, observations: Obs, length: int) -> Obs:
     """An episode's first ``length`` observations, each stacked with those before it (one
     per action: the last, after the last action, is dropped)."""
+    if stack.n_stack == 1:  # nothing to stack: the rows as they are, sliced (8x faster)
+        return _take(observations, slice(0, length))
     return _rows([stack(_take(observations, t), t == 0) for t in range(length)])
 
 
-def _take(observations: Obs, index: int) -> Obs:
-    """Row ``index`` of an episode's observations, entry by entry for dict ones."""
+def _take(observations: Obs, index: int | slice) -> Obs:
+    """Row (or rows) ``index`` of an episode's observations, entry by entry for dict ones."""
     if isinstance(observations, dict):
         return {k: np.asarray(v)[index] for k, v in observations.items()}
     return np.asarray(observations)[index]
