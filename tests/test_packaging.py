@@ -34,3 +34,17 @@ def test_programs_run_beside_a_users_train_policies_and_configs(tmp_path):
     run = subprocess.run(evaluation, cwd=tmp_path, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert (tmp_path / "out" / "summary.json").exists()
+
+
+def test_every_console_script_answers_help():
+    """Each installed console script of the package imports and prints its help."""
+    from importlib.metadata import entry_points
+
+    scripts = [e for e in entry_points(group="console_scripts") if e.name.startswith("ebvs-")]
+    assert "ebvs-calibrate" in {e.name for e in scripts}
+    for script in scripts:
+        assert callable(script.load()), script.name
+        run = subprocess.run(
+            [sys.executable, "-m", script.module, "--help"], capture_output=True, text=True
+        )
+        assert run.returncode == 0 and "usage" in run.stdout, (script.name, run.stderr)
