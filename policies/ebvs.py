@@ -379,15 +379,12 @@ class EBVSPolicy:
         """
         geo = self.geometry
         start_xy, start_yaw = st.calibration_start
-        yaw = geo.camera_yaw(obs)
-        c, s = np.cos(yaw), np.sin(yaw)
-        moved = geo.gripper_xy(obs) - start_xy  # world; the camera's axes: x (c, s), y (s, -c)
-        moved_camera = np.array([c * moved[0] + s * moved[1], s * moved[0] - c * moved[1]])
-        turned = float(wrap_to_period(yaw - start_yaw, 2 * np.pi))
+        moved = geo.camera_twist_from_world(geo.gripper_xy(obs) - start_xy, obs)[:2]
+        turned = float(wrap_to_period(geo.camera_yaw(obs) - start_yaw, 2 * np.pi))
         c, s = np.cos(turned), np.sin(turned)
         if abs(turned) < np.radians(10.0):  # too small a turn to tell
             return np.zeros(2)
-        return np.linalg.solve(np.eye(2) - np.array([[c, -s], [s, c]]), moved_camera)
+        return np.linalg.solve(np.eye(2) - np.array([[c, -s], [s, c]]), moved)
 
     def _turn(self, st: _EpisodeState, obs: dict, one_way: bool = False) -> np.ndarray | None:
         """The twist turning about the cups' axis towards ``st.yaw_goal``, the shorter way or

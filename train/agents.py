@@ -329,11 +329,14 @@ def normalizer_path(model_path: Path) -> Path:
     return model_path.with_name(f"{model_path.stem}_vecnormalize.pkl")
 
 
-class NormalizedPolicy:
-    """A trained model that sees observations as its training envs' VecNormalize showed them."""
+class _ObservationPolicy:
+    """A policy fed observations after ``view`` of them (SB3's PolicyPredictor protocol)."""
 
-    def __init__(self, model: Any, normalizer: Any):
-        self.model, self.normalizer = model, normalizer
+    def __init__(self, policy: PolicyPredictor):
+        self.policy = policy
+
+    def view(self, observation: Obs, episode_start: np.ndarray | None) -> Obs:
+        raise NotImplementedError
 
     def predict(
         self,
@@ -342,8 +345,19 @@ class NormalizedPolicy:
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        normalized = self.normalizer.normalize_obs(observation)
-        return self.model.predict(normalized, state, episode_start, deterministic)
+        seen = self.view(observation, episode_start)
+        return self.policy.predict(seen, state, episode_start, deterministic)
+
+
+class NormalizedPolicy(_ObservationPolicy):
+    """A trained model that sees observations as its training envs' VecNormalize showed them."""
+
+    def __init__(self, model: Any, normalizer: Any):
+        super().__init__(model)
+        self.model, self.normalizer = model, normalizer
+
+    def view(self, observation: Obs, episode_start: np.ndarray | None) -> Obs:
+        return self.normalizer.normalize_obs(observation)
 
 
 class FrameStack:
@@ -368,26 +382,20 @@ class FrameStack:
         return _map(lambda x: x[0].copy(), stacked)
 
 
-class FrameStackedPolicy:
+class FrameStackedPolicy(_ObservationPolicy):
     """A policy trained on stacked observations (ebvs-train's ``frame_stack``), fed one env's
     as they come: it stacks them as VecFrameStack did, anew at every ``episode_start``."""
 
     def __init__(self, policy: PolicyPredictor, n_stack: int, observation_space: gym.Space):
-        self.policy, self.stack = policy, FrameStack(observation_space, n_stack)
+        super().__init__(policy)
+        self.stack = FrameStack(observation_space, n_stack)
 
-    def predict(
-        self,
-        observation: np.ndarray | dict[str, np.ndarray],
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+    def view(self, observation: Obs, episode_start: np.ndarray | None) -> Obs:
         if episode_start is None:
             raise PolicyError(
                 "a frame-stacked policy needs episode_start to know where episodes begin"
             )
-        stacked = self.stack(observation, bool(episode_start[0]))
-        return self.policy.predict(stacked, state, episode_start, deterministic)
+        return self.stack(observation, bool(episode_start[0]))
 
 
 def _map(fn: Callable[[np.ndarray], np.ndarray], observation: Obs) -> Obs:

@@ -20,6 +20,7 @@ import gymnasium as gym
 import numpy as np
 import yaml
 from ebvs_gym.policies import EBVSPolicy
+from ebvs_gym.train.agents import SCRIPTED, is_scripted
 from ebvs_gym.train.evaluate import (
     EvaluationError,
     OneLineParser,
@@ -54,24 +55,30 @@ def calibrate(
     Raises:
         EvaluationError: a policy other than the scripted controller, a bad env or config.
     """
-    if policy != "ebvs" and not policy.startswith("ebvs:"):
+    if not is_scripted(policy):
         raise EvaluationError(f"--policy {policy}: only the scripted controller calibrates")
+    opened: dict[str, tuple[gym.Env, EBVSPolicy]] = {}  # one env per shape, kept open
     measured, bar = [], None
-    for i in range(episodes):
-        shape = PAPER_SHAPES[i % len(PAPER_SHAPES)]
-        env, controller = open_episode_env(policy, env_id, shape, config, "features", None, None)
-        if bar is None:  # once the first env has opened: a bad argument is one line, no bar
-            bar = tqdm(total=episodes, desc="calibrating", disable=not progress)
-        controller.config = controller.config.replace(
-            calibrate_turn_deg=turn_deg, pcc_correction_m=None
-        )
-        try:
-            measured.append(_measure(env, controller, seed + i))
-        finally:
+    try:
+        for i in range(episodes):
+            shape = PAPER_SHAPES[i % len(PAPER_SHAPES)]
+            if shape not in opened:
+                env, controller = open_episode_env(
+                    policy, env_id, shape, config, "features", None, None
+                )
+                controller.config = controller.config.replace(
+                    calibrate_turn_deg=turn_deg, pcc_correction_m=None
+                )
+                opened[shape] = env, controller
+            if bar is None:  # once the first env has opened: a bad argument is one line, no bar
+                bar = tqdm(total=episodes, desc="calibrating", disable=not progress)
+            measured.append(_measure(*opened[shape], seed + i))
+            bar.update()
+    finally:
+        for env, _ in opened.values():
             env.close()
-        bar.update()
-    if bar is not None:
-        bar.close()
+        if bar is not None:
+            bar.close()
     return measured
 
 
@@ -89,7 +96,7 @@ def _measure(env: gym.Env, controller: EBVSPolicy, seed: int) -> np.ndarray | No
 
 def policy_yaml(policy: str, correction_m: np.ndarray) -> dict[str, Any]:
     """The policy's config (its YAML's keys, for ``ebvs:YAML``) with the correction."""
-    base = {} if policy == "ebvs" else yaml.safe_load(Path(policy.split(":", 1)[1]).read_text())
+    base = {} if policy == SCRIPTED else yaml.safe_load(Path(policy.split(":", 1)[1]).read_text())
     base = {k: v for k, v in (base or {}).items() if k != "calibrate_turn_deg"}
     return {**base, "pcc_correction_m": [round(float(v), 6) for v in correction_m]}
 

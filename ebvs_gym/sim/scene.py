@@ -171,18 +171,15 @@ class Scene:
     def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(R_wc (3, 3) with the OpenCV camera axes as columns, optical centre (3,)), world:
         the calibrated camera frame, which the robot moves and computes p_cc with."""
-        return (
-            self.data.site_xmat[self._camera_site].reshape(3, 3).copy(),
-            self.data.site_xpos[self._camera_site].copy(),
-        )
+        return self._site_pose(self._camera_site)
 
     def sensor_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """As `camera_pose`, of the sensor where it really is (``sensor_offset_m``,
         ``sensor_tilt_deg``): the frame the events are seen in."""
-        return (
-            self.data.site_xmat[self._sensor_site].reshape(3, 3).copy(),
-            self.data.site_xpos[self._sensor_site].copy(),
-        )
+        return self._site_pose(self._sensor_site)
+
+    def _site_pose(self, site: int) -> tuple[np.ndarray, np.ndarray]:
+        return self.data.site_xmat[site].reshape(3, 3).copy(), self.data.site_xpos[site].copy()
 
     def camera_twist(self, reference: str = "camera") -> np.ndarray:
         """Current twist (6,) in the camera frame from the joint velocities (m/s, rad/s)."""
