@@ -15,9 +15,10 @@ that tracking starts on all of them, then turns to the tested direction: the env
 (explore, then reach toward the object), where a corner the new motion silences is lost or
 kept.
 
-Each stream runs through the paper's tracking and the velocity-aware one
-(``tracking.velocity_aware``). Prints the table per shape, speed and rotation, and the cases
-that missed a vertex::
+Each stream runs through the paper's tracking, the velocity-aware one
+(``tracking.velocity_aware``) and the velocity-aware one with the corners of the newest
+events' outline (``outline.enabled``, `ebvs_gym.perception.outline`). Prints the table per
+shape, speed and rotation, and the cases that missed a vertex::
 
     python bench/bench_corner_recall.py [--turn]
 """
@@ -113,6 +114,9 @@ def main() -> None:
     configs = {
         "paper": paper,
         "velocity-aware": paper.merged({"tracking": {"velocity_aware": True}}),
+        "with outline": paper.merged(
+            {"tracking": {"velocity_aware": True}, "outline": {"enabled": True}}
+        ),
     }
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, turn {args.turn}")
     cells = [f"{k} {c}" for k in configs for c in ("recall", "worst (px)", "N_switch")]

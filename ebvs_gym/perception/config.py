@@ -16,6 +16,7 @@ __all__ = [
     "FilterConfig",
     "HeatMapConfig",
     "LuvHarrisConfig",
+    "OutlineConfig",
     "PerceptionConfig",
     "SaeConfig",
     "SaveConfig",
@@ -246,6 +247,41 @@ class TrackingConfig(Config):
 
 
 @dataclass(frozen=True)
+class OutlineConfig(Config):
+    """Corners recovered from the outline of the newest events (`ebvs_gym.perception.outline`,
+    ours, beyond the paper: the velocity-aware half that brings back the corners a motion
+    silences; off by default, the paper's behaviour).
+
+    Attributes:
+        enabled: complete the reported corners from the outline (needs a motion hint).
+        window_px: the outline is the pixels that fired within this much image motion of the
+            pipeline time (ours: 2.5 px, a band a few pixels wide along every edge that moves
+            across itself), each moved along the hint to the pipeline time.
+        max_window_us: the window never reaches further back than this (a slow camera).
+        min_speed_px_per_s: below this image speed at the corners nothing is completed: a still
+            camera's newest events are noise, not an outline.
+        margin_px: only pixels within the corners' largest distance from their mean plus this
+            count, so that other objects far from this one do not join its outline.
+        turn_deg: an outline point is a corner when the outline turns by more than this between
+            the points ``arc_px`` before and after it along the hull.
+        arc_px: that arc's length.
+        nms_px: corners closer than this to a sharper one are dropped.
+        precedence_px: a perception corner this near an outline corner is replaced by it; the
+            others are kept.
+    """
+
+    enabled: bool = False
+    window_px: float = field(default=2.5, metadata=bounds(0.1, 100.0))
+    max_window_us: int = field(default=50_000, metadata=bounds(100, 10_000_000))
+    min_speed_px_per_s: float = field(default=5.0, metadata=bounds(0.0, 1e6))
+    margin_px: float = field(default=30.0, metadata=bounds(0.0, 1000.0))
+    turn_deg: float = field(default=35.0, metadata=bounds(1.0, 179.0))
+    arc_px: float = field(default=5.0, metadata=bounds(0.5, 100.0))
+    nms_px: float = field(default=5.0, metadata=bounds(0.0, 100.0))
+    precedence_px: float = field(default=3.0, metadata=bounds(0.0, 100.0))
+
+
+@dataclass(frozen=True)
 class SaveConfig(Config):
     """SAVE: virtual events of the centroid and the desired point; the contiguity count.
 
@@ -274,4 +310,5 @@ class PerceptionConfig(Config):
     detector: DetectorConfig = field(default_factory=DetectorConfig)
     heatmap: HeatMapConfig = field(default_factory=HeatMapConfig)
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    outline: OutlineConfig = field(default_factory=OutlineConfig)
     save: SaveConfig = field(default_factory=SaveConfig)

@@ -12,6 +12,8 @@ Modes (perception owns the switch): in *detection* the corners are the heat-map'
 the centroid has been contiguous for ``tracking.start_contiguity`` updates with at least
 ``tracking.min_corners`` peaks, the pipeline starts *tracking* those corners by moving
 average; three failed re-checks in a row revert to detection, each reversion one N_switch.
+With the ``outline`` option the corners reported are completed by those of the newest events'
+outline, where the motion silences the corner detector (`ebvs_gym.perception.outline`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from ebvs_gym.perception.detectors import CornerDetector, make_detector
 from ebvs_gym.perception.filters import NoiseFilter
 from ebvs_gym.perception.heatmap import CornerHeatMap
 from ebvs_gym.perception.motion import ImageMotion, compose_affine
+from ebvs_gym.perception.outline import complete_corners, outline_corners
 from ebvs_gym.perception.sae import SurfaceOfActiveEvents
 from ebvs_gym.perception.save import Contiguity, SaveSurface
 from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker, expected_silent
@@ -208,7 +211,11 @@ class EventPipeline:
 
     @property
     def corners(self) -> np.ndarray:
-        """(K, 2) float64 object corners (x, y) px at the pipeline time; K may be 0."""
+        """(K, 2) float64 object corners (x, y) px at the pipeline time; K may be 0.
+
+        With ``outline.enabled`` and a motion hint, completed by the corners of the newest
+        events' outline (`ebvs_gym.perception.outline`), which replace those near them.
+        """
         if "corners" not in self._cache:
             if self._time_us is None:
                 corners = np.empty((0, 2))
@@ -219,6 +226,12 @@ class EventPipeline:
                     corners = corners @ pending[:, :2].T + pending[:, 2]
             else:
                 corners = self.heatmap.peaks(self._time_us, self._pending_affine(self._time_us))[0]
+            outline = self.config.outline
+            if outline.enabled and self._latest_motion is not None and len(corners):
+                found = outline_corners(
+                    self.sae.latest, self._time_us, self._latest_motion, corners, outline
+                )
+                corners = complete_corners(found, corners, outline.precedence_px)
             self._cache["corners"] = corners
         return self._cache["corners"].copy()
 
