@@ -204,3 +204,53 @@ def test_velocity_aware_tracking_keeps_the_corner_a_turn_of_motion_silences():
         outcome[aware] = (pipe.n_switch, int((d.min(axis=0) <= 2.0).sum()))
     assert outcome[False][0] >= 1 and outcome[False][1] < 5
     assert outcome[True] == (0, 5)
+
+
+def test_hull_corners_are_the_vertices_of_a_convex_outline():
+    from ebvs_gym.perception.outline import hull_corners
+
+    hexagon = regular_polygon(6, 30.0, 0.2) + [120.0, 90.0]
+    # The outline as a band of pixels along each edge, no point at a vertex itself.
+    s = np.linspace(0.05, 0.95, 40)[:, None]
+    band = np.concatenate(
+        [a + s * (b - a) for a, b in zip(hexagon, np.roll(hexagon, -1, axis=0), strict=True)]
+    )
+    inner = 120.0 + 0.9 * (band - 120.0)  # an inner row does not change the hull
+    corners = hull_corners(np.vstack([band, inner]), 35.0, 5.0, 5.0)
+    assert len(corners) == 6
+    d = np.hypot(*(corners[:, None] - hexagon[None]).transpose(2, 0, 1))
+    assert d.min(axis=0).max() < 1.6  # each vertex: the band's ends stop 5 % short of it
+    assert len(hull_corners(band[:2], 35.0, 5.0, 5.0)) == 0  # no hull
+
+
+def _hexagon_from_the_start(config: PerceptionConfig, hint: bool = True) -> tuple[np.ndarray, ...]:
+    """A hexagon crossing the image at 150 px/s, 10 degrees below x, from the start of the
+    stream: the corners heading across the motion fire few corner events. Returns the corners
+    reported at the end and the true vertices."""
+    template = regular_polygon(6, 30.0, 0.3)
+    v = 150.0 * np.array([np.cos(np.deg2rad(10.0)), np.sin(np.deg2rad(10.0))])
+    traj = Trajectory(tuple(np.array([120.0, 90.0]) - 0.33 * v), tuple(v))
+    events = polygon_events(template, traj, 0.66)
+    pipe = EventPipeline(config)
+    for chunk, t in chunks(events, 20_000, 660_000):
+        motion = image_motion(traj, (t - 20_000) * 1e-6) if hint else None
+        pipe.process(chunk, until_us=t, motion=motion)
+    return pipe.corners, traj.vertices(template, 0.66)
+
+
+def test_the_outline_recovers_the_corners_a_motion_silences():
+    aware = PerceptionConfig().merged({"tracking": {"velocity_aware": True}})
+    with_outline = aware.merged({"outline": {"enabled": True}})
+    recall = {}
+    for name, config in (("aware", aware), ("outline", with_outline)):
+        corners, truth = _hexagon_from_the_start(config)
+        d = np.hypot(*(corners[:, None] - truth[None]).transpose(2, 0, 1))
+        recall[name] = int((d.min(axis=0) <= 2.0).sum())
+        worst = d.min(axis=1).max()
+    assert recall["aware"] <= 4  # corner events alone miss the silent corners
+    assert recall["outline"] == 6 and worst <= 3.0  # the last: the outline's, none false
+    # Without a motion hint nothing is completed: the outline's window is in image motion.
+    np.testing.assert_array_equal(
+        _hexagon_from_the_start(with_outline, hint=False)[0],
+        _hexagon_from_the_start(aware, hint=False)[0],
+    )

@@ -23,7 +23,7 @@ import re
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -35,7 +35,7 @@ from ebvs_gym.train.agents import (
     load_policy,
     policy_obs_mode,
 )
-from ebvs_gym.train.evaluate import EpisodeResult, run_episode
+from ebvs_gym.train.evaluate import EpisodeResult, OneLineParser, positive_int, run_episode
 from tqdm import tqdm
 
 import ebvs_gym
@@ -376,23 +376,9 @@ def record(
     return dataset
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """argparse whose errors are one line on stderr (no usage block), exit status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
-
-
-def _positive_int(text: str) -> int:
-    """An argparse type: an integer of at least 1."""
-    if not text.strip().isdigit() or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1 (an integer), got {text!r}")
-    return int(text)
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The ``ebvs-record`` command line; its destinations are `record`'s parameters."""
-    parser = _OneLineParser(
+    parser = OneLineParser(
         prog="ebvs-record",
         description=__doc__.split("\n\n")[0],
         epilog=(
@@ -405,7 +391,7 @@ def build_parser() -> argparse.ArgumentParser:
     add = parser.add_argument
     add("--policy", dest="policy_spec", required=True, help=SPEC_FORMS)
     add("--env", dest="env_id", required=True, choices=ebvs_gym.ENV_IDS)
-    add("--episodes", required=True, type=_positive_int, help="episodes per shape")
+    add("--episodes", required=True, type=positive_int, help="episodes per shape")
     add("--obs-mode", required=True, choices=OBS_MODES, help="the observations stored")
     add("--out", dest="dataset_id", metavar="NAME", required=True, help="the dataset's name")
     add(
@@ -413,16 +399,16 @@ def build_parser() -> argparse.ArgumentParser:
         dest="shapes",
         default="random",
         choices=[*shape_choices(), "all"],
-        help="(default: %(default)s)",
+        help="the shapes drawn",
     )
-    add("--seed", type=int, default=0, help="episode i is reset with seed + i (default: 0)")
+    add("--seed", type=int, default=0, help="episode i is reset with seed + i")
     add("--config", help="env config: preset name or YAML path")
     add("--surface-size", type=int, nargs=2, metavar=("W", "H"), help="downsample to W x H")
-    add("--max-episode-steps", type=_positive_int, help="time limit (default: the env id's)")
+    add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
     add("--action-noise", type=float, default=0.0, metavar="STD",
         help="DART: the env executes the twist plus noise of this std (action units); the "
-        "dataset keeps the policy's own actions (default: 0, none)")  # fmt: skip
-    add("--data-path", metavar="DIR", help="datasets folder (default: $MINARI_DATASETS_PATH)")
+        "dataset keeps the policy's own actions (0: none)")  # fmt: skip
+    add("--data-path", metavar="DIR", help="datasets folder; None: $MINARI_DATASETS_PATH")
     add("--overwrite", action="store_true", help="replace a dataset of that id (else refused)")
     return parser
 
