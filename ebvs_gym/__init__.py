@@ -24,25 +24,21 @@ os.environ.setdefault("LP_NUM_THREADS", "1")
 
 __version__ = "0.1.0"
 
-ENV_IDS = (
-    "ebvs_gym/EBVSPick-v0",
-    "ebvs_gym/EBVSReach-v0",
-    "ebvs_gym/EBVSPick-v1",
-    "ebvs_gym/EBVSReach-v1",
-)
+# Each id's entry point and time limit (steps).
+_ENV_SPECS = {
+    "ebvs_gym/EBVSPick-v0": ("ebvs_gym.envs.pick:EBVSPickEnv", 1500),  # 30 s at 20 ms
+    "ebvs_gym/EBVSReach-v0": ("ebvs_gym.envs.reach:EBVSReachEnv", 750),  # 15 s
+    "ebvs_gym/EBVSPick-v1": ("ebvs_gym.envs.pick:EBVSPickV1Env", 300),  # 30 s at 0.1 s
+    "ebvs_gym/EBVSReach-v1": ("ebvs_gym.envs.reach:EBVSReachV1Env", 200),  # 20 s
+}
+ENV_IDS = tuple(_ENV_SPECS)
 
 
 def register_envs() -> None:
     """Register the environment ids with Gymnasium (idempotent; runs on import)."""
     import gymnasium as gym
 
-    specs = {
-        "ebvs_gym/EBVSPick-v0": ("ebvs_gym.envs.pick:EBVSPickEnv", 1500),  # 30 s at 20 ms
-        "ebvs_gym/EBVSReach-v0": ("ebvs_gym.envs.reach:EBVSReachEnv", 750),  # 15 s
-        "ebvs_gym/EBVSPick-v1": ("ebvs_gym.envs.pick:EBVSPickV1Env", 300),  # 30 s at 0.1 s
-        "ebvs_gym/EBVSReach-v1": ("ebvs_gym.envs.reach:EBVSReachV1Env", 200),  # 20 s
-    }
-    for env_id, (entry_point, max_steps) in specs.items():
+    for env_id, (entry_point, max_steps) in _ENV_SPECS.items():
         if env_id not in gym.registry:
             gym.register(env_id, entry_point=entry_point, max_episode_steps=max_steps)
 
