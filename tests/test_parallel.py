@@ -98,3 +98,19 @@ def test_no_cluster_at_the_address_is_one_clear_line(monkeypatch, capsys, tmp_pa
     assert exit_.value.code == 2
     assert "--ray auto: no Ray cluster found there" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_workers_know_a_shape_registered_in_the_calling_process():
+    """A fresh worker imports the package, not the caller's registrations: the task carries
+    the shape's registry entry."""
+    from ebvs_gym.sim.shapes import Shape, register_shape, unregister_shape
+
+    register_shape(Shape("late_quad", ((1, 0), (0, 0.7), (-1, 0), (0, -0.7))))
+    try:
+        results = evaluate(
+            "ebvs", "ebvs_gym/EBVSReach-v1", ["late_quad"], 2,
+            progress=False, max_episode_steps=5, workers=2,
+        )  # fmt: skip
+    finally:
+        unregister_shape("late_quad")
+    assert [(r.shape, r.steps) for r in results] == [("late_quad", 5), ("late_quad", 5)]

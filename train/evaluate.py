@@ -45,7 +45,7 @@ import ebvs_gym
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import OBS_MODES, UnsupportedShapeError
 from ebvs_gym.envs.config import EnvConfig, load_env_config
-from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names
+from ebvs_gym.sim.shapes import PAPER_SHAPES, Shape, get_shape, register_shape, shape_names
 
 __all__ = [
     "PAPER_ENV_IDS",
@@ -429,7 +429,9 @@ def evaluate(
         init_ray(ray, workers if workers > 1 else None)
 
     tasks = [
-        EpisodeTask(policy, env_id, shape, seed + i, config, obs_mode, max_episode_steps)
+        EpisodeTask(
+            policy, env_id, shape, seed + i, config, obs_mode, max_episode_steps, get_shape(shape)
+        )
         for shape in shapes
         for i in range(episodes)
     ]
@@ -480,7 +482,9 @@ def evaluate(
 
 @dataclass(frozen=True)
 class EpisodeTask:
-    """One seeded episode of an evaluation: everything a worker needs to run it."""
+    """One seeded episode of an evaluation: everything a worker needs to run it, the shape's
+    registry entry too (a shape registered in the calling process is unknown to a fresh one).
+    """
 
     policy: str
     env_id: str
@@ -489,6 +493,7 @@ class EpisodeTask:
     config: EnvConfig | Mapping[str, Any] | str | Path | None
     obs_mode: str
     max_episode_steps: int | None
+    shape_entry: Shape | None = None
 
 
 class EpisodeRunner:
@@ -527,6 +532,8 @@ _WORKER_RUNNER = EpisodeRunner()  # a worker process's own, kept across its task
 
 def run_episode_task(task: EpisodeTask) -> EpisodeResult:
     """Run one episode task in a worker process (see `ebvs_gym.train.parallel`)."""
+    if task.shape_entry is not None and task.shape not in shape_names():
+        register_shape(task.shape_entry)
     return _WORKER_RUNNER.run(task)
 
 
