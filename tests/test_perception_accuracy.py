@@ -209,7 +209,7 @@ def test_velocity_aware_tracking_keeps_the_corner_a_turn_of_motion_silences():
 def test_hull_corners_are_the_vertices_of_a_convex_outline():
     from ebvs_gym.perception.outline import hull_corners
 
-    hexagon = regular_polygon(6, 30.0, 0.2) + [120.0, 90.0]
+    hexagon = regular_polygon(6, 30.0, 0.2) + np.array([120.0, 90.0])
     # The outline as a band of pixels along each edge, no point at a vertex itself.
     s = np.linspace(0.05, 0.95, 40)[:, None]
     band = np.concatenate(

@@ -253,7 +253,8 @@ class OutlineConfig(Config):
     silences; off by default, the paper's behaviour).
 
     Attributes:
-        enabled: complete the reported corners from the outline (needs a motion hint).
+        enabled: report the outline's corners instead of the detector's wherever the outline
+            has three or more (needs a motion hint); the detector's locate the object.
         window_px: the outline is the pixels that fired within this much image motion of the
             pipeline time (ours: 2.5 px, a band a few pixels wide along every edge that moves
             across itself), each moved along the hint to the pipeline time.
@@ -266,8 +267,6 @@ class OutlineConfig(Config):
             the points ``arc_px`` before and after it along the hull.
         arc_px: that arc's length.
         nms_px: corners closer than this to a sharper one are dropped.
-        precedence_px: a perception corner this near an outline corner is replaced by it; the
-            others are kept.
     """
 
     enabled: bool = False
@@ -278,7 +277,6 @@ class OutlineConfig(Config):
     turn_deg: float = field(default=35.0, metadata=bounds(1.0, 179.0))
     arc_px: float = field(default=5.0, metadata=bounds(0.5, 100.0))
     nms_px: float = field(default=5.0, metadata=bounds(0.0, 100.0))
-    precedence_px: float = field(default=3.0, metadata=bounds(0.0, 100.0))
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import numpy as np
 from ebvs_gym.perception.config import OutlineConfig
 from ebvs_gym.perception.motion import ImageMotion
 
-__all__ = ["complete_corners", "hull_corners", "outline_corners"]
+__all__ = ["hull_corners", "outline_corners"]
 
 
 def outline_corners(
@@ -98,14 +98,3 @@ def hull_corners(points: np.ndarray, turn_deg: float, arc_px: float, nms_px: flo
         if all(np.hypot(*(hull[i] - q)) > nms_px for q in kept):
             kept.append(hull[i])
     return np.array(kept).reshape(-1, 2)
-
-
-def complete_corners(outline: np.ndarray, corners: np.ndarray, precedence_px: float) -> np.ndarray:
-    """The outline's corners, and those of ``corners`` farther than ``precedence_px`` from
-    every one of them."""
-    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
-    if len(outline) == 0:
-        return corners
-    distance = np.hypot(*(corners[:, None, :] - outline[None]).transpose(2, 0, 1))
-    far = distance.min(axis=1) > precedence_px if len(corners) else np.zeros(0, bool)
-    return np.vstack([outline, corners[far]])

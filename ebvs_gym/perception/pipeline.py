@@ -12,8 +12,8 @@ Modes (perception owns the switch): in *detection* the corners are the heat-map'
 the centroid has been contiguous for ``tracking.start_contiguity`` updates with at least
 ``tracking.min_corners`` peaks, the pipeline starts *tracking* those corners by moving
 average; three failed re-checks in a row revert to detection, each reversion one N_switch.
-With the ``outline`` option the corners reported are completed by those of the newest events'
-outline, where the motion silences the corner detector (`ebvs_gym.perception.outline`).
+With the ``outline`` option the corners reported are those of the newest events' outline
+around them, silent corners included (`ebvs_gym.perception.outline`); tracking runs as before.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from ebvs_gym.perception.detectors import CornerDetector, make_detector
 from ebvs_gym.perception.filters import NoiseFilter
 from ebvs_gym.perception.heatmap import CornerHeatMap
 from ebvs_gym.perception.motion import ImageMotion, compose_affine
-from ebvs_gym.perception.outline import complete_corners, outline_corners
+from ebvs_gym.perception.outline import outline_corners
 from ebvs_gym.perception.sae import SurfaceOfActiveEvents
 from ebvs_gym.perception.save import Contiguity, SaveSurface
 from ebvs_gym.perception.tracking import CheckOutcome, CornerTracker, expected_silent
@@ -213,8 +213,8 @@ class EventPipeline:
     def corners(self) -> np.ndarray:
         """(K, 2) float64 object corners (x, y) px at the pipeline time; K may be 0.
 
-        With ``outline.enabled`` and a motion hint, completed by the corners of the newest
-        events' outline (`ebvs_gym.perception.outline`), which replace those near them.
+        With ``outline.enabled`` and a motion hint, the corners of the newest events' outline
+        around them (`ebvs_gym.perception.outline`) where it has three or more.
         """
         if "corners" not in self._cache:
             if self._time_us is None:
@@ -231,7 +231,8 @@ class EventPipeline:
                 found = outline_corners(
                     self.sae.latest, self._time_us, self._latest_motion, corners, outline
                 )
-                corners = complete_corners(found, corners, outline.precedence_px)
+                if len(found) >= 3:  # a polygon: the outline's corners, silent ones included
+                    corners = found
             self._cache["corners"] = corners
         return self._cache["corners"].copy()
 
