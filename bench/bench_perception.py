@@ -6,7 +6,8 @@ Run on one core::
 
 Prints medians of several repeats: eHarris and luvHarris alone (events per second), luvHarris at
 the sensor's bandwidth, the whole pipeline (filter, detector, heat-map, tracking, SAVE) on a
-realistic stream in env-step chunks (20 ms), ``surfaces()``, and the accuracy of both detectors
+realistic stream in env-step chunks (20 ms), ``surfaces()``, the outline's corners
+(``outline.enabled``) against none on one stream, and the accuracy of both detectors
 on the same streams. Times are CPU time of this process (``time.process_time``): on a shared
 machine wall time also counts other processes' turns on the core.
 
@@ -168,6 +169,32 @@ def bench_pipeline(events: np.ndarray, repeats: int) -> None:
     print(f"surfaces() 240 x 180: {np.median(ts) * 1e3:.3f} ms (median of 300)")
 
 
+def bench_outline(repeats: int) -> None:
+    """The outline's cost: a hexagon at 150 px/s in 20 ms chunks with the motion hint, the
+    corners read after every chunk (as the env does), with and without ``outline.enabled``."""
+    template = regular_polygon(6, 30.0, 0.3)
+    trajectory = Trajectory((70.0, 90.0), (150.0, 20.0))
+    events = polygon_events(template, trajectory, 0.66)
+    aware = PerceptionConfig().merged({"tracking": {"velocity_aware": True}})
+    times, reported = {}, {}
+    for enabled in (False, True):
+        pipe = EventPipeline(aware.merged({"outline": {"enabled": enabled}}))
+
+        def run(pipe=pipe, enabled=enabled):
+            pipe.reset()
+            reported[enabled] = []
+            for chunk, t in chunks(events, CHUNK_US, 660_000):
+                pipe.process(chunk, until_us=t, motion=image_motion(trajectory, t * 1e-6))
+                reported[enabled].append(len(pipe.corners))
+
+        times[enabled] = median_time(run, repeats) / (660_000 // CHUNK_US)
+    print(
+        f"pipeline + corners per 20 ms chunk, hexagon at 150 px/s: {times[False] * 1e3:.2f} ms, "
+        f"with the outline {times[True] * 1e3:.2f} ms ({times[True] / times[False]:.2f}x); "
+        f"corners at the end {reported[False][-1]} / {reported[True][-1]} of 6"
+    )
+
+
 def accuracy() -> None:
     print("\naccuracy on the test streams (50 px/s, with the motion hint; errors in px):")
     print(
@@ -232,6 +259,7 @@ def main() -> None:
     bench_detectors(clean, args.repeats)
     bench_sensor_bandwidth(noisy, args.repeats)
     bench_pipeline(noisy, args.repeats)
+    bench_outline(args.repeats)
     if not args.no_accuracy:
         accuracy()
 
