@@ -12,8 +12,9 @@ Modes (perception owns the switch): in *detection* the corners are the heat-map'
 the centroid has been contiguous for ``tracking.start_contiguity`` updates with at least
 ``tracking.min_corners`` peaks, the pipeline starts *tracking* those corners by moving
 average; three failed re-checks in a row revert to detection, each reversion one N_switch.
-With the ``outline`` option the corners reported are those of the newest events' outline
-around them, silent corners included (`ebvs_gym.perception.outline`); tracking runs as before.
+With the ``outline`` option the corners reported, and those tracking starts from, are the
+corners of the newest events' outline around them, silent ones included
+(`ebvs_gym.perception.outline`).
 """
 
 from __future__ import annotations
@@ -226,14 +227,7 @@ class EventPipeline:
                     corners = corners @ pending[:, :2].T + pending[:, 2]
             else:
                 corners = self.heatmap.peaks(self._time_us, self._pending_affine(self._time_us))[0]
-            outline = self.config.outline
-            if outline.enabled and self._latest_motion is not None and len(corners):
-                found = outline_corners(
-                    self.sae.latest, self._time_us, self._latest_motion, corners, outline
-                )
-                if len(found) >= 3:  # a polygon: the outline's corners, silent ones included
-                    corners = found
-            self._cache["corners"] = corners
+            self._cache["corners"] = self._outlined(corners, self._time_us)
         return self._cache["corners"].copy()
 
     @property
@@ -314,21 +308,20 @@ class EventPipeline:
         self._latest_motion = motion
         self._cache.clear()
         self.n_events += events.size
-        # Filter, SAE and detector do not depend on the update instants: one pass each.
-        corners, positions = self._corner_events(events)
-        ts = corners["t"]
+        # Events before an update instant belong to it, those at or after it to the next: the
+        # SAE at an update is as of its instant, whatever the chunks.
+        found = []
         start = 0
         period = self.config.save.update_period_us
         while self._next_update_us <= end:
-            # Events before an update instant belong to it; those at or after it to the next.
-            stop = int(np.searchsorted(ts, self._next_update_us, side="left"))
-            self._use_corners(corners[start:stop], positions[start:stop], motion)
+            stop = int(np.searchsorted(events["t"], self._next_update_us, side="left"))
+            found.append(self._use_events(events[start:stop], motion))
             start = stop
             self._update(self._next_update_us)
             self._next_update_us += period
-        self._use_corners(corners[start:], positions[start:], motion)
+        found.append(self._use_events(events[start:], motion))
         self._time_us = end
-        self.corner_events = corners
+        self.corner_events = np.concatenate(found) if len(found) > 1 else found[0]
 
     def _validate(self, events: np.ndarray, until_us: int | None) -> np.ndarray:
         if (
@@ -402,23 +395,19 @@ class EventPipeline:
             raise ValueError(f"until_us={until_us} is before the pipeline time {self._time_us} us")
         return events
 
-    def _corner_events(self, events: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Noise filter, SAE and corner detector: the corner events and their positions."""
+    def _use_events(self, events: np.ndarray, motion: ImageMotion | None) -> np.ndarray:
+        """Noise filter, SAE, corner detector, heat-map and tracking for the events between two
+        update instants; returns their corner events."""
         if events.size == 0:
-            return events, np.empty((0, 2))
+            return events
         # np.compress: boolean indexing copies structured records several times slower.
         kept = np.compress(self.noise_filter.apply(events), events)
         self.n_filtered_events += events.size - kept.size
         self.sae.update(kept)
         is_corner, positions = self.detector.detect(kept)
-        return np.compress(is_corner, kept), positions
-
-    def _use_corners(
-        self, corners: np.ndarray, positions: np.ndarray, motion: ImageMotion | None
-    ) -> None:
-        """Heat-map and tracking for the corner events between two update instants."""
+        corners = np.compress(is_corner, kept)
         if corners.size == 0:
-            return
+            return corners
         xs, ys = positions[:, 0], positions[:, 1]
         if motion is not None and not motion.is_zero:
             # Back to the frame of the last shift (first order; at most one period of flow).
@@ -430,6 +419,7 @@ class EventPipeline:
         self.tracker.update(xs, ys)
         self.n_corner_events += corners.size
         self._last_corner_us = int(corners["t"][-1])
+        return corners
 
     # -- motion ----------------------------------------------------------------------------------
     def _add_segment(self, motion: ImageMotion | None, start_us: int, stop_us: int) -> None:
@@ -447,6 +437,16 @@ class EventPipeline:
             if step is not None:
                 total = step if total is None else compose_affine(step, total)
         return total
+
+    def _outlined(self, corners: np.ndarray, t_us: int) -> np.ndarray:
+        """The corners of the newest events' outline around ``corners`` at ``t_us`` where it
+        has three or more, silent corners included (``outline.enabled`` with a motion hint);
+        else ``corners``."""
+        outline = self.config.outline
+        if not outline.enabled or self._latest_motion is None or len(corners) == 0:
+            return corners
+        found = outline_corners(self.sae.latest, t_us, self._latest_motion, corners, outline)
+        return found if len(found) >= 3 else corners
 
     def _unreliable(self, points: np.ndarray) -> np.ndarray | None:
         """The corners the latest hint's motion is expected to silence (velocity-aware
@@ -503,4 +503,4 @@ class EventPipeline:
             and count >= cfg.tracking.start_contiguity
             and len(peaks) >= cfg.tracking.min_corners
         ):
-            tracker.start(peaks, t_us)
+            tracker.start(self._outlined(peaks, t_us), t_us)
