@@ -50,12 +50,20 @@ def assert_same_state(a, b):
 
 
 @pytest.mark.parametrize(
-    ("detector", "hint"), [("eharris", False), ("eharris", True), ("luvharris", False)]
+    ("detector", "hint", "outline"),
+    [
+        ("eharris", False, False),
+        ("eharris", True, False),
+        ("eharris", True, True),  # tracking starts from the outline's corners
+        ("luvharris", False, False),
+    ],
 )
-def test_any_chunking_gives_the_same_result(square_stream, detector, hint):
+def test_any_chunking_gives_the_same_result(square_stream, detector, hint, outline):
     events, traj = square_stream
     motion = image_motion(traj, 0.0) if hint else None  # constant along the translation
-    cfg = PerceptionConfig().merged({"detector": {"name": detector}})
+    cfg = PerceptionConfig().merged(
+        {"detector": {"name": detector}, "outline": {"enabled": outline}}
+    )
     one = EventPipeline(cfg)
     one.process(events, until_us=600_000, motion=motion)
     rng = np.random.default_rng(6)
