@@ -261,6 +261,8 @@ class OutlineConfig(Config):
         max_window_us: the window never reaches further back than this (a slow camera).
         min_speed_px_per_s: below this image speed at the corners nothing is completed: a still
             camera's newest events are noise, not an outline.
+        min_component_px: only groups of at least this many touching pixels count: an edge
+            fires a band of them, the noise the filter lets through specks (ours).
         margin_px: only pixels within the corners' largest distance from their mean plus this
             count, so that other objects far from this one do not join its outline.
         turn_deg: an outline point is a corner when the outline turns by more than this between
@@ -273,6 +275,7 @@ class OutlineConfig(Config):
     window_px: float = field(default=2.5, metadata=bounds(0.1, 100.0))
     max_window_us: int = field(default=50_000, metadata=bounds(100, 10_000_000))
     min_speed_px_per_s: float = field(default=5.0, metadata=bounds(0.0, 1e6))
+    min_component_px: int = field(default=12, metadata=bounds(1, 10_000))
     margin_px: float = field(default=30.0, metadata=bounds(0.0, 1000.0))
     turn_deg: float = field(default=35.0, metadata=bounds(1.0, 179.0))
     arc_px: float = field(default=5.0, metadata=bounds(0.5, 100.0))

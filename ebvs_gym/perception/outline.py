@@ -60,7 +60,12 @@ def outline_corners(
         return np.empty((0, 2))
     window_us = min(config.max_window_us, 1e6 * config.window_px / max(speed, 1e-9))
     age_us = t_us - latest_us[y0:y1, x0:x1]
-    ys, xs = np.nonzero(age_us <= window_us)
+    recent = (age_us <= window_us).view(np.uint8)
+    # An edge fires a band of touching pixels; the noise the filter lets through, specks.
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(recent, connectivity=8)
+    large = stats[:, cv2.CC_STAT_AREA] >= config.min_component_px
+    large[0] = False  # the background
+    ys, xs = np.nonzero(large[labels])
     points = np.column_stack([xs + x0, ys + y0]).astype(np.float64)
     inside = np.hypot(*(points - centre).T) <= radius
     points, age_s = points[inside], age_us[ys[inside], xs[inside]] * 1e-6
