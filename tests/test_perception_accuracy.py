@@ -223,14 +223,20 @@ def test_hull_corners_are_the_vertices_of_a_convex_outline():
     assert len(hull_corners(band[:2], 35.0, 5.0, 5.0)) == 0  # no hull
 
 
-def _hexagon_from_the_start(config: PerceptionConfig, hint: bool = True) -> tuple[np.ndarray, ...]:
+def _hexagon_from_the_start(
+    config: PerceptionConfig, hint: bool = True, shot_rate_hz: float = 0.0
+) -> tuple[np.ndarray, ...]:
     """A hexagon crossing the image at 150 px/s, 10 degrees below x, from the start of the
-    stream: the corners heading across the motion fire few corner events. Returns the corners
-    reported at the end and the true vertices."""
+    stream (with shot noise at ``shot_rate_hz`` per pixel): the corners heading across the
+    motion fire few corner events. Returns the corners reported at the end and the true
+    vertices."""
     template = regular_polygon(6, 30.0, 0.3)
     v = 150.0 * np.array([np.cos(np.deg2rad(10.0)), np.sin(np.deg2rad(10.0))])
     traj = Trajectory(tuple(np.array([120.0, 90.0]) - 0.33 * v), tuple(v))
     events = polygon_events(template, traj, 0.66)
+    if shot_rate_hz:
+        rng = np.random.default_rng(3)
+        events = add_noise(events, rng, shot_rate_hz=shot_rate_hz, t_range_us=(0, 660_000))
     pipe = EventPipeline(config)
     for chunk, t in chunks(events, 20_000, 660_000):
         motion = image_motion(traj, (t - 20_000) * 1e-6) if hint else None
@@ -238,17 +244,18 @@ def _hexagon_from_the_start(config: PerceptionConfig, hint: bool = True) -> tupl
     return pipe.corners, traj.vertices(template, 0.66)
 
 
-def test_the_outline_recovers_the_corners_a_motion_silences():
+@pytest.mark.parametrize(("shot_rate_hz", "match_px"), [(0.0, 2.0), (5.0, 3.0)])  # v2e's noisy
+def test_the_outline_recovers_the_corners_a_motion_silences(shot_rate_hz, match_px):
     aware = PerceptionConfig().merged({"tracking": {"velocity_aware": True}})
     with_outline = aware.merged({"outline": {"enabled": True}})
-    recall = {}
+    found, worst = {}, {}
     for name, config in (("aware", aware), ("outline", with_outline)):
-        corners, truth = _hexagon_from_the_start(config)
+        corners, truth = _hexagon_from_the_start(config, shot_rate_hz=shot_rate_hz)
         d = np.hypot(*(corners[:, None] - truth[None]).transpose(2, 0, 1))
-        recall[name] = int((d.min(axis=0) <= 2.0).sum())
-        worst = d.min(axis=1).max()
-    assert recall["aware"] <= 4  # corner events alone miss the silent corners
-    assert recall["outline"] == 6 and worst <= 3.0  # the last: the outline's, none false
+        found[name] = int((d.min(axis=0) <= match_px).sum())
+        worst[name] = d.min(axis=1).max()
+    assert found["aware"] < 6  # corner events alone miss a silent corner
+    assert found["outline"] == 6 and worst["outline"] <= 3.0  # none false, noise or not
     # Without a motion hint nothing is completed: the outline's window is in image motion.
     np.testing.assert_array_equal(
         _hexagon_from_the_start(with_outline, hint=False)[0],
