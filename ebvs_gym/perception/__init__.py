@@ -5,6 +5,7 @@
     detector       eHarris (paper), luvHarris (faster) or one's own  (eharris.py, luvharris.py,
                                                                       detectors.py)
     SACE           corner heat-map, peaks, corner tracking           (heatmap.py, tracking.py)
+    outline        corners of the newest events' outline (an option) (outline.py)
     SAVE           centroid virtual events, contiguity count         (save.py)
     pipeline       all of it, incremental and chunk-invariant        (pipeline.py)
 
@@ -24,6 +25,7 @@ from ebvs_gym.perception.config import (
     FilterConfig,
     HeatMapConfig,
     LuvHarrisConfig,
+    OutlineConfig,
     PerceptionConfig,
     SaeConfig,
     SaveConfig,
@@ -42,6 +44,7 @@ __all__ = [
     "HeatMapConfig",
     "ImageMotion",
     "LuvHarrisConfig",
+    "OutlineConfig",
     "PerceptionConfig",
     "PerceptionFeatures",
     "SaeConfig",
