@@ -232,7 +232,10 @@ def test_eval_and_record_refuse_v0_state_with_a_new_shape_in_one_line(tmp_path, 
 
 
 # What shape="random" drew for seeds 0-19 before the registry (the code at 3ff703f): shape,
-# circumradius (m), x (m). The registry must not change a draw.
+# circumradius (m), x (m) once the reset has settled the scene. The registry must not change a
+# draw. The settling moves the object some 30 micrometres, by a few more or less on another
+# CPU (seed 0: 0.543165 on the 2026-12-23 machine): x is compared within 20 micrometres; a
+# draw off the stream puts it centimetres away.
 PUBLISHED_DRAWS = [
     ("pentagon", 0.050331, 0.54316), ("rectangle", 0.068973, 1.080866),
     ("pentagon", 0.051838, 0.565811), ("pentagon", 0.061643, 0.517058),
@@ -258,10 +261,11 @@ def test_random_draws_the_paper_shapes_with_the_published_stream(make_env, env_i
             (
                 env.task.current_shape,
                 round(scene.object.circumradius_m, 6),
-                round(float(scene.object.pose()[0][0]), 6),
+                float(scene.object.pose()[0][0]),
             )
         )
-    assert draws == PUBLISHED_DRAWS
+    assert [d[:2] for d in draws] == [d[:2] for d in PUBLISHED_DRAWS]
+    np.testing.assert_allclose([d[2] for d in draws], [d[2] for d in PUBLISHED_DRAWS], atol=2e-5)
 
 
 # ---------------------------------------------------------------- the controller
