@@ -233,9 +233,9 @@ def test_eval_and_record_refuse_v0_state_with_a_new_shape_in_one_line(tmp_path, 
 
 # What shape="random" drew for seeds 0-19 before the registry (the code at 3ff703f): shape,
 # circumradius (m), x (m) once the reset has settled the scene. The registry must not change a
-# draw. The settling moves the object some 30 micrometres, by a few more or less on another
-# CPU (seed 0: 0.543165 on the 2026-12-23 machine): x is compared within 20 micrometres; a
-# draw off the stream puts it centimetres away.
+# draw. The settling moves the object some 30-50 micrometres, differently with the CPU and the
+# MuJoCo release (on the 2026-12-23 machine, up to 53 um from the record with mujoco 4.2.0,
+# 5 um with 4.0.1): x is compared within 0.2 mm; a draw off the stream puts it centimetres away.
 PUBLISHED_DRAWS = [
     ("pentagon", 0.050331, 0.54316), ("rectangle", 0.068973, 1.080866),
     ("pentagon", 0.051838, 0.565811), ("pentagon", 0.061643, 0.517058),
@@ -265,7 +265,7 @@ def test_random_draws_the_paper_shapes_with_the_published_stream(make_env, env_i
             )
         )
     assert [d[:2] for d in draws] == [d[:2] for d in PUBLISHED_DRAWS]
-    np.testing.assert_allclose([d[2] for d in draws], [d[2] for d in PUBLISHED_DRAWS], atol=2e-5)
+    np.testing.assert_allclose([d[2] for d in draws], [d[2] for d in PUBLISHED_DRAWS], atol=2e-4)
 
 
 # ---------------------------------------------------------------- the controller
