@@ -493,7 +493,7 @@ class EpisodeTask:
     config: EnvConfig | Mapping[str, Any] | str | Path | None
     obs_mode: str
     max_episode_steps: int | None
-    shape_entry: Shape | None = None
+    shape_entry: Shape
 
 
 class EpisodeRunner:
@@ -532,7 +532,7 @@ _WORKER_RUNNER = EpisodeRunner()  # a worker process's own, kept across its task
 
 def run_episode_task(task: EpisodeTask) -> EpisodeResult:
     """Run one episode task in a worker process (see `ebvs_gym.train.parallel`)."""
-    if task.shape_entry is not None and task.shape not in shape_names():
+    if task.shape not in shape_names():
         register_shape(task.shape_entry)
     return _WORKER_RUNNER.run(task)
 
