@@ -114,3 +114,46 @@ def test_workers_know_a_shape_registered_in_the_calling_process():
     finally:
         unregister_shape("late_quad")
     assert [(r.shape, r.steps) for r in results] == [("late_quad", 5), ("late_quad", 5)]
+
+
+_SLEEPER = """
+import os, sys, time
+from ebvs_gym.train.parallel import run_tasks
+
+def sleep_and_tell(folder):
+    open(os.path.join(folder, str(os.getpid())), "w").close()
+    time.sleep(120)
+
+if __name__ == "__main__":
+    list(run_tasks(sleep_and_tell, [sys.argv[1]] * 2, workers=2))
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"  # a zombie has ended
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads process states from /proc")
+def test_a_sigterm_to_the_caller_ends_its_workers_tasks(tmp_path):
+    import subprocess
+
+    script = tmp_path / "sleepers.py"
+    script.write_text(_SLEEPER)
+    folder = tmp_path / "pids"
+    folder.mkdir()
+    main = subprocess.Popen([sys.executable, str(script), str(folder)])
+    deadline = time.monotonic() + 60
+    while len(os.listdir(folder)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    workers = [int(name) for name in os.listdir(folder)]
+    assert len(workers) == 2 and all(_alive(pid) for pid in workers)
+    main.send_signal(signal.SIGTERM)
+    assert main.wait(timeout=30) == 128 + signal.SIGTERM
+    deadline = time.monotonic() + 10
+    while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(_alive(pid) for pid in workers)  # not left sleeping out their task

@@ -7,7 +7,9 @@ a Ray runtime on this machine, on the loopback interface only; an address such a
 or ``"ray://head:10001"`` joins a cluster). A task whose worker dies (killed, out of memory,
 its node lost) runs again on another worker and is reported through ``on_retry``; no task is
 lost or counted twice. A task's own exception is raised as it is. Tasks carry everything they
-depend on (an episode its seed), so results do not depend on which worker ran them.
+depend on (an episode its seed), so results do not depend on which worker ran them. Whatever
+ends the caller early, an error, a caller that stops reading, Ctrl-C or a SIGTERM to this
+process, ends the running tasks too: no worker goes on with an unwanted task.
 
 Ray is the optional ``ray`` extra (``pip install -e '.[ray]'``; ``make setup`` installs it).
 """
@@ -16,9 +18,13 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
+import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from typing import Any, TypeVar
 
 __all__ = ["MAX_ATTEMPTS", "WorkerLost", "init_ray", "run_tasks"]
@@ -60,13 +66,44 @@ def run_tasks(
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
     report = on_retry or (lambda indices, why: None)
-    if ray is not None:
-        yield from _on_ray(fn, tasks, ray, workers, report)
-    elif workers == 1:
+    if ray is None and workers == 1:
         for i, task in enumerate(tasks):
             yield i, fn(task)
-    else:
-        yield from _on_processes(fn, tasks, workers, report)
+        return
+    with _sigterm_raises():
+        if ray is not None:
+            yield from _on_ray(fn, tasks, ray, workers, report)
+        else:
+            yield from _on_processes(fn, tasks, workers, report)
+
+
+@contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """Within, a SIGTERM to this process raises SystemExit (exit status 143) in its main
+    thread, so that the cleanups run and stop the workers, instead of ending it at once."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def leave(signum: int, frame: object) -> None:
+        sys.exit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, leave)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """End a pool's worker processes now, their running tasks with them (what Python 3.14's
+    ``ProcessPoolExecutor.terminate_workers`` does)."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for process in list((pool._processes or {}).values()):
+        process.terminate()
 
 
 def _counted(attempts: dict[int, int], lost: list[int]) -> None:
@@ -97,7 +134,10 @@ def _on_processes(
                     i = futures[future]
                     del pending[i]
                     yield i, future.result()
-        finally:  # on an error (or a caller that stops early) the queued tasks do not run
+        except BaseException:  # an error, a caller that stops early, Ctrl-C or SIGTERM
+            _stop_workers(pool)
+            raise
+        finally:
             pool.shutdown(wait=True, cancel_futures=True)
         if pending:
             lost = sorted(pending)
