@@ -257,6 +257,26 @@ def test_ebvs_eval_builds_the_env_the_agent_learned_on(tmp_path):
     assert results[0].steps == 3
 
 
+def test_the_budget_leaves_room_for_the_final_evaluation(tmp_path):
+    """Training stops once what is left of the budget is shorter than the longest evaluation
+    so far, so that the final one does not run past it."""
+    import time
+
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
+    cfg = load_train_config(path, [*fast_overrides(path, tmp_path), "budget_minutes=10"])
+    eval_envs = train_module.make_envs(cfg, 1, seed=0, vec_env="dummy", training=False)
+    try:
+        callbacks = train_module.make_callbacks(cfg, eval_envs, time.perf_counter() + 60.0)
+        stop, evaluation = callbacks.callbacks[0], callbacks.callbacks[-1]
+        assert stop._on_step()  # a minute left, no evaluation yet
+        evaluation.longest_s = 30.0
+        assert stop._on_step()
+        evaluation.longest_s = 90.0  # one more would end past the budget
+        assert not stop._on_step()
+    finally:
+        eval_envs.close()
+
+
 def test_a_wall_clock_budget_stops_training_and_still_evaluates(tmp_path):
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
     overrides = [*fast_overrides(path, tmp_path), "total_steps=10000000", "budget_minutes=0.1"]

@@ -104,8 +104,9 @@ class TrainConfig(Config):
         default=None, metadata=choices("surfaces", "features", "proprioception")
     )
     total_steps: int = field(default=1_000_000, metadata=bounds(0, None))  # 0: pretrain only
-    # A wall-clock budget (min, pretraining included): training stops there, evaluates and
-    # saves as at the end of its steps. None: no budget.
+    # A wall-clock budget (min, pretraining included): training stops, evaluates and saves as
+    # at the end of its steps once what is left is shorter than the longest evaluation so
+    # far, so that the final one ends about at the budget. None: no budget.
     budget_minutes: float | None = field(default=None, metadata=bounds(0.1, None))
     checkpoint_freq_steps: int = field(default=50_000, metadata=bounds(1, None))
     seed: int = 0

@@ -308,12 +308,6 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
         EvalCallback,
     )
 
-    class StopAtBudget(BaseCallback):
-        """Ends training once the run's wall-clock budget is spent."""
-
-        def _on_step(self) -> bool:
-            return cfg.budget_minutes is None or time.perf_counter() < deadline
-
     class SaveNormalizer(BaseCallback):
         """Saves the training envs' normalisation beside each new best model."""
 
@@ -324,6 +318,8 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
     class SeededEvalCallback(EvalCallback):
         """SB3's EvalCallback on the same scenes every time, logging the paper's grasp error."""
 
+        longest_s = 0.0  # the longest evaluation's wall time so far
+
         def _init_callback(self) -> None:
             # The evaluation env is one in-process env beside subprocess training envs, on
             # purpose (the same wrappers, no extra worker); SB3 warns on the classes alone.
@@ -332,11 +328,14 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
                 super()._init_callback()
 
         def _on_step(self) -> bool:
-            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+            evaluating = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
+            if evaluating:
                 self.eval_env.seed(cfg.eval.seed)
                 self._grasp_errors: list[float] = []
+                start = time.perf_counter()
             keep_going = super()._on_step()
-            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+            if evaluating:
+                self.longest_s = max(self.longest_s, time.perf_counter() - start)
                 errors = [e for e in self._grasp_errors if np.isfinite(e)]
                 self.logger.record(
                     "eval/grasp_error_mm", float(np.mean(errors)) if errors else float("nan")
@@ -350,9 +349,30 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
                     float(locals_["info"].get("grasp_error_mm", float("nan")))
                 )
 
+    class StopAtBudget(BaseCallback):
+        """Ends training once what is left of the run's wall-clock budget is shorter than its
+        longest evaluation so far: the final evaluation fits."""
+
+        def __init__(self, evaluation: SeededEvalCallback) -> None:
+            super().__init__()
+            self.evaluation = evaluation
+
+        def _on_step(self) -> bool:
+            left = deadline - time.perf_counter()
+            return cfg.budget_minutes is None or left > self.evaluation.longest_s
+
     per_env = max(cfg.n_envs, 1)
+    evaluation = SeededEvalCallback(
+        eval_envs,
+        n_eval_episodes=cfg.eval.episodes,
+        eval_freq=max(cfg.eval.freq_steps // per_env, 1),
+        best_model_save_path=str(cfg.run_dir),
+        log_path=str(cfg.run_dir / "eval"),
+        deterministic=True,
+        callback_on_new_best=SaveNormalizer(),
+    )
     return CallbackList([
-        StopAtBudget(),
+        StopAtBudget(evaluation),
         CheckpointCallback(
             save_freq=max(cfg.checkpoint_freq_steps // per_env, 1),
             save_path=str(cfg.run_dir / "checkpoints"),
@@ -360,15 +380,7 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
             save_replay_buffer=True,
             save_vecnormalize=True,
         ),
-        SeededEvalCallback(
-            eval_envs,
-            n_eval_episodes=cfg.eval.episodes,
-            eval_freq=max(cfg.eval.freq_steps // per_env, 1),
-            best_model_save_path=str(cfg.run_dir),
-            log_path=str(cfg.run_dir / "eval"),
-            deterministic=True,
-            callback_on_new_best=SaveNormalizer(),
-        ),
+        evaluation,
     ])  # fmt: skip
 
 
