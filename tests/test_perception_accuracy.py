@@ -223,6 +223,27 @@ def test_hull_corners_are_the_vertices_of_a_convex_outline():
     assert len(hull_corners(band[:2], 35.0, 5.0, 5.0)) == 0  # no hull
 
 
+def test_the_outline_makes_no_corner_where_the_view_cuts_the_object():
+    from ebvs_gym.perception.outline import outline_corners
+
+    template = regular_polygon(5, 30.0, 0.3)
+    traj = Trajectory((250.0, 90.0), (-150.0, 0.0))  # a vertex off the right edge
+    pipe = EventPipeline(PerceptionConfig())
+    for chunk, t in chunks(polygon_events(template, traj, 0.2), 20_000, 200_000):
+        pipe.process(chunk, until_us=t)
+    truth = traj.vertices(template, 0.2)
+    found = {}
+    for border_px in (0.0, 2.0):
+        config = PerceptionConfig().outline.merged({"border_px": border_px})
+        corners = outline_corners(
+            pipe.sae.latest, 200_000, image_motion(traj, 0.19), truth[truth[:, 0] < 239], config
+        )
+        d = np.hypot(*(corners[:, None] - truth[None]).transpose(2, 0, 1)).min(axis=1)
+        found[border_px] = (int((corners[:, 0] > 237).sum()), float(d.max()))
+    assert found[0.0][0] == 1 and found[0.0][1] > 5.0  # the cut, far from every vertex
+    assert found[2.0][0] == 0 and found[2.0][1] <= 2.0
+
+
 def _hexagon_from_the_start(
     config: PerceptionConfig, hint: bool = True, shot_rate_hz: float = 0.0
 ) -> tuple[np.ndarray, ...]:
@@ -261,3 +282,28 @@ def test_the_outline_recovers_the_corners_a_motion_silences(shot_rate_hz, match_
         _hexagon_from_the_start(with_outline, hint=False)[0],
         _hexagon_from_the_start(aware, hint=False)[0],
     )
+
+
+def test_a_vertex_that_comes_into_view_joins_velocity_aware_tracking():
+    """A pentagon slides in from the right edge; tracking starts while a vertex is still
+    outside the sensor. When it comes in, its strong peak has no tracked corner near it: the
+    paper's check fails and reverts; velocity-aware tracking takes the vertex in."""
+    template = regular_polygon(5, 30.0, 0.3)
+    a = np.deg2rad(140.0)
+    traj = Trajectory((240.0, 90.0), (50.0 * np.cos(a), 50.0 * np.sin(a)))
+    events = polygon_events(template, traj, 1.6)
+    paper = PerceptionConfig()
+    pipe = EventPipeline(paper)
+    for chunk, t in chunks(events, 20_000, 1_600_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, (t - 20_000) * 1e-6))
+    assert pipe.n_switch == 1
+    pipe = EventPipeline(paper.merged({"tracking": {"velocity_aware": True}}))
+    started = 0
+    for chunk, t in chunks(events, 20_000, 1_600_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, (t - 20_000) * 1e-6))
+        started = started or len(pipe.tracker.corners)
+    assert pipe.n_switch == 0 and len(pipe.tracker.corners) == started + 1
+    d = np.hypot(
+        *(pipe.tracker.corners[:, None] - traj.vertices(template, 1.6)[None]).transpose(2, 0, 1)
+    )
+    assert d.min(axis=1).max() <= 2.0  # each tracked corner a vertex

@@ -435,6 +435,29 @@ def test_tracker_check_outcomes():
     assert tr.check(tr.corners, np.ones(2), None) == "fail" and tr.lost
 
 
+def test_velocity_aware_tracking_takes_in_a_vertex_outside_its_polygon():
+    """A strong peak far from every tracked corner fails the paper's check; with velocity-aware
+    tracking one outside the tracked polygon joins it (a vertex come into view), while one
+    inside it, which no vertex of a convex object can be, still fails the check."""
+    square = np.array([[10.0, 10.0], [50.0, 10.0], [50.0, 50.0], [10.0, 50.0]])
+    outcomes, trackers = {}, {}
+    for aware, extra in ((False, [80.0, 30.0]), (True, [80.0, 30.0]), (True, [30.0, 30.0])):
+        cfg = TrackingConfig(min_check_corner_events=1, min_corner_updates=1, velocity_aware=aware)
+        tr = trackers[aware, extra[0]] = CornerTracker(cfg)
+        tr.start(square, 0)
+        tr.update(square[:, 0], square[:, 1])
+        peaks = np.vstack([square, [extra]])
+        outcomes[aware, extra[0]] = (tr.check(peaks, np.ones(5), None), len(tr.corners))
+    assert outcomes == {
+        (False, 80.0): ("fail", 4),
+        (True, 80.0): ("pass", 5),
+        (True, 30.0): ("fail", 4),
+    }
+    joined = trackers[True, 80.0]
+    joined.update(square[:, 0], square[:, 1])  # the new corner fires nothing: held to the next
+    assert joined.check(np.vstack([square, [[80.0, 30.0]]]), np.ones(5), None) == "fail"
+
+
 def test_directed_distance():
     a = np.array([[0.0, 0.0], [10.0, 0.0]])
     assert directed_distance(a, np.array([[0.0, 3.0]])) == pytest.approx(np.hypot(10, 3))

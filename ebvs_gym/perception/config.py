@@ -220,8 +220,9 @@ class TrackingConfig(Config):
             (3).
         velocity_aware: judge each tracked corner by whether the current image motion keeps
             it firing (`ebvs_gym.perception.tracking.expected_silent`, the paper's proposed
-            remedy): a corner the motion is expected to silence fails no check (ours, off: the
-            paper's behaviour).
+            remedy): a corner the motion is expected to silence fails no check, and a strong
+            peak outside the tracked corners' polygon joins them, a vertex come into view or
+            out of silence, instead of failing it (ours, off: the paper's behaviour).
         silent_across_cos: a corner heading across the motion, |cos| below this between its
             velocity and the direction it points in, is expected to be silent (ours: 0.35,
             about 70-110 degrees, from the measurements).
@@ -269,6 +270,8 @@ class OutlineConfig(Config):
             the points ``arc_px`` before and after it along the hull.
         arc_px: that arc's length.
         nms_px: corners closer than this to a sharper one are dropped.
+        border_px: corners closer than this to the sensor's edge are dropped: where the view
+            cuts the object, its outline turns too.
     """
 
     enabled: bool = False
@@ -280,6 +283,7 @@ class OutlineConfig(Config):
     turn_deg: float = field(default=35.0, metadata=bounds(1.0, 179.0))
     arc_px: float = field(default=5.0, metadata=bounds(0.5, 100.0))
     nms_px: float = field(default=5.0, metadata=bounds(0.0, 100.0))
+    border_px: float = field(default=2.0, metadata=bounds(0.0, 100.0))
 
 
 @dataclass(frozen=True)

@@ -41,8 +41,8 @@ def outline_corners(
         config: the outline settings.
 
     Returns:
-        (M, 2) corners (x, y) px, sharpest first; none without corners or an outline, or
-        below the config's image speed.
+        (M, 2) corners (x, y) px, sharpest first, none within ``config.border_px`` of the
+        sensor's edge; none without corners or an outline, or below the config's image speed.
     """
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
     if len(corners) == 0:
@@ -72,7 +72,13 @@ def outline_corners(
     if len(points) < 3:
         return np.empty((0, 2))
     points += age_s[:, None] * motion.velocity(points)  # where each pixel's edge is now
-    return hull_corners(points, config.turn_deg, config.arc_px, config.nms_px)
+    found = hull_corners(points, config.turn_deg, config.arc_px, config.nms_px)
+    # Where the view cuts the object its outline turns too: at the sensor's edge.
+    b = config.border_px
+    inside = (
+        (found >= b).all(axis=1) & (found[:, 0] <= width - 1 - b) & (found[:, 1] <= height - 1 - b)
+    )
+    return found[inside]
 
 
 def hull_corners(points: np.ndarray, turn_deg: float, arc_px: float, nms_px: float) -> np.ndarray:

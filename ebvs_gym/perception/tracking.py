@@ -18,13 +18,17 @@ polarities, a line end to each) or trailing straight behind it fires a fraction 
 others' events, often none; one leading the motion fires most. `expected_silent` flags
 those corners from their velocity and heading; a check does not hold their silence or their
 missing peak against the tracking (the corner is carried along by the motion hint
-meanwhile): an expected loss reverts nothing and costs no N_switch.
+meanwhile): an expected loss reverts nothing and costs no N_switch. A silence ends too, and
+an object comes into view a vertex at a time: a strong peak that no tracked corner is near
+and that lies outside the tracked corners' polygon is a vertex the tracking lacks; it joins
+the tracking instead of failing the check.
 """
 
 from __future__ import annotations
 
 from typing import Literal
 
+import cv2
 import numpy as np
 from numba import njit
 
@@ -204,14 +208,38 @@ class CornerTracker:
         limit = cfg.recheck_threshold_px + cfg.recheck_speed_gain_s * speed
         strong = peaks[values >= cfg.recheck_peak_fraction * values.max()] if len(peaks) else peaks
         held = np.ones(len(self.corners), bool) if unreliable is None else ~unreliable
+        missing = self._missing_vertices(strong, limit) if cfg.velocity_aware else strong[:0]
         differ = max(
-            directed_distance(self.corners[held], peaks), directed_distance(strong, self.corners)
+            directed_distance(self.corners[held], peaks),
+            directed_distance(strong, np.vstack([self.corners, missing])),
         )
-        if differ > limit or (held.any() and updates[held].min() < cfg.min_corner_updates):
+        failed = differ > limit or (held.any() and updates[held].min() < cfg.min_corner_updates)
+        self._join(missing)
+        if failed:
             self.failed_checks += 1
             return "fail"
         self.failed_checks = 0
         return "pass"
+
+    def _missing_vertices(self, strong: np.ndarray, limit: float) -> np.ndarray:
+        """The ``strong`` peaks farther than ``limit`` from every tracked corner and farther
+        than the gate outside the tracked corners' polygon: vertices the tracking lacks."""
+        if len(self.corners) < 3 or len(strong) == 0:
+            return strong[:0]
+        far = strong[
+            np.hypot(*(strong[:, None] - self.corners[None]).transpose(2, 0, 1)).min(1) > limit
+        ]
+        hull = cv2.convexHull(self.corners.astype(np.float32))
+        inside = [cv2.pointPolygonTest(hull, (float(x), float(y)), True) for x, y in far]
+        return far[np.asarray(inside).reshape(-1) < -self.config.gate_px]
+
+    def _join(self, corners: np.ndarray) -> None:
+        """Track ``corners`` too, from this check on."""
+        new = np.zeros(len(corners), dtype=np.int64)
+        self.corners = np.vstack([self.corners, corners])
+        self.update_counts = np.concatenate([self.update_counts, new])
+        self._at_last_check = np.vstack([self._at_last_check, corners])
+        self._counts_at_last_check = np.concatenate([self._counts_at_last_check, new])
 
     @property
     def lost(self) -> bool:
