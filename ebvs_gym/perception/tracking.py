@@ -229,6 +229,8 @@ class CornerTracker:
         far = strong[
             np.hypot(*(strong[:, None] - self.corners[None]).transpose(2, 0, 1)).min(1) > limit
         ]
+        if len(far) == 0:
+            return far
         hull = cv2.convexHull(self.corners.astype(np.float32))
         inside = [cv2.pointPolygonTest(hull, (float(x), float(y)), True) for x, y in far]
         return far[np.asarray(inside).reshape(-1) < -self.config.gate_px]
