@@ -18,9 +18,10 @@ kept.
 Each stream runs through the paper's tracking, the velocity-aware one
 (``tracking.velocity_aware``) and the velocity-aware one with the corners of the newest
 events' outline (``outline.enabled``, `ebvs_gym.perception.outline`). Prints the table per
-shape, speed and rotation, and the cases that missed a vertex::
+shape, speed and rotation, and the cases that missed a vertex; ``--plot`` draws the recall
+over the motion's direction per shape and perception::
 
-    python bench/bench_corner_recall.py [--turn]
+    python bench/bench_corner_recall.py [--turn] [--plot docs/img/corner_recall.png]
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -106,9 +108,34 @@ def score(
     return scores
 
 
+def plot(recall: dict[tuple[str, str], np.ndarray], turn: bool, path: Path) -> None:
+    """Recall over the motion's direction (mean over speeds and rotations), a panel per shape,
+    a line per perception."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(SIDES), figsize=(4 * len(SIDES), 3.2), sharey=True)
+    for ax, shape in zip(axes, SIDES, strict=True):
+        for (key, name), values in recall.items():
+            if name == shape:
+                ax.plot(list(DIRECTIONS_DEG), 100 * values, "o-", ms=3, label=key)
+        ax.set(title=shape, xlabel="direction of motion (deg)", xticks=range(0, 361, 90))
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("corner recall (%)")
+    axes[0].legend(loc="lower left")
+    start = "after 0.6 s in the firing direction" if turn else "from rest"
+    fig.suptitle(f"Corner recall at the end of the stream, {start}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--turn", action="store_true", help="first along the firing direction")
+    parser.add_argument("--plot", type=Path, help="a picture of the recall over directions")
     args = parser.parse_args()
     paper = PerceptionConfig()
     configs = {
@@ -123,6 +150,7 @@ def main() -> None:
     columns = ["shape", "speed (px/s)", "rotation (rad/s)", "cases", *cells]
     print("| " + " | ".join(columns) + " |\n" + "|---" * len(columns) + "|")
     totals = {k: ([], []) for k in configs}
+    by_direction = {(k, name): np.zeros(len(DIRECTIONS_DEG)) for k in configs for name in SIDES}
     misses = []
     for name, speed, omega in itertools.product(SIDES, SPEEDS_PX_PER_S, ROTATION_RAD_PER_S):
         runs = [
@@ -134,6 +162,7 @@ def main() -> None:
             recall, worst, switches = (np.array(c) for c in zip(*[r[k] for r in runs], strict=True))
             totals[key][0].extend(recall)
             totals[key][1].extend(worst)
+            by_direction[key, name] += recall / (len(SPEEDS_PX_PER_S) * len(ROTATION_RAD_PER_S))
             cells += [f"{recall.mean():.1%}", f"{worst.max():.1f}", f"{switches.mean():.2f}"]
             misses += [
                 (key, name, speed, omega, d, r)
@@ -147,6 +176,9 @@ def main() -> None:
     print("missed a vertex (config, shape, speed, rotation, direction, recall):")
     for key, name, speed, omega, d, r in misses:
         print(f"  {key}: {name} {speed:.0f} px/s {omega:.1f} rad/s {d} deg: {r:.0%}")
+    if args.plot is not None:
+        plot(by_direction, args.turn, args.plot)
+        print(f"plot: {args.plot}")
 
 
 if __name__ == "__main__":
