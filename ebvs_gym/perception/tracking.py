@@ -67,17 +67,20 @@ def _track_kernel(corners, xs, ys, weight, gate_sq, counts):  # pragma: no cover
     return used
 
 
+def nearest_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N,) the distance from each point of ``a`` (N, 2) to its nearest point of ``b`` (M, 2);
+    infinite where ``b`` is empty."""
+    if len(b) == 0:
+        return np.full(len(a), np.inf)
+    return np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1]).min(axis=1)
+
+
 def directed_distance(a: np.ndarray, b: np.ndarray) -> float:
     """The largest distance from a point of ``a`` (N, 2) to its nearest point of ``b`` (M, 2).
 
     0 when ``a`` is empty, infinite when only ``b`` is.
     """
-    if len(a) == 0:
-        return 0.0
-    if len(b) == 0:
-        return float("inf")
-    d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
-    return float(d.min(axis=1).max())
+    return float(nearest_distance(a, b).max()) if len(a) else 0.0
 
 
 def motion_heading(corners: np.ndarray, velocities: np.ndarray) -> np.ndarray:
@@ -226,9 +229,7 @@ class CornerTracker:
         than the gate outside the tracked corners' polygon: vertices the tracking lacks."""
         if len(self.corners) < 3 or len(strong) == 0:
             return strong[:0]
-        far = strong[
-            np.hypot(*(strong[:, None] - self.corners[None]).transpose(2, 0, 1)).min(1) > limit
-        ]
+        far = strong[nearest_distance(strong, self.corners) > limit]
         if len(far) == 0:
             return far
         hull = cv2.convexHull(self.corners.astype(np.float32))
