@@ -70,3 +70,93 @@ def test_reach_cost_terms_and_success_after_the_hold(make_env):
     assert statuses[-1].terms["reward_success"] == cfg.success_bonus
     place(env, [0.05, 0.0])  # outside: the hold starts again
     assert not env.task.evaluate(dt).success
+
+
+# -- the "staged" scheme (configs/env/staged.yaml) ------------------------------------------
+@pytest.fixture
+def staged(make_env):
+    env = make_env("ebvs_gym/EBVSPick-v1", obs_mode="state", config="staged")
+    env.reset(seed=0)
+    return env.unwrapped
+
+
+@pytest.mark.parametrize("offset_xy", [(0.0, 0.004), (0.03, 0.0), (0.0, -0.3), (-0.4, 0.2)])
+def test_staged_terms_before_attaching_follow_their_formulas(staged, offset_xy):
+    place(staged, offset_xy)
+    offset_m = float(np.hypot(*offset_xy))
+    task, scene = staged.task, staged.scene
+    status = task.evaluate(staged.config.control_period_s)
+    terms = status.terms
+    height = scene.gripper.center()[2] - scene.object.top_center()[2]
+    far, near = max(1.0 - offset_m / 0.8, 0.0), 1.0 - np.tanh(offset_m / 0.02)
+    assert set(terms) == {"reward_distance", "reward_alignment", "reward_height", "reward_contact"}
+    assert terms["reward_distance"] == pytest.approx(0.3 * 0.5 * (far + near))
+    assert terms["reward_height"] == pytest.approx(0.2 * near * (1.0 - height / 0.5))
+    assert terms["reward_contact"] == 0.0  # the cups are high above
+    angle = task.alignment_error_rad()
+    assert terms["reward_alignment"] == pytest.approx(0.1 * (1.0 - angle / (np.pi / 2)))
+    assert status.reward == pytest.approx(sum(terms.values()))
+    assert 0.0 < status.reward <= 0.7 and not status.success
+
+
+def state_pick_action(obs: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+    """A scripted pick from the true state: centre, align, descend with suction, lift."""
+    from ebvs_gym.envs.estimate import goal_offset_m
+
+    e = dict(zip(names, obs, strict=True))
+    offset, angle = goal_offset_m(e), e["goal_angle"] * np.pi / 2
+    action = np.zeros(5, np.float32)
+    if e["attached"] > 0.5:
+        action[2], action[4] = -1.0, 1.0  # up, holding
+        return action
+    action[:2] = np.clip(offset / 0.015, -1, 1)
+    action[3] = np.clip(angle / 0.06, -1, 1)
+    if np.linalg.norm(offset) < 0.005 and abs(angle) < 0.05:
+        action[2], action[4] = (1.0 if e["goal_dz"] * 0.1 > 0.03 else 0.3), 1.0
+    else:
+        action[4] = -1.0
+    return action
+
+
+def test_staged_pick_pays_each_stage_more_and_success_most(make_env):
+    from ebvs_gym.envs.base import STATE_NAMES_GOAL
+
+    env = make_env("ebvs_gym/EBVSPick-v1", obs_mode="state", config="staged")
+    task = env.unwrapped.task
+    obs, _ = env.reset(seed=3)
+    rewards, attached = [], []
+    for _ in range(300):
+        action = state_pick_action(obs, STATE_NAMES_GOAL)
+        obs, reward, terminated, truncated, info = env.step(action)
+        rewards.append(reward)
+        attached.append(env.unwrapped.scene.gripper.attached())
+        if terminated or truncated:
+            break
+    assert info["is_success"] and terminated
+    rewards, attached = np.array(rewards[:-1]), np.array(attached[:-1])  # the last: success
+    assert attached.any() and (~attached).any()
+    assert rewards[~attached].max() <= 0.7 < 0.8 <= rewards[attached].min()
+    assert rewards[attached].max() <= task.max_step_reward() == pytest.approx(1.0)
+    # success pays what the rest of the longest episode could: finishing always pays most
+    steps = gym.spec("ebvs_gym/EBVSPick-v1").max_episode_steps
+    assert info["reward_success"] == env.unwrapped.config.task.success_bonus
+    assert info["reward_success"] >= steps * task.max_step_reward()
+    assert "reward_failure" not in info
+
+
+def test_staged_failure_forfeits_the_rest_and_costs_nothing_more(staged):
+    staged.scene.object.set(
+        "rectangle", circumradius_m=0.06, height_m=0.05, xy_m=[5.0, 0.0], yaw_rad=0.0
+    )
+    status = staged.task.evaluate(staged.config.control_period_s)
+    assert status.failure == "object_left_workspace"
+    assert status.terms["reward_failure"] == 0.0 and status.reward >= 0.0
+
+
+def test_staged_reach_pays_nearness_and_alignment(make_env):
+    env = make_env("ebvs_gym/EBVSReach-v1", obs_mode="state", config="staged").unwrapped
+    env.reset(seed=0)
+    place(env, [0.0, 0.03])
+    terms = env.task.evaluate(env.config.control_period_s).terms
+    assert set(terms) == {"reward_distance", "reward_alignment"}
+    assert terms["reward_distance"] == pytest.approx(0.15 * (1 - 0.03 / 0.8 + 1 - np.tanh(1.5)))

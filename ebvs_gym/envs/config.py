@@ -123,15 +123,19 @@ class TaskConfig(Config):
     # Dense reward (the terms are reported in info). "terms" (v0): distance, alignment and,
     # for Pick, contact and lift paid every step. "cost" (v1): every step costs (<= 0), the
     # more the further from done; Pick's stages (not attached, attached) order the costs so
-    # that attaching always pays, and only success pays anything.
-    reward_scheme: str = field(default="terms", metadata=choices("terms", "cost"))
+    # that attaching always pays, and only success pays anything. "staged" (robosuite's Lift):
+    # every step pays (>= 0), the more the nearer done, each stage more than the one before;
+    # a failure forfeits what the rest of the episode would pay, and success pays at least
+    # that (configs/env/staged.yaml: success_bonus >= episode steps x the most a step pays).
+    reward_scheme: str = field(default="terms", metadata=choices("terms", "cost", "staged"))
+    # Each weight weighs the term of its name, in whichever scheme has that term.
     distance_weight: float = field(default=1.0, metadata=bounds(0.0, 100.0))
     precision_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # tanh(d / 1 cm)
     alignment_weight: float = field(default=0.3, metadata=bounds(0.0, 100.0))
-    height_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost only
-    stage_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost only
-    contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))  # terms only
-    lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))  # terms only
+    height_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost, staged
+    stage_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost, staged
+    contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))  # terms, staged
+    lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))  # terms, staged
     success_bonus: float = field(default=10.0, metadata=bounds(0.0, 1000.0))
     failure_penalty: float = field(default=5.0, metadata=bounds(0.0, 10_000.0))
 

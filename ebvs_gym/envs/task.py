@@ -25,6 +25,13 @@ __all__ = [
 ]
 
 
+# The "staged" scheme's length scales: nearness is linear out to STAGED_FAR_M and sharp within
+# STAGED_NEAR_M; the descent is paid linearly from STAGED_DESCENT_M above the top face.
+STAGED_FAR_M = 0.8
+STAGED_NEAR_M = 0.02
+STAGED_DESCENT_M = 0.5
+
+
 def shape_choices() -> tuple[str, ...]:
     """The envs' ``shape=`` values: every registered shape, and ``"random"`` (one of the
     paper's three, drawn as published)."""
@@ -135,6 +142,22 @@ class Task:
         cfg = self.config
         return 3.0 * cfg.distance_weight + cfg.precision_weight + 2.0 * cfg.alignment_weight
 
+    def pose_staged_terms(self) -> dict[str, float]:
+        """The "staged" scheme's planar terms (>= 0): nearness on two scales (linear over the
+        workspace, tanh within a few centimetres) and alignment."""
+        cfg, distance = self.config, self.cups_to_top_xy_m()
+        far = 1.0 - min(distance / STAGED_FAR_M, 1.0)
+        near = 1.0 - float(np.tanh(distance / STAGED_NEAR_M))
+        return {
+            "distance": cfg.distance_weight * 0.5 * (far + near),
+            "alignment": cfg.alignment_weight * (1.0 - self.alignment_error_rad() / (np.pi / 2)),
+        }
+
+    def max_step_reward(self) -> float:
+        """The most a step can pay under the "staged" scheme (success must pay more than the
+        rest of an episode of them)."""
+        return self.config.distance_weight + self.config.alignment_weight
+
     def record_grasp(self) -> None:
         """The paper's e_grasp, taken when the cups first attach: cups' centre to centroid."""
         if np.isnan(self.grasp_error_mm) and self.scene.gripper.attached():
@@ -167,6 +190,8 @@ class PickTask(Task):
         lifted = float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0))
         if cfg.reward_scheme == "cost":
             terms = self._cost_terms(attached, lifted, cups[2] - top[2])
+        elif cfg.reward_scheme == "staged":
+            terms = self._staged_terms(attached, lifted, cups[2] - top[2], contacts)
         else:
             terms = {
                 "distance": -cfg.distance_weight * distance / 0.1,
@@ -193,6 +218,28 @@ class PickTask(Task):
         cfg = self.config
         return super().max_step_cost() + 2.0 * cfg.stage_weight + 3.0 * cfg.height_weight
 
+    def _staged_terms(
+        self, attached: bool, lifted: float, height_m: float, contacts: tuple[bool, bool]
+    ) -> dict[str, float]:
+        """Before attaching: nearness, alignment, the descent (paid only as near as the
+        sharp nearness term says) and the cups' contacts; attached: the stage and the lift.
+        """
+        cfg = self.config
+        if attached:
+            return {"stage": cfg.stage_weight, "lift": cfg.lift_weight * lifted}
+        near = 1.0 - float(np.tanh(self.cups_to_top_xy_m() / STAGED_NEAR_M))
+        descent = 1.0 - float(np.clip(height_m / STAGED_DESCENT_M, 0.0, 1.0))
+        return {
+            **self.pose_staged_terms(),
+            "height": cfg.height_weight * near * descent,
+            "contact": cfg.contact_weight * (contacts[0] + contacts[1]) / 2,
+        }
+
+    def max_step_reward(self) -> float:
+        cfg = self.config
+        before = super().max_step_reward() + cfg.height_weight + cfg.contact_weight
+        return max(before, cfg.stage_weight + cfg.lift_weight)
+
 
 class ReachTask(Task):
     """The easier sub-task: hold the cups over the top-face centre, aligned, for a while."""
@@ -212,6 +259,8 @@ class ReachTask(Task):
         self._held_s = self._held_s + dt_s if inside else 0.0
         if cfg.reward_scheme == "cost":
             terms = self.pose_cost_terms()
+        elif cfg.reward_scheme == "staged":
+            terms = self.pose_staged_terms()
         else:
             terms = {
                 "distance": -cfg.distance_weight * distance / 0.1,
