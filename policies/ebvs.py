@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from ebvs_gym.policies.control_law import (
@@ -25,6 +26,9 @@ from ebvs_gym.envs.estimate import goal_offset_m
 from ebvs_gym.envs.features import FeatureLayout
 from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre, polygon_centroid, rotation_to_far_corner
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 __all__ = ["EBVSPolicy", "EBVSPolicyConfig", "Phase"]
 
@@ -140,11 +144,17 @@ class _EpisodeState:
 class EBVSPolicy:
     """The scripted EBVS controller; `predict` has Stable-Baselines3's signature.
 
+    For an env, `from_env` builds it with everything the env knows::
+
+        policy = EBVSPolicy.from_env(env)
+        action, _ = policy.predict(obs)
+
     Args:
         observation_space: the env's space ("features" Box or "dict" with a "features" key).
         action_space: the env's action space (free axes plus suction).
         config: gains and speeds.
-        geometry: camera intrinsics, cup offset, workspace; by default the nominal scene's.
+        geometry: camera intrinsics, cup offset, workspace, the twist's reference and the
+            control period; by default v0's nominal scene's (a v1 env's differ: `from_env`).
         layout: the features' layout (``env.unwrapped.layout``); by default v0's for the
             space's size.
     """
@@ -176,7 +186,16 @@ class EBVSPolicy:
         size = feature_space.shape[0]
         self.layout = layout or FeatureLayout((size - FeatureLayout(0).size) // 3)
         if self.layout.size != size:
-            raise ValueError(f"features of size {size} do not match the layout {self.layout}")
+            # A v1 space (the goal, motion and search blocks too) is never a v0 layout's size.
+            wrong = (
+                f"do not match the layout {self.layout}"
+                if layout is not None
+                else "fit no v0 layout (a v1 env's carry the goal, motion and search blocks too)"
+            )
+            raise ValueError(
+                f"features of size {size} {wrong}: for an env, use EBVSPolicy.from_env(env), "
+                "which takes the layout, the geometry and its config from the env"
+            )
         if action_space.shape != (len(self.geometry.free_axes) + 1,):
             raise ValueError(
                 f"action space {action_space.shape} does not match the free axes "
@@ -184,6 +203,30 @@ class EBVSPolicy:
             )
         self._sweep = SweepPlan(*self.geometry.explore_region)
         self._states: list[_EpisodeState] = []
+
+    @classmethod
+    def from_env(cls, env: gym.Env, config: EBVSPolicyConfig | None = None) -> EBVSPolicy:
+        """The controller for ``env`` (any EBVS id, v0 or v1, wrapped or not), as ``ebvs-eval
+        --policy ebvs`` builds it: the features' layout of ``env.unwrapped``, and the geometry
+        of its config (the nominal scene's intrinsics and mount with the env's action axes,
+        scales, twist reference and control period).
+
+        Args:
+            env: an EBVS env in obs mode "features" or "dict".
+            config: the controller's gains and speeds; None: the defaults.
+
+        Raises:
+            ValueError: an env in another obs mode, or no EBVS env.
+        """
+        base = env.unwrapped
+        obs_mode = getattr(base, "obs_mode", None)
+        if obs_mode not in ("features", "dict") or not hasattr(base, "layout"):
+            raise ValueError(
+                f"EBVSPolicy reads the 'features' observation: make the env with "
+                f"obs_mode='features' or 'dict', not {obs_mode!r}"
+            )
+        geometry = ServoGeometry.nominal(base.config)
+        return cls(env.observation_space, env.action_space, config, geometry, base.layout)
 
     # -- SB3's PolicyPredictor protocol ---------------------------------------------------
     def predict(

@@ -311,3 +311,40 @@ def test_the_v1_descent_centres_on_a_near_goal_estimate_only(offset_mm, gain, ce
         np.testing.assert_allclose(action[:2], [0.012 / 0.15, -0.006 / 0.15], rtol=1e-3)
     else:
         np.testing.assert_allclose(action[:2], 0.0, atol=1e-9)
+
+
+def test_from_env_acts_as_ebvs_eval_does_on_pick_v1(make_env):
+    """`EBVSPolicy.from_env` takes the layout, geometry (the cups' twist reference, the 0.1 s
+    period) and config from a v1 env: the actions of ``ebvs-eval --policy ebvs``'s policy,
+    and of the construction it had before from_env, on the same seeded steps."""
+    from ebvs_gym.train.agents import load_policy
+
+    env = make_env("ebvs_gym/EBVSPick-v1", obs_mode="features")
+    config = env.unwrapped.config
+    policies = [
+        EBVSPolicy.from_env(env),
+        load_policy("ebvs", env),
+        EBVSPolicy(
+            env.observation_space, env.action_space, EBVSPolicyConfig(),
+            ServoGeometry.nominal(config), env.unwrapped.layout,
+        ),
+    ]  # fmt: skip
+    assert policies[0].geometry.reference == "cups"
+    assert policies[0].geometry.control_period_s == config.control_period_s == 0.1
+    obs, _ = env.reset(seed=3)
+    start = np.ones(1, dtype=bool)
+    for _ in range(6):
+        actions = [p.predict(obs, episode_start=start)[0] for p in policies]
+        for action in actions[1:]:
+            np.testing.assert_array_equal(action, actions[0])
+        start[:] = False
+        obs, *_ = env.step(actions[0])
+    with pytest.raises(ValueError, match="obs_mode='features' or 'dict', not 'state'"):
+        EBVSPolicy.from_env(make_env("ebvs_gym/EBVSPick-v1", obs_mode="state"))
+
+
+def test_a_v1_space_without_its_layout_is_told_to_use_from_env():
+    layout = FeatureLayout(8, goal=True)
+    space = spaces.Box(-1, 1, (layout.size,), np.float32)
+    with pytest.raises(ValueError, match=r"fit no v0 layout .* use EBVSPolicy\.from_env\(env\)"):
+        EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32))

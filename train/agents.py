@@ -202,22 +202,15 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
             actions are not ``env``'s.
     """
     if is_scripted(spec):
-        from ebvs_gym.policies import EBVSPolicy, ServoGeometry
+        from ebvs_gym.policies import EBVSPolicy
 
-        config = env.unwrapped.config
         obs_mode = env.unwrapped.obs_mode
         if obs_mode not in ("features", "dict"):
             raise PolicyError(
                 f"--policy ebvs reads the 'features' observation: use --obs-mode features or "
                 f"dict, not {obs_mode}"
             )
-        return EBVSPolicy(
-            env.observation_space,
-            env.action_space,
-            scripted_config(spec),
-            ServoGeometry.nominal(config),
-            env.unwrapped.layout,
-        )
+        return EBVSPolicy.from_env(env, scripted_config(spec))
     algo_name, path = _split(spec)
     try:
         algo = algorithm_class(algo_name)
