@@ -8,10 +8,12 @@ non-privileged "features" (or "dict") observation: perception output and proprio
 from __future__ import annotations
 
 import enum
+import os
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
+from ebvs_gym.configs import config_path
 from ebvs_gym.policies.control_law import (
     ibvs_twist,
     rotation_compensation,
@@ -119,6 +121,16 @@ class EBVSPolicyConfig(Config):
     approach_speed_m_s: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contact_speed_m_s: float = field(default=0.01, metadata=bounds(0.0, 1.0))
     lift_speed_m_s: float = field(default=0.08, metadata=bounds(0.0, 1.0))
+
+    @classmethod
+    def from_yaml(cls, path: str | os.PathLike) -> EBVSPolicyConfig:
+        """From a YAML file of these keys, or the name of one shipped in the package
+        (``fast``, ``exact_pixels``: `ebvs_gym.configs.shipped_names`); a file that exists wins.
+
+        Raises:
+            ConfigError: neither a file nor a shipped name, an unknown key, a bad value.
+        """
+        return super().from_yaml(config_path("policy", path))
 
 
 @dataclass

@@ -19,6 +19,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import yaml
+from ebvs_gym.configs import config_path
 from ebvs_gym.policies import EBVSPolicy
 from ebvs_gym.train.agents import SCRIPTED, is_scripted
 from ebvs_gym.train.evaluate import (
@@ -96,7 +97,8 @@ def _measure(env: gym.Env, controller: EBVSPolicy, seed: int) -> np.ndarray | No
 
 def policy_yaml(policy: str, correction_m: np.ndarray) -> dict[str, Any]:
     """The policy's config (its YAML's keys, for ``ebvs:YAML``) with the correction."""
-    base = {} if policy == SCRIPTED else yaml.safe_load(Path(policy.split(":", 1)[1]).read_text())
+    given = None if policy == SCRIPTED else config_path("policy", policy.split(":", 1)[1])
+    base = {} if given is None else yaml.safe_load(given.read_text())
     base = {k: v for k, v in (base or {}).items() if k != "calibrate_turn_deg"}
     return {**base, "pcc_correction_m": [round(float(v), 6) for v in correction_m]}
 

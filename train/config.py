@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import yaml
+from ebvs_gym.configs import config_path
 
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
 from ebvs_gym.envs.config import (
@@ -185,11 +186,13 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
 
 
 def load_train_config(path: str | os.PathLike, overrides: list[str] | None = None) -> TrainConfig:
-    """Read a training YAML and apply command-line overrides.
+    """Read a training YAML (a path, or the name of one shipped in the package, e.g.
+    ``ppo_reach_v1_features``: a file that exists wins) and apply command-line overrides.
 
     Raises:
-        ConfigError: unknown key, bad value, malformed override.
+        ConfigError: no such file or shipped name, unknown key, bad value, malformed override.
     """
+    path = config_path("train", path)
     data = apply_overrides(load_yaml(path), overrides or [])
     data.setdefault("name", Path(path).stem)
     return TrainConfig.from_dict(data, _where=str(path))
