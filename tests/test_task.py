@@ -83,15 +83,15 @@ def staged(make_env):
 @pytest.mark.parametrize("offset_xy", [(0.0, 0.004), (0.03, 0.0), (0.0, -0.3), (-0.4, 0.2)])
 def test_staged_terms_before_attaching_follow_their_formulas(staged, offset_xy):
     place(staged, offset_xy)
-    offset_m = float(np.hypot(*offset_xy))
     task, scene = staged.task, staged.scene
     status = task.evaluate(staged.config.control_period_s)
     terms = status.terms
     height = scene.gripper.center()[2] - scene.object.top_center()[2]
-    far, near = max(1.0 - offset_m / 0.8, 0.0), 1.0 - np.tanh(offset_m / 0.02)
-    assert set(terms) == {"reward_distance", "reward_alignment", "reward_height", "reward_contact"}
-    assert terms["reward_distance"] == pytest.approx(0.3 * 0.5 * (far + near))
-    assert terms["reward_height"] == pytest.approx(0.2 * near * (1.0 - height / 0.5))
+    assert 0.3 < height < 0.4  # the cups at their home height
+    distance = float(np.hypot(np.hypot(*offset_xy), height))  # to the top-face centre, in 3-D
+    far, near = max(1.0 - distance / 0.8, 0.0), 1.0 - np.tanh(distance / 0.02)
+    assert set(terms) == {"reward_distance", "reward_alignment", "reward_contact"}
+    assert terms["reward_distance"] == pytest.approx(0.4 * 0.5 * (far + near))
     assert terms["reward_contact"] == 0.0  # the cups are high above
     angle = task.alignment_error_rad()
     assert terms["reward_alignment"] == pytest.approx(0.1 * (1.0 - angle / (np.pi / 2)))
@@ -159,4 +159,4 @@ def test_staged_reach_pays_nearness_and_alignment(make_env):
     place(env, [0.0, 0.03])
     terms = env.task.evaluate(env.config.control_period_s).terms
     assert set(terms) == {"reward_distance", "reward_alignment"}
-    assert terms["reward_distance"] == pytest.approx(0.15 * (1 - 0.03 / 0.8 + 1 - np.tanh(1.5)))
+    assert terms["reward_distance"] == pytest.approx(0.2 * (1 - 0.03 / 0.8 + 1 - np.tanh(1.5)))

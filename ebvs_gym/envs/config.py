@@ -132,7 +132,7 @@ class TaskConfig(Config):
     distance_weight: float = field(default=1.0, metadata=bounds(0.0, 100.0))
     precision_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # tanh(d / 1 cm)
     alignment_weight: float = field(default=0.3, metadata=bounds(0.0, 100.0))
-    height_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost, staged
+    height_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost only
     stage_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost, staged
     contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))  # terms, staged
     lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))  # terms, staged

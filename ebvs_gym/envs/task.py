@@ -26,10 +26,9 @@ __all__ = [
 
 
 # The "staged" scheme's length scales: nearness is linear out to STAGED_FAR_M and sharp within
-# STAGED_NEAR_M; the descent is paid linearly from STAGED_DESCENT_M above the top face.
+# STAGED_NEAR_M.
 STAGED_FAR_M = 0.8
 STAGED_NEAR_M = 0.02
-STAGED_DESCENT_M = 0.5
 
 
 def shape_choices() -> tuple[str, ...]:
@@ -142,12 +141,12 @@ class Task:
         cfg = self.config
         return 3.0 * cfg.distance_weight + cfg.precision_weight + 2.0 * cfg.alignment_weight
 
-    def pose_staged_terms(self) -> dict[str, float]:
-        """The "staged" scheme's planar terms (>= 0): nearness on two scales (linear over the
-        workspace, tanh within a few centimetres) and alignment."""
-        cfg, distance = self.config, self.cups_to_top_xy_m()
-        far = 1.0 - min(distance / STAGED_FAR_M, 1.0)
-        near = 1.0 - float(np.tanh(distance / STAGED_NEAR_M))
+    def pose_staged_terms(self, distance_m: float) -> dict[str, float]:
+        """The "staged" scheme's pose terms (>= 0): nearness to the grasp point on two scales
+        (linear over the workspace, tanh within a few centimetres) and alignment."""
+        cfg = self.config
+        far = 1.0 - min(distance_m / STAGED_FAR_M, 1.0)
+        near = 1.0 - float(np.tanh(distance_m / STAGED_NEAR_M))
         return {
             "distance": cfg.distance_weight * 0.5 * (far + near),
             "alignment": cfg.alignment_weight * (1.0 - self.alignment_error_rad() / (np.pi / 2)),
@@ -191,7 +190,7 @@ class PickTask(Task):
         if cfg.reward_scheme == "cost":
             terms = self._cost_terms(attached, lifted, cups[2] - top[2])
         elif cfg.reward_scheme == "staged":
-            terms = self._staged_terms(attached, lifted, cups[2] - top[2], contacts)
+            terms = self._staged_terms(attached, lifted, distance)
         else:
             terms = {
                 "distance": -cfg.distance_weight * distance / 0.1,
@@ -218,26 +217,22 @@ class PickTask(Task):
         cfg = self.config
         return super().max_step_cost() + 2.0 * cfg.stage_weight + 3.0 * cfg.height_weight
 
-    def _staged_terms(
-        self, attached: bool, lifted: float, height_m: float, contacts: tuple[bool, bool]
-    ) -> dict[str, float]:
-        """Before attaching: nearness, alignment, the descent (paid only as near as the
-        sharp nearness term says) and the cups' contacts; attached: the stage and the lift.
-        """
+    def _staged_terms(self, attached: bool, lifted: float, distance_m: float) -> dict[str, float]:
+        """Before attaching: nearness of the cups' centre to the top-face centre (in 3-D: the
+        descent pays as the approach does), alignment and the cups' contacts; attached: the
+        stage and the lift."""
         cfg = self.config
         if attached:
             return {"stage": cfg.stage_weight, "lift": cfg.lift_weight * lifted}
-        near = 1.0 - float(np.tanh(self.cups_to_top_xy_m() / STAGED_NEAR_M))
-        descent = 1.0 - float(np.clip(height_m / STAGED_DESCENT_M, 0.0, 1.0))
+        contacts = self.scene.gripper.contacts()
         return {
-            **self.pose_staged_terms(),
-            "height": cfg.height_weight * near * descent,
+            **self.pose_staged_terms(distance_m),
             "contact": cfg.contact_weight * (contacts[0] + contacts[1]) / 2,
         }
 
     def max_step_reward(self) -> float:
         cfg = self.config
-        before = super().max_step_reward() + cfg.height_weight + cfg.contact_weight
+        before = super().max_step_reward() + cfg.contact_weight
         return max(before, cfg.stage_weight + cfg.lift_weight)
 
 
@@ -260,7 +255,7 @@ class ReachTask(Task):
         if cfg.reward_scheme == "cost":
             terms = self.pose_cost_terms()
         elif cfg.reward_scheme == "staged":
-            terms = self.pose_staged_terms()
+            terms = self.pose_staged_terms(distance)
         else:
             terms = {
                 "distance": -cfg.distance_weight * distance / 0.1,
