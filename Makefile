@@ -4,14 +4,14 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: setup eval test clean
+.PHONY: setup eval test docs clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 
 setup: $(BIN)/activate
-	$(BIN)/pip install -q -c constraints.txt -e '.[train,video,ray,dev]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[train,video,ray,dev,docs]'
 
 # The main job: the scripted EBVS controller on the default task, the paper's Table II.
 EPISODES ?= 5
@@ -22,6 +22,10 @@ eval: setup
 test: setup
 	$(BIN)/ruff check .
 	$(BIN)/pytest -n 2 --dist loadgroup
+
+# The documentation site (mkdocs.yml): the guide, a page per env id, the API reference.
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache
