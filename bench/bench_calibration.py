@@ -26,7 +26,8 @@ import numpy as np
 import yaml
 from common import machine_line
 from ebvs_gym.train.calibrate import calibrate, policy_yaml
-from ebvs_gym.train.evaluate import evaluate, summarise
+from ebvs_gym.train.evaluate import evaluate
+from ebvs_gym.train.tables import summarise
 
 from ebvs_gym.envs.config import load_env_config
 from ebvs_gym.sim.shapes import PAPER_SHAPES

@@ -27,7 +27,9 @@ import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is 
 import numpy as np
 import yaml
 from common import machine_line
-from ebvs_gym.train.evaluate import EpisodeResult, evaluate, summarise
+from ebvs_gym.train.evaluate import evaluate
+from ebvs_gym.train.records import EpisodeResult
+from ebvs_gym.train.tables import summarise
 
 DEFAULT_SPEED_M_S = 0.15  # EBVSPolicyConfig's explore and reach speeds, the env's planar limit
 # The controller's speeds at the default planar speed, each scaled with it.

@@ -61,6 +61,7 @@ def config_path(kind: str, spec: str | os.PathLike) -> Path:
     in_clone = path.parent.parts[-2:] == ("configs", kind)  # e.g. configs/policy/fast.yaml
     if stem in names and (path.parent == Path(".") or in_clone):
         return _folder(kind) / f"{stem}.yaml"
-    raise ConfigError(
-        f"{spec} is neither a YAML file nor a shipped {KINDS[kind]}; shipped: {', '.join(names)}"
-    )
+    shipped = f"shipped {KINDS[kind]}s: {', '.join(names)}"
+    if path.suffix in SUFFIXES or path.parent != Path("."):  # meant as a path
+        raise ConfigError(f"config file {spec} does not exist ({shipped})")
+    raise ConfigError(f"{spec} is neither a YAML file nor a shipped {KINDS[kind]}; {shipped}")

@@ -12,7 +12,7 @@ import pytest
 import yaml
 from ebvs_gym.train import calibrate as calibrate_cli
 from ebvs_gym.train.agents import load_policy, scripted_config
-from ebvs_gym.train.evaluate import run_episode
+from ebvs_gym.train.episodes import run_episode
 
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.config import load_env_config

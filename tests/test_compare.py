@@ -5,8 +5,9 @@ import math
 
 import pytest
 from ebvs_gym.train import compare
+from ebvs_gym.train.cli import EvaluationError
 from ebvs_gym.train.compare import markdown, policy_label, table_rows, training
-from ebvs_gym.train.evaluate import EpisodeResult, EvaluationError
+from ebvs_gym.train.records import EpisodeResult
 
 import ebvs_gym
 

@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from ebvs_gym.policies import EBVSPolicy
-from ebvs_gym.train import evaluate
+from ebvs_gym.train import evaluate, pictures, records, tables
 from ebvs_gym.train.agents import algorithm_class, saved_algorithm
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
@@ -66,7 +66,7 @@ def test_evaluate_policy_runs_the_script_on_a_vector_env():
 def test_video_writer_writes_an_mp4(tmp_path):
     frames = [np.full((64, 96, 3), i * 20, np.uint8) for i in range(10)]
     path = tmp_path / "clip.mp4"
-    evaluate.write_video(frames, path, fps=50)
+    pictures.write_video(frames, path, fps=50)
     import cv2
 
     capture = cv2.VideoCapture(str(path))
@@ -76,8 +76,8 @@ def test_video_writer_writes_an_mp4(tmp_path):
 
 def test_table_shows_a_dash_where_no_episode_defines_a_value():
     """Reach never attaches and a failed shape has no time to grasp: '-', not 'nan'."""
-    failed = evaluate.EpisodeResult("rectangle", 9, False, np.nan, 0, 0, 750, 15.0, 3.3, "", 1198)
-    table = evaluate.format_table(evaluate.summarise([failed]), with_paper=False)
+    failed = records.EpisodeResult("rectangle", 9, False, np.nan, 0, 0, 750, 15.0, 3.3, "", 1198)
+    table = tables.format_table(tables.summarise([failed]), with_paper=False)
     row = table.splitlines()[2]
     assert "nan" not in table
     assert row == "| rectangle | 1 (-) | 0% | - | - | 0 | - |"

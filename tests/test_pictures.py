@@ -8,7 +8,7 @@ import matplotlib.figure
 import numpy as np
 import pytest
 from ebvs_gym.policies import Phase
-from ebvs_gym.train import evaluate
+from ebvs_gym.train import pictures, records
 from ebvs_gym.train.train import plot_learning_curve
 
 import ebvs_gym
@@ -147,7 +147,7 @@ def fake_env(top):
 
 def episode(phases_xy):
     path = [(float(x), float(y), int(p)) for p, (x, y) in phases_xy]
-    return evaluate.EpisodeResult(
+    return records.EpisodeResult(
         shape="triangle", seed=0, success=True, grasp_error_mm=1.0, n_switch=0, n_switch_total=0,
         steps=len(path), time_s=0.02 * len(path), wall_s=1.0, failure="", frames_rendered=0,
         path=path,
@@ -166,7 +166,7 @@ def test_the_path_plot_shows_every_phase(tmp_path, figures):
     for phase, n in ((Phase.CALIBRATE, 8), (Phase.ALIGN, 5), (Phase.DESCEND, 20), (Phase.LIFT, 10)):
         steps += [(phase, top + rng.normal(0, 0.002, 2)) for _ in range(n)]
     out = tmp_path / "path.png"
-    evaluate.plot_path(episode(steps), fake_env(top), out)
+    pictures.plot_path(episode(steps), fake_env(top), out)
     assert out.stat().st_size > 10_000
     (fig,) = figures
     by_title = {ax.get_title(): ax for ax in fig.axes}
@@ -192,7 +192,7 @@ def test_the_path_plot_of_a_trained_agent(tmp_path, figures):
     """No phases: the path is drawn in one colour, with no timeline."""
     steps = [(-1, (0.5 + 0.01 * i, 0.2)) for i in range(30)]
     out = tmp_path / "path.png"
-    evaluate.plot_path(episode(steps), fake_env(np.array([0.8, 0.2])), out)
+    pictures.plot_path(episode(steps), fake_env(np.array([0.8, 0.2])), out)
     assert out.exists()
     assert not any(ax.get_title() == "phase against time" for ax in figures[0].axes)
 

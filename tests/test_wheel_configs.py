@@ -84,6 +84,8 @@ def test_a_path_wins_over_a_name(tmp_path, monkeypatch):
     (tmp_path / "fast.yaml").write_text("gain_per_s: 1.0\n")
     assert config_path("policy", "fast.yaml") == Path("fast.yaml")
     assert "fast" in shipped_names("policy")
-    with pytest.raises(ConfigError, match="neither a YAML file nor a shipped training config; "
-                                          "shipped: bc_pick_v1_features"):  # fmt: skip
+    says = "neither a YAML file nor a shipped training config; shipped training configs: bc_"
+    with pytest.raises(ConfigError, match=says):
         config_path("train", "ppo_nothing")
+    with pytest.raises(ConfigError, match=r"config file x/fast.yaml does not exist \(shipped"):
+        config_path("policy", "x/fast.yaml")

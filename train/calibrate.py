@@ -22,14 +22,14 @@ import yaml
 from ebvs_gym.configs import config_path
 from ebvs_gym.policies import EBVSPolicy
 from ebvs_gym.train.agents import SCRIPTED, is_scripted
-from ebvs_gym.train.evaluate import (
+from ebvs_gym.train.cli import (
     EvaluationError,
     OneLineParser,
     check_output,
     non_negative_int,
-    open_episode_env,
     positive_int,
 )
+from ebvs_gym.train.episodes import open_episode_env
 from tqdm.auto import tqdm
 
 import ebvs_gym

@@ -21,20 +21,19 @@ import textwrap
 from pathlib import Path
 
 from ebvs_gym.train.agents import SCRIPTED, SPEC_FORMS, is_scripted
-from ebvs_gym.train.evaluate import (
-    EpisodeResult,
+from ebvs_gym.train.cli import (
     EvaluationError,
     OneLineParser,
     add_parallel_options,
     check_output,
-    check_policy,
     clear_output,
-    evaluate,
-    format_value,
     non_negative_int,
     positive_int,
-    summarise,
 )
+from ebvs_gym.train.episodes import check_policy
+from ebvs_gym.train.evaluate import evaluate
+from ebvs_gym.train.records import EpisodeResult
+from ebvs_gym.train.tables import format_value, summarise
 
 import ebvs_gym
 from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names

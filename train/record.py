@@ -35,7 +35,9 @@ from ebvs_gym.train.agents import (
     load_policy,
     policy_obs_mode,
 )
-from ebvs_gym.train.evaluate import EpisodeResult, OneLineParser, positive_int, run_episode
+from ebvs_gym.train.cli import OneLineParser, positive_int
+from ebvs_gym.train.episodes import run_episode
+from ebvs_gym.train.records import EpisodeResult
 from tqdm import tqdm
 
 import ebvs_gym

@@ -1,0 +1,108 @@
+"""Our Table II beside the paper's: episodes summarised into rows per shape (`summarise`),
+the rows as a Markdown table with the paper's numbers in parentheses (`format_table`)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names
+
+if TYPE_CHECKING:
+    from ebvs_gym.train.records import EpisodeResult
+
+__all__ = [
+    "PAPER_ENV_IDS",
+    "PAPER_TABLE_II",
+    "format_table",
+    "format_value",
+    "summarise",
+]
+
+PAPER_COLUMNS = (
+    "trials",
+    "success_rate",
+    "mean_grasp_error_mm",
+    "max_grasp_error_mm",
+    "max_n_switch",
+)
+# The paper's Table II (real UR10, 5 trials per shape): mean / max e_grasp (mm), max N_switch.
+PAPER_TABLE_II = {
+    shape: dict(zip(PAPER_COLUMNS, row, strict=True))
+    for shape, row in {
+        "triangle": (5, 1.0, 10.2, 16.0, 1),
+        "rectangle": (5, 1.0, 14.0, 19.0, 1),
+        "pentagon": (5, 1.0, 24.2, 45.5, 4),
+        "all": (15, 1.0, 16.1, 45.5, 4),
+    }.items()
+}
+
+
+# The tasks of the paper's Table II (v1 is v0 made learnable: the same task and metrics).
+PAPER_ENV_IDS = ("ebvs_gym/EBVSPick-v0", "ebvs_gym/EBVSPick-v1")
+
+
+def summarise(results: list[EpisodeResult]) -> dict[str, dict[str, float]]:
+    """Table II rows per shape and over all shapes."""
+    rows: dict[str, dict[str, float]] = {}
+    names = dict.fromkeys([*shape_names(), *(r.shape for r in results)])  # the registry's order
+    groups = {s: [r for r in results if r.shape == s] for s in names}
+    groups["all"] = results
+    for name, group in groups.items():
+        if not group:
+            continue
+        errors = np.array(
+            [r.grasp_error_mm for r in group if r.success and np.isfinite(r.grasp_error_mm)]
+        )
+        times = [r.time_s for r in group if r.success]
+        rows[name] = {
+            "trials": len(group),
+            "success_rate": float(np.mean([r.success for r in group])),
+            "mean_grasp_error_mm": float(errors.mean()) if errors.size else float("nan"),
+            "max_grasp_error_mm": float(errors.max()) if errors.size else float("nan"),
+            "max_n_switch": int(max(r.n_switch for r in group)),
+            "mean_n_switch": float(np.mean([r.n_switch for r in group])),
+            "mean_time_to_grasp_s": float(np.mean(times)) if times else float("nan"),
+            "mean_wall_s": float(np.mean([r.wall_s for r in group])),
+        }
+    return rows
+
+
+def format_value(value: float, fmt: str) -> str:
+    """``format(value, fmt)``, or '-' for NaN: a mean or max over no episodes (nothing grasped,
+    or nothing succeeded)."""
+    return "-" if isinstance(value, float) and math.isnan(value) else format(value, fmt)
+
+
+def format_table(rows: dict[str, dict[str, float]], with_paper: bool = True) -> str:
+    """A Markdown table of our Table II with the paper's numbers beside."""
+    head = (
+        "| shape | trials | success | mean e_grasp (mm) | max e_grasp (mm) | max N_switch "
+        "| mean time to grasp (s) |"
+    )
+    lines = [head, "|" + "---|" * 7]
+    # The paper's "all" is over its three shapes: beside ours only where ours is too.
+    paper_rows = dict(PAPER_TABLE_II)
+    if not set(rows) - {"all"} <= set(PAPER_SHAPES):
+        del paper_rows["all"]
+    shown = False
+    for name, r in rows.items():
+        paper = paper_rows.get(name) if with_paper else None
+        shown = shown or paper is not None
+
+        def both(key: str, fmt: str, r: dict = r, paper: dict | None = paper) -> str:
+            ours = format_value(r[key], fmt)
+            return f"{ours} ({format_value(paper[key], fmt)})" if paper else ours
+
+        lines.append(
+            f"| {name} | {r['trials']} ({paper['trials'] if paper else '-'}) "
+            f"| {both('success_rate', '.0%')} | {both('mean_grasp_error_mm', '.1f')} "
+            f"| {both('max_grasp_error_mm', '.1f')} | {both('max_n_switch', 'd')} "
+            f"| {format_value(r['mean_time_to_grasp_s'], '.1f')} |"
+        )
+    if shown:
+        lines.append("")
+        lines.append("Paper's values (real UR10, 5 trials per shape) in parentheses.")
+    return "\n".join(lines)
