@@ -8,7 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ebvs_gym.config import Config, ConfigError, bounds, choices
+from ebvs_gym.config import Config, ConfigError, bounds
+
+# Each shipped detector's settings live in its module, beside it, so that the registry of
+# detectors (which imports them) needs nothing of this module, and this module can ask it
+# which names are registered.
+from ebvs_gym.perception.detectors import detector_names
+from ebvs_gym.perception.eharris import EHarrisConfig
+from ebvs_gym.perception.luvharris import LuvHarrisConfig
 
 __all__ = [
     "DetectorConfig",
@@ -69,69 +76,6 @@ class SaeConfig(Config):
 
 
 @dataclass(frozen=True)
-class EHarrisConfig(Config):
-    """eHarris (Mueggler et al. 2017 as adapted by the paper, Sec. II-B).
-
-    The binary patch is 9 x 9 and the Sobel kernel 5 x 5 (paper), fixed.
-
-    Attributes:
-        queue_size: the newest N events (distinct pixels) of the patch, per polarity, make the
-            binary surface (paper N = 20; impl 25).
-        threshold: HC_th on the normalised score (paper 5; impl 4; upstream eHarris 8). The
-            score normalisation is that of upstream eHarris: Sobel divided by its largest
-            coefficient, Gaussian window (sigma 1) summing to one; see ``eharris.py``.
-        harris_k: k of det - k tr^2 (paper, impl: 0.04).
-        localize: place a corner event where the gradient lines of its binary patch meet (the
-            least-squares point of Förstner's operator, as in cv2.cornerSubPix) instead of at
-            the event's pixel (ours: the event lies anywhere on the two edges within 3 px of
-            the vertex; this halves the error on the synthetic polygons).
-    """
-
-    queue_size: int = field(default=20, metadata=bounds(2, 81))
-    threshold: float = field(default=5.0, metadata=bounds(0.0, 1e6))
-    harris_k: float = field(default=0.04, metadata=bounds(0.0, 0.25))
-    localize: bool = True
-
-
-@dataclass(frozen=True)
-class LuvHarrisConfig(Config):
-    """luvHarris (Glover et al. 2021): threshold-ordinal surface + OpenCV cornerHarris.
-
-    Attributes:
-        tos_kernel_size: side of the TOS update window (ours).
-        tos_depth: a pixel survives about ``tos_kernel_size * tos_depth`` newer events around
-            it before it is cleared (the authors' event-driven library: 2).
-        block_size: cv2.cornerHarris block size (ours, with the aperture: the same 9 x 9
-            support as eHarris).
-        aperture_size: cv2.cornerHarris Sobel aperture (ours).
-        harris_k: k of det - k tr^2 (0.04, as eHarris).
-        threshold: an event is a corner when the Harris score at its pixel, of the TOS scaled to
-            [0, 1], exceeds this (ours, tuned on the synthetic polygons).
-        refresh_period_us: the score map is recomputed from the TOS every this much event time;
-            luvHarris recomputes it "as fast as possible" in a thread, we use a fixed event-time
-            cadence so results do not depend on the machine (ours).
-    """
-
-    tos_kernel_size: int = field(default=7, metadata=bounds(3, 15))
-    tos_depth: int = field(default=2, metadata=bounds(1, 16))
-    block_size: int = field(default=5, metadata=bounds(2, 9))
-    aperture_size: int = field(default=5, metadata=choices(3, 5, 7))
-    harris_k: float = field(default=0.04, metadata=bounds(0.0, 0.25))
-    threshold: float = field(default=1.0, metadata=bounds(0.0, 1e6))
-    refresh_period_us: int = field(default=10_000, metadata=bounds(100, 1_000_000))
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.tos_kernel_size % 2 == 0:
-            raise ConfigError(f"LuvHarrisConfig.tos_kernel_size={self.tos_kernel_size} must be odd")
-        if self.tos_kernel_size * self.tos_depth >= 255:
-            raise ConfigError(
-                "LuvHarrisConfig.tos_kernel_size * tos_depth must be below 255, got "
-                f"{self.tos_kernel_size * self.tos_depth}"
-            )
-
-
-@dataclass(frozen=True)
 class DetectorConfig(Config):
     """Which corner detector runs on the SAE, and the settings of each.
 
@@ -148,8 +92,6 @@ class DetectorConfig(Config):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        from ebvs_gym.perception.detectors import detector_names  # the detectors import us
-
         if self.name not in detector_names():
             raise ConfigError(
                 f"DetectorConfig.name={self.name!r} is not one of {', '.join(detector_names())} "

@@ -33,12 +33,40 @@ tables of the 512 possible 9-pixel rows.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 from numba import njit
 
-from ebvs_gym.perception.config import EHarrisConfig
+from ebvs_gym.config import Config, bounds
 
-__all__ = ["EHarrisDetector", "binary_patch_score"]
+__all__ = ["EHarrisConfig", "EHarrisDetector", "binary_patch_score"]
+
+
+@dataclass(frozen=True)
+class EHarrisConfig(Config):
+    """eHarris (Mueggler et al. 2017 as adapted by the paper, Sec. II-B).
+
+    The binary patch is 9 x 9 and the Sobel kernel 5 x 5 (paper), fixed.
+
+    Attributes:
+        queue_size: the newest N events (distinct pixels) of the patch, per polarity, make the
+            binary surface (paper N = 20; impl 25).
+        threshold: HC_th on the normalised score (paper 5; impl 4; upstream eHarris 8). The
+            score normalisation is that of upstream eHarris: Sobel divided by its largest
+            coefficient, Gaussian window (sigma 1) summing to one; see ``eharris.py``.
+        harris_k: k of det - k tr^2 (paper, impl: 0.04).
+        localize: place a corner event where the gradient lines of its binary patch meet (the
+            least-squares point of Förstner's operator, as in cv2.cornerSubPix) instead of at
+            the event's pixel (ours: the event lies anywhere on the two edges within 3 px of
+            the vertex; this halves the error on the synthetic polygons).
+    """
+
+    queue_size: int = field(default=20, metadata=bounds(2, 81))
+    threshold: float = field(default=5.0, metadata=bounds(0.0, 1e6))
+    harris_k: float = field(default=0.04, metadata=bounds(0.0, 0.25))
+    localize: bool = True
+
 
 PATCH = 9  # side of the binary patch (paper)
 _R = PATCH // 2

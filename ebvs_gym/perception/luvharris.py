@@ -28,13 +28,53 @@ by symmetry, much less so (``bench/bench_perception.py`` prints both).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import cv2
 import numpy as np
 from numba import njit
 
-from ebvs_gym.perception.config import LuvHarrisConfig
+from ebvs_gym.config import Config, ConfigError, bounds, choices
 
-__all__ = ["LuvHarrisDetector"]
+__all__ = ["LuvHarrisConfig", "LuvHarrisDetector"]
+
+
+@dataclass(frozen=True)
+class LuvHarrisConfig(Config):
+    """luvHarris (Glover et al. 2021): threshold-ordinal surface + OpenCV cornerHarris.
+
+    Attributes:
+        tos_kernel_size: side of the TOS update window (ours).
+        tos_depth: a pixel survives about ``tos_kernel_size * tos_depth`` newer events around
+            it before it is cleared (the authors' event-driven library: 2).
+        block_size: cv2.cornerHarris block size (ours, with the aperture: the same 9 x 9
+            support as eHarris).
+        aperture_size: cv2.cornerHarris Sobel aperture (ours).
+        harris_k: k of det - k tr^2 (0.04, as eHarris).
+        threshold: an event is a corner when the Harris score at its pixel, of the TOS scaled to
+            [0, 1], exceeds this (ours, tuned on the synthetic polygons).
+        refresh_period_us: the score map is recomputed from the TOS every this much event time;
+            luvHarris recomputes it "as fast as possible" in a thread, we use a fixed event-time
+            cadence so results do not depend on the machine (ours).
+    """
+
+    tos_kernel_size: int = field(default=7, metadata=bounds(3, 15))
+    tos_depth: int = field(default=2, metadata=bounds(1, 16))
+    block_size: int = field(default=5, metadata=bounds(2, 9))
+    aperture_size: int = field(default=5, metadata=choices(3, 5, 7))
+    harris_k: float = field(default=0.04, metadata=bounds(0.0, 0.25))
+    threshold: float = field(default=1.0, metadata=bounds(0.0, 1e6))
+    refresh_period_us: int = field(default=10_000, metadata=bounds(100, 1_000_000))
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.tos_kernel_size % 2 == 0:
+            raise ConfigError(f"LuvHarrisConfig.tos_kernel_size={self.tos_kernel_size} must be odd")
+        if self.tos_kernel_size * self.tos_depth >= 255:
+            raise ConfigError(
+                "LuvHarrisConfig.tos_kernel_size * tos_depth must be below 255, got "
+                f"{self.tos_kernel_size * self.tos_depth}"
+            )
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
