@@ -5,7 +5,8 @@
   every obs mode, read from an env made for the purpose, then its class docstring, the manual
   in Gymnasium's section layout.
 - ``presets.md``: every preset of ``ebvs_gym.envs.config.preset_names()``, its YAML comment
-  header and its keys.
+  header and its keys; the shipped policy and training configs
+  (``ebvs_gym.configs.shipped_names``) with their headers.
 - ``bench-results.md`` and ``changelog.md``: ``bench/RESULTS.md`` and ``CHANGELOG.md``.
 
 The API reference reads the code statically (Griffe), from ``build/docs-src/ebvs_gym``: a tree
@@ -240,4 +241,20 @@ def _presets() -> str:
         lines.append(f"| [`{name}`](#{name}) | {_header(text)} |")
         body = "\n".join(line for line in text.splitlines() if not line.startswith("#"))
         bodies += [f"## {name}", "", _header(text), "", "```yaml", body.strip(), "```", ""]
-    return "\n".join([*lines, "", *bodies])
+    return "\n".join([*lines, "", *_shipped("policy"), *_shipped("train"), *bodies])
+
+
+def _shipped(kind: str) -> list[str]:
+    """The shipped policy or training configs (``ebvs_gym.configs.shipped_names``), each
+    with its comment header."""
+    from ebvs_gym.configs import config_path, shipped_names
+
+    title, use = {
+        "policy": ("Scripted controller configs", "`--policy ebvs:NAME` (`EBVSPolicyConfig`)"),
+        "train": ("Training configs", "`ebvs-train NAME` (`TrainConfig`)"),
+    }[kind]
+    lines = [f"## {title}", "", f"Shipped in `configs/{kind}/`, run by name as {use}.", ""]
+    lines += ["| name | what it is |", "|---|---|"]
+    for name in shipped_names(kind):
+        lines.append(f"| `{name}` | {_header(config_path(kind, name).read_text())} |")
+    return [*lines, ""]
