@@ -62,7 +62,7 @@ plugins:
             separate_signature: true
 
 validation:
-  omitted_files: warn
+  omitted_files: info   # a page outside the nav still builds, its links still checked
   absolute_links: warn
   unrecognized_links: warn
   anchors: warn
