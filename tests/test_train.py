@@ -81,7 +81,7 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path, datasets):
         assert model.observation_space.shape == (3, 48, 64)  # downsampled for the CNN
     if cfg.normalize is not None:  # the statistics travel with every model
         for name in ("best_model", "final_model"):
-            assert (run / f"{name}_vecnormalize.pkl").exists(), name
+            assert (run / f"{name}_vecnormalize.npz").exists(), name
     if cfg.pretrain is not None:
         assert (run / "pretrain" / "pretrain.csv").exists()
     envs = train_module.make_envs(cfg, 1, seed=1, vec_env="dummy")

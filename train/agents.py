@@ -3,15 +3,21 @@
 from __future__ import annotations
 
 import inspect
-import json
-import pickle
-import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import gymnasium as gym
 import numpy as np
+from ebvs_gym.train.artifacts import (
+    UntrustedFileError,
+    find_normalization,
+    load_model,
+    normalizer_path,
+    read_zip_data,
+    saved_class,
+    saved_shapes,
+)
 
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.config import EnvConfig
@@ -189,17 +195,27 @@ def policy_obs_mode(spec: str) -> str | None:
     return None if data is None else data.get("obs_mode")
 
 
-def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
+def load_policy(spec: str, env: gym.Env, trust_pickle: bool = False) -> PolicyPredictor:
     """The policy named by ``spec``: ``ebvs`` (``ebvs:POLICY.yaml``: with that config) or
     ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``).
 
     An agent whose run stacked frames (``frame_stack`` in its ``config.yaml``) stacks
-    ``env``'s observations itself (`FrameStackedPolicy`), before any normalisation.
+    ``env``'s observations itself (`FrameStackedPolicy`), before any normalisation. Nothing
+    in its folder is unpickled (`ebvs_gym.train.artifacts`): the zip's pickled entries are
+    rebuilt from ``env``, the normalisation statistics read from ``NAME_vecnormalize.npz``.
+
+    Args:
+        spec: the policy, as ``--policy`` gives it.
+        env: the env it acts on, as the agent saw its envs (`run_agent_view`).
+        trust_pickle: also load what only unpickling loads, which runs any code its author
+            put in it: an old ``NAME_vecnormalize.pkl``, a zip's entry that cannot be rebuilt
+            (a custom policy class, a space other than ``env``'s).
 
     Raises:
         PolicyError: a spec of neither form, an unknown algorithm, no model file, a zip saved
             by another algorithm, a policy whose observations (stacked as its run's were) or
-            actions are not ``env``'s.
+            actions are not ``env``'s, a pickle without ``trust_pickle`` (named, before it is
+            opened).
     """
     if is_scripted(spec):
         from ebvs_gym.policies import EBVSPolicy
@@ -218,6 +234,7 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
         raise PolicyError(f"--policy {spec}: {exc}") from None
     if not Path(path).is_file():
         raise PolicyError(f"no trained model at {path} (from --policy {spec}): give {MODEL_HINT}")
+    data = _zip_data(Path(path))
     saved = saved_algorithm(Path(path))
     # Algorithms that share their policy classes (A2C, PPO, TRPO) load each other's zips.
     if saved is not None and set(saved.policy_aliases.values()).isdisjoint(
@@ -227,16 +244,18 @@ def load_policy(spec: str, env: gym.Env) -> PolicyPredictor:
             f"{path} was saved by {saved.__name__}, not {algo.__name__}: use --policy "
             f"{saved.__name__.lower()}:{path}"
         )
+    n_stack = _from_run(spec, lambda cfg: cfg.frame_stack) or 1
+    stacked = _check_spaces(spec, data, env, n_stack)
     # For acting, a HER agent needs no replay buffer (HER's would demand a training env).
     inference = {"replay_buffer_class": None, "replay_buffer_kwargs": {}}
-    model = algo.load(path, device="cpu", custom_objects=inference)
-    n_stack = _from_run(spec, lambda cfg: cfg.frame_stack) or 1
-    _check_spaces(spec, model, env, n_stack)
-    policy = model
-    stats = normalizer_path(Path(path))
-    if stats.exists():
-        with open(stats, "rb") as fh:  # VecNormalize pickles itself without its envs
-            policy = NormalizedPolicy(model, pickle.load(fh))
+    try:
+        normalizer = find_normalization(Path(path), trust_pickle)  # before the zip: cheaper
+        model = load_model(
+            algo, path, stacked, env.action_space, trust_pickle, custom_objects=inference
+        )
+    except UntrustedFileError as exc:
+        raise PolicyError(f"--policy {spec}: {exc}") from None
+    policy = model if normalizer is None else NormalizedPolicy(model, normalizer)
     # VecNormalize's statistics are of stacked observations: stack first, then normalise.
     return policy if n_stack == 1 else FrameStackedPolicy(policy, n_stack, env.observation_space)
 
@@ -247,24 +266,19 @@ def saved_algorithm(path: Path) -> type | None:
     Its policy class names the algorithms that could have saved it; the hyperparameters saved
     with it tell those apart (A2C, PPO, TRPO share theirs; DDPG, a TD3, shows as TD3).
 
+    Nothing is unpickled: the policy class is told by its name, among SB3's and sb3-contrib's.
+
     Raises:
         PolicyError: ``path`` is no zip holding SB3's ``data``.
     """
-    from stable_baselines3.common.save_util import json_to_data
-
-    try:
-        with zipfile.ZipFile(path) as archive:
-            data = json.loads(archive.read("data"))
-    except (zipfile.BadZipFile, KeyError, ValueError):  # no zip, no "data", no JSON in it
-        raise PolicyError(
-            f"{path} is not a model saved by Stable-Baselines3: give {MODEL_HINT}"
-        ) from None
-    serialized = {"policy_class": data.get("policy_class")}  # only it: SB3's load does the rest
-    policy_class = json_to_data(json.dumps(serialized)).get("policy_class")
+    data = _zip_data(path)
+    algorithms = _algorithms().values()
+    known = [c for cls in algorithms for c in getattr(cls, "policy_aliases", {}).values()]
+    policy_class = saved_class(data.get("policy_class"), known)
     candidates = [
         cls
-        for cls in _algorithms().values()
-        if policy_class in getattr(cls, "policy_aliases", {}).values()
+        for cls in algorithms
+        if policy_class is not None and policy_class in getattr(cls, "policy_aliases", {}).values()
     ]
 
     def fit(cls: type) -> tuple[int, int]:  # most saved keys among its arguments, fewest unsaved
@@ -274,31 +288,44 @@ def saved_algorithm(path: Path) -> type | None:
     return max(candidates, key=fit, default=None)
 
 
-def _check_spaces(spec: str, model: Any, env: gym.Env, n_stack: int) -> None:
-    """Raise PolicyError where ``model`` takes other observations (``env``'s, ``n_stack`` of
-    them stacked) or actions than ``env``'s."""
-    stacked = FrameStack(env.observation_space, n_stack).observation_space
+def _zip_data(path: Path) -> dict[str, Any]:
+    """An SB3 zip's JSON ``data``, nothing unpickled (PolicyError for no such zip)."""
+    try:
+        return read_zip_data(path)
+    except ValueError as exc:
+        raise PolicyError(f"{exc}: give {MODEL_HINT}") from None
+
+
+def _check_spaces(spec: str, data: dict[str, Any], env: gym.Env, n_stack: int) -> gym.Space:
+    """The observation space a model saved with ``data`` takes from ``env`` (``n_stack`` of
+    its observations stacked); PolicyError where the shapes the zip says it takes are not
+    those, or its actions not ``env``'s."""
+    stacked = env.observation_space
+    if n_stack > 1:
+        stacked = FrameStack(stacked, n_stack).observation_space
     for kind, takes, given in (
-        ("observations", model.observation_space, stacked),
-        ("actions", model.action_space, env.action_space),
+        ("observations", data.get("observation_space"), stacked),
+        ("actions", data.get("action_space"), env.action_space),
     ):
-        if _shapes(takes) != _shapes(given):
+        shapes = saved_shapes(takes)
+        if shapes is not None and shapes != _shapes(given):
             frames = f" ({n_stack} stacked, its run's frame_stack)" if n_stack > 1 else ""
             raise PolicyError(
-                f"--policy {spec} takes {kind} of shape {_shapes(takes)} but "
+                f"--policy {spec} takes {kind} of shape {shapes} but "
                 f"{getattr(env.spec, 'id', 'the env')} in obs mode {env.unwrapped.obs_mode} "
                 f"has {_shapes(given)}{frames}: use the --env, --obs-mode and --config it was "
-                f"trained with{_stack_hint(takes, env.observation_space, n_stack)}"
+                f"trained with{_stack_hint(shapes, env.observation_space, n_stack)}"
             )
+    return stacked
 
 
-def _stack_hint(takes: gym.Space, given: gym.Space, n_stack: int) -> str:
-    """Where ``takes`` is the Box ``given`` stacked other than ``n_stack`` times, the
-    frame_stack the run's config.yaml must say; else nothing."""
-    if not (isinstance(takes, gym.spaces.Box) and isinstance(given, gym.spaces.Box)):
+def _stack_hint(takes: Any, given: gym.Space, n_stack: int) -> str:
+    """Where ``takes`` (a shape) is the Box ``given``'s stacked other than ``n_stack`` times,
+    the frame_stack the run's config.yaml must say; else nothing."""
+    if not (isinstance(takes, tuple) and isinstance(given, gym.spaces.Box)):
         return ""
-    frames = int(np.prod(takes.shape)) // max(int(np.prod(given.shape)), 1)
-    if frames in (0, n_stack) or FrameStack(given, frames).observation_space.shape != takes.shape:
+    frames = int(np.prod(takes)) // max(int(np.prod(given.shape)), 1)
+    if frames in (0, n_stack) or FrameStack(given, frames).observation_space.shape != takes:
         return ""
     return (
         f"; it takes {frames} stacked observations: the run's config.yaml beside the model must "
@@ -311,15 +338,6 @@ def _shapes(space: gym.Space) -> Any:
     if isinstance(space, gym.spaces.Dict):
         return {key: _shapes(sub) for key, sub in space.spaces.items()}
     return space.shape
-
-
-def normalizer_path(model_path: Path) -> Path:
-    """Where the VecNormalize statistics of a saved model live: ``NAME_vecnormalize.pkl``
-    beside ``NAME.zip`` (SB3's checkpoints: ``model_vecnormalize_N_steps.pkl``)."""
-    name = model_path.name
-    if name.startswith("model_") and name.endswith("_steps.zip"):
-        return model_path.with_name(name.replace("model_", "model_vecnormalize_", 1)[:-4] + ".pkl")
-    return model_path.with_name(f"{model_path.stem}_vecnormalize.pkl")
 
 
 class _ObservationPolicy:

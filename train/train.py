@@ -10,7 +10,8 @@ the loop, and the learning curve. Everything goes to ``runs/NAME/``::
     runs/NAME/eval/              evaluations.npz (success rate, grasp error per evaluation)
     runs/NAME/best_model.zip     the best evaluated model
     runs/NAME/final_model.zip    the model at the end
-    runs/NAME/*_vecnormalize.pkl the normalisation statistics of each model (with `normalize`)
+    runs/NAME/*_vecnormalize.npz the normalisation statistics of each model (with `normalize`),
+                                 plain arrays (ebvs_gym.train.artifacts; no pickle)
     runs/NAME/pretrain*          behaviour cloning's losses and curve (with `pretrain`)
     runs/NAME/learning_curve.png
     runs/NAME/summary.json       steps trained, wall time
@@ -34,7 +35,13 @@ from typing import Any
 
 import numpy as np
 import yaml
-from ebvs_gym.train.agents import algorithm_class, normalizer_path
+from ebvs_gym.train.agents import algorithm_class
+from ebvs_gym.train.artifacts import (
+    legacy_normalizer_path,
+    load_normalization,
+    normalizer_path,
+    save_normalization,
+)
 from ebvs_gym.train.config import TrainConfig, load_train_config
 
 from ebvs_gym.config import ConfigError
@@ -275,11 +282,7 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
     run_dir = cfg.run_dir
     if resume:
         checkpoint = latest_checkpoint(run_dir)  # there is one: prepare_run_dir checked
-        stats = normalizer_path(checkpoint)
-        if hasattr(envs, "obs_rms") and stats.exists():
-            from stable_baselines3.common.vec_env import VecNormalize
-
-            envs = VecNormalize.load(str(stats), envs.venv)
+        envs = resumed_normalization(checkpoint, envs)
         model = algo.load(checkpoint, env=envs, device="cpu", tensorboard_log=str(run_dir / "tb"))
         buffer = checkpoint.with_name(
             checkpoint.name.replace("model_", "model_replay_buffer_").replace(".zip", ".pkl")
@@ -299,6 +302,23 @@ def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
     )
 
 
+def resumed_normalization(checkpoint: Path, envs):
+    """``envs`` with the VecNormalize statistics saved beside ``checkpoint``, where it is
+    normalised and they are there: the plain ``.npz``, else the ``.pkl`` of a run started
+    before them (``--resume`` trusts its own run folder, whose zips and replay buffers SB3
+    unpickles too)."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if not isinstance(envs, VecNormalize):
+        return envs
+    plain, legacy = normalizer_path(checkpoint), legacy_normalizer_path(checkpoint)
+    if plain.exists():
+        return load_normalization(plain, envs.venv)
+    if legacy.exists():
+        return VecNormalize.load(str(legacy), envs.venv)
+    return envs
+
+
 # -- 4. the callbacks -------------------------------------------------------------------------
 def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
     from stable_baselines3.common.callbacks import (
@@ -307,6 +327,14 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
         CheckpointCallback,
         EvalCallback,
     )
+
+    class Checkpoint(CheckpointCallback):
+        """SB3's checkpoints, with the normalisation as plain arrays instead of its pickle."""
+
+        def _on_step(self) -> bool:
+            if self.n_calls % self.save_freq == 0:
+                save_normalizer(self.training_env, Path(self._checkpoint_path(extension="zip")))
+            return super()._on_step()
 
     class SaveNormalizer(BaseCallback):
         """Saves the training envs' normalisation beside each new best model."""
@@ -373,23 +401,24 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
     )
     return CallbackList([
         StopAtBudget(evaluation),
-        CheckpointCallback(
+        Checkpoint(
             save_freq=max(cfg.checkpoint_freq_steps // per_env, 1),
             save_path=str(cfg.run_dir / "checkpoints"),
             name_prefix="model",
             save_replay_buffer=True,
-            save_vecnormalize=True,
         ),
         evaluation,
     ])  # fmt: skip
 
 
 def save_normalizer(envs, model_path: Path) -> None:
-    """Write the VecNormalize statistics of ``envs`` (if any) beside ``model_path``."""
-    from stable_baselines3.common.vec_env import VecNormalize
+    """Write the VecNormalize statistics of ``envs`` (if any) beside ``model_path``, as plain
+    arrays (`ebvs_gym.train.artifacts.save_normalization`)."""
+    from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
-    if isinstance(envs, VecNormalize):
-        envs.save(str(normalizer_path(model_path)))
+    vec_normalize = unwrap_vec_normalize(envs)
+    if vec_normalize is not None:
+        save_normalization(vec_normalize, normalizer_path(model_path))
 
 
 # -- 5. the learning curve ----------------------------------------------------------------------
