@@ -46,6 +46,7 @@ if TYPE_CHECKING:
 __all__ = [
     "NORMALIZATION_FORMAT",
     "UntrustedFileError",
+    "add_trust_pickle_option",
     "convert",
     "find_normalization",
     "legacy_normalizer_path",
@@ -544,6 +545,18 @@ def load_model(
 
 
 # -- the command line --------------------------------------------------------------------------
+def add_trust_pickle_option(parser: argparse.ArgumentParser) -> None:
+    """``--trust-pickle``, shared by the programs that load a ``--policy`` (ebvs-eval,
+    ebvs-compare, ebvs-record): its value is ``load_policy``'s ``trust_pickle``."""
+    parser.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="also load what only unpickling loads beside a --policy zip (an old "
+        "NAME_vecnormalize.pkl, an entry of the zip that cannot be rebuilt): it runs any code "
+        "its author put in it, so only for files you trust (docs/trust.md)",
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m ebvs_gym.train.artifacts convert PATH... --trust-pickle``."""
     parser = argparse.ArgumentParser(

@@ -95,7 +95,8 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
 @dataclass(frozen=True)
 class EpisodeTask:
     """One seeded episode of an evaluation: everything a worker needs to run it, the shape's
-    registry entry too (a shape registered in the calling process is unknown to a fresh one).
+    registry entry too (a shape registered in the calling process is unknown to a fresh one),
+    and whether the policy's pickles are trusted (`ebvs_gym.train.agents.load_policy`).
     """
 
     policy: str
@@ -106,6 +107,7 @@ class EpisodeTask:
     obs_mode: str
     max_episode_steps: int | None
     shape_entry: Shape
+    trust_pickle: bool = False
 
 
 class EpisodeRunner:
@@ -118,12 +120,12 @@ class EpisodeRunner:
     def open(self, task: EpisodeTask, render_mode: str | None = None):
         """The env and policy for ``task``, opened unless the last task's are the same."""
         key = (task.policy, task.env_id, task.shape, repr(task.config), task.obs_mode,
-               task.max_episode_steps, render_mode)  # fmt: skip
+               task.max_episode_steps, render_mode, task.trust_pickle)  # fmt: skip
         if key != self._key:
             self.close()
             self._opened = open_episode_env(
                 task.policy, task.env_id, task.shape, task.config, task.obs_mode,
-                task.max_episode_steps, render_mode,
+                task.max_episode_steps, render_mode, task.trust_pickle,
             )  # fmt: skip
             self._key = key
         return self._opened
@@ -154,15 +156,18 @@ def check_policy(
     env_id: str,
     config: EnvConfig | Mapping[str, Any] | str | Path | None = None,
     obs_mode: str | None = None,
+    trust_pickle: bool = False,
 ) -> None:
     """Raise the error `evaluate` would raise for ``policy`` on ``env_id``, running nothing.
 
     Raises:
-        EvaluationError: a bad policy, env id, config or obs mode, or a policy that cannot
-            take the env's observations.
+        EvaluationError: a bad policy, env id, config or obs mode, a policy that cannot
+            take the env's observations, or one that only unpickling loads without
+            ``trust_pickle``.
     """
+    mode = obs_mode_for(policy, obs_mode)
     env, _ = open_episode_env(
-        policy, env_id, PAPER_SHAPES[0], config, obs_mode_for(policy, obs_mode), None, None
+        policy, env_id, PAPER_SHAPES[0], config, mode, None, None, trust_pickle
     )
     env.close()
 
@@ -183,8 +188,10 @@ def open_episode_env(
     obs_mode: str,
     max_episode_steps: int | None,
     render_mode: str | None,
+    trust_pickle: bool = False,
 ) -> tuple[gym.Env, PolicyPredictor]:
-    """The env of one shape and the policy loaded for it (EvaluationError for what fails)."""
+    """The env of one shape and the policy loaded for it (EvaluationError for what fails);
+    ``trust_pickle`` lets the policy's folder unpickle (`ebvs_gym.train.agents.load_policy`)."""
     if env_id not in ebvs_gym.ENV_IDS:
         raise EvaluationError(f"env {env_id!r} is not one of {', '.join(ebvs_gym.ENV_IDS)}")
     if obs_mode not in OBS_MODES:
@@ -209,7 +216,7 @@ def open_episode_env(
         raise EvaluationError(str(exc)) from None
     try:
         env = run_agent_view(policy, env)
-        return env, load_policy(policy, env)
+        return env, load_policy(policy, env, trust_pickle)
     except PolicyError as exc:
         env.close()
         raise EvaluationError(str(exc)) from None
