@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: setup eval test docs clean
+.PHONY: setup eval-setup eval test docs clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -13,9 +13,13 @@ $(BIN)/activate:
 setup: $(BIN)/activate
 	$(BIN)/pip install -q -c constraints.txt -e '.[train,video,ray,dev,docs]'
 
+# What `make eval` needs alone: the training extras (agents, plots) and the video's.
+eval-setup: $(BIN)/activate
+	$(BIN)/pip install -q -c constraints.txt -e '.[train,video]'
+
 # The main job: the scripted EBVS controller on the default task, the paper's Table II.
 EPISODES ?= 5
-eval: setup
+eval: eval-setup
 	$(BIN)/ebvs-eval --policy ebvs --episodes $(EPISODES) --shape all --seed 0 \
 		--out out/eval --video out/eval/episode.mp4 --plot out/eval/path.png --overwrite
 
