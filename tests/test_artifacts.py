@@ -336,6 +336,25 @@ def test_a_committed_agent_acts_as_sb3s_own_load_of_it(name, monkeypatch):
     view.close()
 
 
+@pytest.mark.parametrize("name", ["a2c", "ppo", "trpo", "recurrentppo", "sac", "td3"])
+def test_every_algorithm_the_configs_use_loads_unpickled_and_acts_as_saved(name, tmp_path):
+    import inspect
+
+    algo = algorithm_class(name)
+    env = gym.make("Pendulum-v1")
+    small = {"buffer_size": 10} if "buffer_size" in inspect.signature(algo).parameters else {}
+    policy = "MlpLstmPolicy" if name == "recurrentppo" else "MlpPolicy"
+    algo(policy, env, device="cpu", seed=0, **small).save(tmp_path / "model.zip")
+    no_buffer = {"replay_buffer_class": None, "replay_buffer_kwargs": {}} if small else None
+    safe = load_model(algo, tmp_path / "model.zip", env.observation_space, env.action_space,
+                      custom_objects=no_buffer)  # fmt: skip
+    trusted = algo.load(tmp_path / "model.zip", device="cpu", custom_objects=no_buffer)
+    obs = observations(env.observation_space, 16)
+    assert safe.predict(obs, deterministic=True)[0].tobytes() == (
+        trusted.predict(obs, deterministic=True)[0].tobytes()
+    )
+
+
 def test_load_model_refuses_a_space_other_than_the_envs(agent, tmp_path):
     other = spaces.Box(-1.0, 1.0, (24,), np.float32)  # the shape, not the bounds, of its own
     with pytest.raises(UntrustedFileError, match="observation_space"):

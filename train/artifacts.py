@@ -66,9 +66,9 @@ __all__ = [
 NORMALIZATION_FORMAT = "ebvs-gym VecNormalize statistics 1"
 CONVERT_COMMAND = "python -m ebvs_gym.train.artifacts convert DIR --trust-pickle"
 # SB3 keeps these only to go on training; an agent loaded to act does without them.
-TRAINING_ONLY = ("_last_obs", "_last_original_obs", "_last_episode_starts", "ep_info_buffer",
-                 "ep_success_buffer", "action_noise")  # fmt: skip
-SCHEDULES = ("lr_schedule", "clip_range", "clip_range_vf", "learning_rate")
+TRAINING_ONLY = ("_last_obs", "_last_original_obs", "_last_episode_starts", "_last_lstm_states",
+                 "ep_info_buffer", "ep_success_buffer", "action_noise")  # fmt: skip
+SCHEDULE_TYPE = "<class 'stable_baselines3.common.utils.FloatSchedule'>"
 SPACE_FIELDS_IGNORED = (":serialized:", "_np_random", "low_repr", "high_repr")  # lazy or random
 
 
@@ -485,7 +485,7 @@ def rebuild_entries(
                 refused[key] = why
             else:
                 rebuilt[key] = kwargs
-        elif key in SCHEDULES:
+        elif item.get(":type:") == SCHEDULE_TYPE:
             schedule = _schedule(item)
             if schedule is None:
                 refused[key] = f"it is a schedule other than constant or linear ({item[':type:']})"
@@ -493,10 +493,10 @@ def rebuild_entries(
                 rebuilt[key] = schedule
         elif key in ("rollout_buffer_class", "replay_buffer_class"):
             rebuilt[key] = saved_class(item, _buffer_classes())  # None: SB3's default
-        elif key == "train_freq":
+        elif key == "train_freq":  # a TrainFreq, which says nothing in JSON
             import inspect
 
-            default = inspect.signature(algo.__init__).parameters.get("train_freq")
+            default = inspect.signature(algo.__init__).parameters.get(key)
             rebuilt[key] = 1 if default is None else default.default
         elif key in TRAINING_ONLY:
             rebuilt[key] = None
