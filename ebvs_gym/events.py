@@ -34,6 +34,7 @@ __all__ = [
     "OFF_COLOUR",
     "ON_COLOUR",
     "EventFileError",
+    "SensorSizeUnknownError",
     "empty_events",
     "event_image",
     "load_events",
@@ -51,6 +52,11 @@ OFF_COLOUR = (40, 120, 255)
 
 class EventFileError(ValueError):
     """An event file cannot be read or written; the message names the file and the fault."""
+
+
+class SensorSizeUnknownError(EventFileError):
+    """An event file that does not give its sensor size, read without one: a program says
+    which of its options gives it (``ebvs-perceive --sensor-size``)."""
 
 
 def event_image(
@@ -113,7 +119,8 @@ def load_events(
     Raises:
         EventFileError: the file is missing, of an unknown suffix, truncated or malformed
             (the message names the line or field), its events are unsorted or outside the
-            sensor, or its size disagrees with ``sensor_size``.
+            sensor, or its size disagrees with ``sensor_size``; SensorSizeUnknownError (one
+            of them) where neither the file nor ``sensor_size`` gives the size.
     """
     path = Path(path)
     readers = {".npz": _read_npz, ".txt": _read_txt, ".aedat4": _read_aedat4}
@@ -126,7 +133,7 @@ def load_events(
     given = None if sensor_size is None else _sensor_size(path, sensor_size)
     events, from_file = readers[path.suffix](path)
     if from_file is None and given is None:
-        raise EventFileError(
+        raise SensorSizeUnknownError(
             f"{path}: the file does not give the sensor size; pass sensor_size=(width, height)"
         )
     if from_file is not None and given is not None and from_file != given:

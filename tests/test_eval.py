@@ -169,7 +169,7 @@ def test_an_evaluation_folder_holds_one_evaluation(tmp_path, capsys):
 
     assert evaluate.main([*argv, "--overwrite", "--max-episode-steps", "2"]) == 0
     written = sorted(p.name for p in out.iterdir())
-    assert written == ["episode.mp4", "episodes.csv", "episodes.json", "summary.json"]
+    assert written == ["episode.mp4", "episodes.csv", "episodes.json", "summary.json", "table.md"]
     (episode,) = json.loads((out / "episodes.json").read_text())
     assert episode["steps"] == 2  # the new run's
     assert "Paper's values" not in capsys.readouterr().out  # Reach is not the paper's task

@@ -45,7 +45,8 @@ def test_sensor_size_from_the_flag(tmp_path, stream, capsys):
     rec, out = tmp_path / "bare.npz", tmp_path / "bare.mp4"
     save(rec, stream)
     assert main([str(rec), "--out", str(out)]) == 2
-    assert "sensor_size" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "pass --sensor-size W H" in err and "sensor_size=" not in err
     assert main([str(rec), "--out", str(out), "--sensor-size", "240", "180"]) == 0
     assert read_video(out)[0].shape == (2 * 180, 2 * 3 * 240, 3)
 

@@ -26,7 +26,9 @@ from ebvs_gym.train.cli import (
     EvaluationError,
     OneLineParser,
     check_output,
+    env_config_help,
     non_negative_int,
+    policy_help,
     positive_int,
 )
 from ebvs_gym.train.episodes import open_episode_env
@@ -108,8 +110,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="ebvs-calibrate", description=__doc__.split("\n\n")[0])
     add = parser.add_argument
     add("--env", default=ebvs_gym.ENV_IDS[0], choices=ebvs_gym.ENV_IDS, help="the task")
-    add("--config", help="env config (the robot to calibrate): preset name or YAML path")
-    add("--policy", default="ebvs", help="'ebvs' or 'ebvs:POLICY.yaml': the controller")
+    add("--config", help=env_config_help("env config (the robot to calibrate)"))
+    add(
+        "--policy", default="ebvs", help=policy_help("'ebvs' or 'ebvs:POLICY.yaml': the controller")
+    )
     add("--episodes", type=positive_int, default=5, help="measurements (seeded episodes)")
     add("--seed", type=non_negative_int, default=100_000, help="episode i: seed + i")
     add("--turn-deg", type=float, default=180.0, help="the turn about the cups' axis")

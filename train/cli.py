@@ -7,7 +7,11 @@ from __future__ import annotations
 import argparse
 import shutil
 from pathlib import Path
-from typing import Any, NoReturn
+
+from ebvs_gym.configs import shipped_names
+
+from ebvs_gym.cli import OneLineParser, unwritable
+from ebvs_gym.envs.config import preset_names
 
 __all__ = [
     "EvaluationError",
@@ -15,8 +19,11 @@ __all__ = [
     "add_parallel_options",
     "check_output",
     "clear_output",
+    "env_config_help",
     "non_negative_int",
+    "policy_help",
     "positive_int",
+    "train_config_help",
 ]
 
 
@@ -37,9 +44,13 @@ def check_output(option: str, path: Path, overwrite: bool, marker: str | None = 
             other work).
 
     Raises:
-        EvaluationError: ``path`` exists (as a non-empty folder) without ``overwrite``, is a
-            folder where a file goes or the other way round, or is no past run's folder.
+        EvaluationError: ``path`` cannot be written (`ebvs_gym.cli.unwritable`), exists (as a
+            non-empty folder) without ``overwrite``, is a folder where a file goes or the
+            other way round, or is no past run's folder.
     """
+    problem = unwritable(path)
+    if problem is not None:
+        raise EvaluationError(f"{option} {path}: {problem}")
     folder = marker is not None
     if not path.exists() or (folder and path.is_dir() and not any(path.iterdir())):
         return
@@ -72,15 +83,21 @@ def clear_output(path: Path, folder: bool) -> None:
             entry.unlink()
 
 
-class OneLineParser(argparse.ArgumentParser):
-    """argparse with every option's default in ``--help`` and errors on one line of stderr
-    (no usage block), exit status 2."""
+def env_config_help(what: str = "env config") -> str:
+    """``--config``'s help: ``what``, then the presets it may name (the registry's, so never
+    stale) or a YAML path."""
+    return f"{what}: a preset ({', '.join(preset_names())}) or a YAML path"
 
-    def __init__(self, **kwargs: Any):
-        super().__init__(formatter_class=argparse.ArgumentDefaultsHelpFormatter, **kwargs)
 
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
+def policy_help(forms: str) -> str:
+    """``--policy``'s help: the spec's ``forms``, then the shipped controller configs that
+    ``ebvs:NAME`` may name."""
+    return f"{forms}; ebvs:NAME names a shipped config ({', '.join(shipped_names('policy'))})"
+
+
+def train_config_help() -> str:
+    """The training config argument's help: a path, or the shipped configs' names."""
+    return f"a training YAML, or the name of a shipped one ({', '.join(shipped_names('train'))})"
 
 
 def positive_int(text: str) -> int:

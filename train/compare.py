@@ -27,7 +27,9 @@ from ebvs_gym.train.cli import (
     add_parallel_options,
     check_output,
     clear_output,
+    env_config_help,
     non_negative_int,
+    policy_help,
     positive_int,
 )
 from ebvs_gym.train.episodes import check_policy
@@ -144,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         required=True,
         default=argparse.SUPPRESS,
-        help=f"{SPEC_FORMS}; repeat",
+        help=f"{policy_help(SPEC_FORMS)}; repeat",
     )
     add(
         "--env",
@@ -161,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="all: the paper's three shapes in turn",
     )
     add("--seed", type=non_negative_int, default=0, help="episode i is reset with seed + i")
-    add("--config", help="env config over the env ids': preset name or YAML path")
+    add("--config", help=env_config_help("env config over the env ids'"))
     add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
     add("--out", metavar="DIR", default="out/compare", help="for compare.md and compare.png")
     add("--overwrite", action="store_true", help="clear a past comparison's --out")

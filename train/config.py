@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -193,6 +194,55 @@ def load_train_config(path: str | os.PathLike, overrides: list[str] | None = Non
         ConfigError: no such file or shipped name, unknown key, bad value, malformed override.
     """
     path = config_path("train", path)
-    data = apply_overrides(load_yaml(path), overrides or [])
-    data.setdefault("name", Path(path).stem)
-    return TrainConfig.from_dict(data, _where=str(path))
+    overrides = list(overrides or [])
+    data = load_yaml(path)
+    data.setdefault("name", path.stem)
+    merged = apply_overrides(data, overrides)  # a malformed one is named here
+    try:
+        return _checked(merged, path)
+    except ConfigError:
+        if not overrides:
+            raise
+    _checked(data, path)  # the file's own mistake, named as the file's
+    # The file is good: the command line's overrides made the mistake. They are validated
+    # together (one may need another), so the ones whose keys the error names are blamed.
+    message = _error(merged)
+    fault = message.split("; allowed:")[0]  # the keys it names, not the keys it offers
+    named = [
+        text
+        for text in overrides
+        if any(re.search(rf"(?<!\w){re.escape(key)}(?!\w)", fault) for key in _keys(text))
+    ]
+    blamed = " ".join(named or overrides)
+    raise ConfigError(f"override {blamed} on the command line: {message}") from None
+
+
+def _error(data: dict[str, Any]) -> str:
+    """The error of `_checked` ``data`` (known to fail), naming no file."""
+    try:
+        _checked(data, None)
+    except ConfigError as exc:
+        return str(exc)
+    raise AssertionError("the overridden config failed, then passed")
+
+
+def _keys(override: str) -> list[str]:
+    """The key path of a ``a.b=value`` override, e.g. ["a", "b"] (none if malformed)."""
+    return override.split("=", 1)[0].split(".") if "=" in override else []
+
+
+def _checked(data: dict[str, Any], path: Path | None) -> TrainConfig:
+    """The TrainConfig of ``data``, its env config resolved too; the errors name ``path``,
+    the file ``data`` is, where given.
+
+    Raises:
+        ConfigError: unknown key, bad value, in the run's keys or its env config's.
+    """
+    cfg = TrainConfig.from_dict(data, _where=str(path or ""))
+    try:
+        cfg.resolved_env_config()
+    except ConfigError as exc:
+        if path is None or str(path) in str(exc):
+            raise
+        raise ConfigError(f"{path}: {exc}") from None
+    return cfg

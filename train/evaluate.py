@@ -1,11 +1,11 @@
 """``ebvs-eval``: any policy on seeded episodes, with the paper's metrics (Table II).
 
 Every episode's reset is seeded explicitly (``seed + i``), so every policy meets the same
-scenes. Prints our Table II beside the paper's, writes every episode to JSON and CSV, and on
-request an MP4 of the first episode and a PNG of the camera's path with the phases coloured.
-The paper's numbers stand beside ours for its task, Pick (v0 and v1). An ``--out`` folder holds
-one evaluation: a past one is refused, or with ``--overwrite`` cleared first. `evaluate` is
-the same from Python.
+scenes. Prints our Table II beside the paper's (into ``--out`` too, as table.md), writes
+every episode to JSON and CSV, and on request an MP4 of the first episode and a PNG of the
+camera's path with the phases coloured. The paper's numbers stand beside ours for its task,
+Pick (v0 and v1). An ``--out`` folder holds one evaluation: a past one is refused, or with
+``--overwrite`` cleared first. `evaluate` is the same from Python.
 
 Example::
 
@@ -17,6 +17,7 @@ Example::
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -29,7 +30,9 @@ from ebvs_gym.train.cli import (
     add_parallel_options,
     check_output,
     clear_output,
+    env_config_help,
     non_negative_int,
+    policy_help,
     positive_int,
 )
 from ebvs_gym.train.episodes import (
@@ -44,13 +47,22 @@ from ebvs_gym.train.episodes import (
 from ebvs_gym.train.parallel import init_ray, run_tasks
 from ebvs_gym.train.pictures import plot_path, write_video
 from ebvs_gym.train.records import EVALUATION_MARKER, EpisodeResult, write_results
-from ebvs_gym.train.tables import PAPER_ENV_IDS, PAPER_TABLE_II, format_table, summarise
+from ebvs_gym.train.tables import (
+    PAPER_ENV_IDS,
+    PAPER_TABLE_II,
+    format_table,
+    summarise,
+    time_column,
+)
 from tqdm import tqdm
 
 import ebvs_gym
+from ebvs_gym.cli import kernels_cached
 from ebvs_gym.envs.base import OBS_MODES
 from ebvs_gym.envs.config import EnvConfig
 from ebvs_gym.sim.shapes import PAPER_SHAPES, get_shape, shape_names
+
+TABLE_FILE = "table.md"  # the printed table, beside the records in --out
 
 # The names below stay importable from here, where they were before the split into
 # episodes.py (running), records.py, tables.py and pictures.py.
@@ -224,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``ebvs-eval`` command line."""
     parser = OneLineParser(prog="ebvs-eval", description=__doc__.split("\n\n")[0])
     add = parser.add_argument
-    add("--policy", default="ebvs", help=SPEC_FORMS)
+    add("--policy", default="ebvs", help=policy_help(SPEC_FORMS))
     add("--env", default=ebvs_gym.ENV_IDS[0], choices=ebvs_gym.ENV_IDS, help="the task")
     add("--episodes", type=positive_int, default=20, help="episodes per shape")
     add(
@@ -234,10 +246,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="all: the paper's three shapes in turn",
     )
     add("--seed", type=non_negative_int, default=0, help="episode i is reset with seed + i")
-    add("--config", help="env config over the env id's: preset name or YAML path")
+    add("--config", help=env_config_help("env config over the env id's"))
     add("--obs-mode", choices=OBS_MODES, help="None: the run's config.yaml's, else features")
     add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
-    add("--out", metavar="DIR", default="out/eval", help="for episodes.json/.csv, summary.json")
+    add(
+        "--out",
+        metavar="DIR",
+        default="out/eval",
+        help="for episodes.json/.csv, summary.json, table.md",
+    )
     add("--video", metavar="MP4", help="MP4 of the first episode")
     add("--plot", metavar="FILE", help="PNG (or PDF, SVG, ...) of the first episode's path")
     add("--overwrite", action="store_true", help="clear a past --out, replace --video, --plot")
@@ -249,6 +266,13 @@ def main(argv: list[str] | None = None) -> int:
     """``ebvs-eval``: parse the command line, `evaluate`, print our Table II."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if not kernels_cached():  # else the bar's first episode looks stuck, its ETA absurd
+        print(
+            "ebvs-eval: the first run compiles the event camera's and perception's kernels "
+            "(about a minute, whatever the progress bar's ETA says); later runs load them "
+            "from numba's cache",
+            file=sys.stderr,
+        )
     try:
         results = evaluate(
             args.policy,
@@ -268,8 +292,18 @@ def main(argv: list[str] | None = None) -> int:
         )
     except (EvaluationError, ImportError, ConnectionError) as exc:
         parser.error(str(exc))
-    print(format_table(summarise(results), with_paper=args.env in PAPER_ENV_IDS))
-    print(f"\nper-episode results: {args.out}/episodes.json, {args.out}/episodes.csv")
+    table = format_table(
+        summarise(results), with_paper=args.env in PAPER_ENV_IDS, time_heading=time_column(args.env)
+    )
+    print(table)
+    out = Path(args.out)
+    (out / TABLE_FILE).write_text(table + "\n")
+    print(f"\ntable: {out / TABLE_FILE} (its numbers: {out / 'summary.json'})")
+    print(f"per-episode results: {out / 'episodes.json'}, {out / 'episodes.csv'}")
+    if args.video is not None:
+        print(f"video of the first episode: {args.video}")
+    if args.plot is not None:
+        print(f"path of the first episode: {args.plot}")
     return 0
 
 

@@ -35,12 +35,13 @@ from ebvs_gym.train.agents import (
     load_policy,
     policy_obs_mode,
 )
-from ebvs_gym.train.cli import OneLineParser, positive_int
+from ebvs_gym.train.cli import OneLineParser, env_config_help, policy_help, positive_int
 from ebvs_gym.train.episodes import run_episode
 from ebvs_gym.train.records import EpisodeResult
 from tqdm import tqdm
 
 import ebvs_gym
+from ebvs_gym.cli import unwritable
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import OBS_MODES, UnsupportedShapeError, make_observation_space
 from ebvs_gym.envs.config import EnvConfig, base_config_of, load_env_config
@@ -310,6 +311,10 @@ def record(
         gym.make, env_id, config=env_config.to_dict(), max_episode_steps=max_episode_steps
     )
 
+    where = data_path if data_path is not None else os.environ.get("MINARI_DATASETS_PATH")
+    if where and (problem := unwritable(where)):
+        option = "--data-path" if data_path is not None else "$MINARI_DATASETS_PATH"
+        raise RecordError(f"{option} {where}: {problem}")
     with datasets_root(data_path) as root:
         if (root / dataset_id).exists() and not overwrite:
             raise RecordError(
@@ -391,7 +396,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     add = parser.add_argument
-    add("--policy", dest="policy_spec", required=True, help=SPEC_FORMS)
+    add("--policy", dest="policy_spec", required=True, help=policy_help(SPEC_FORMS))
     add("--env", dest="env_id", required=True, choices=ebvs_gym.ENV_IDS)
     add("--episodes", required=True, type=positive_int, help="episodes per shape")
     add("--obs-mode", required=True, choices=OBS_MODES, help="the observations stored")
@@ -404,7 +409,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the shapes drawn",
     )
     add("--seed", type=int, default=0, help="episode i is reset with seed + i")
-    add("--config", help="env config: preset name or YAML path")
+    add("--config", help=env_config_help())
     add("--surface-size", type=int, nargs=2, metavar=("W", "H"), help="downsample to W x H")
     add("--max-episode-steps", type=positive_int, help="time limit; None: the env id's")
     add("--action-noise", type=float, default=0.0, metavar="STD",

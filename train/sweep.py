@@ -22,7 +22,6 @@ must be on a disk every node sees (one machine, or a shared ``runs_dir``).
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import json
 import subprocess
@@ -35,6 +34,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from ebvs_gym.configs import config_path
+from ebvs_gym.train.cli import OneLineParser, train_config_help
 from ebvs_gym.train.config import load_train_config
 from tqdm import tqdm
 
@@ -251,12 +252,8 @@ def format_summary(rows: dict[str, dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="ebvs-sweep",
-        description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-    )
-    parser.add_argument("config", type=Path, help="a training YAML (configs/train/)")
+    parser = OneLineParser(prog="ebvs-sweep", description=__doc__.split("\n\n")[0])
+    parser.add_argument("config", help=train_config_help())
     parser.add_argument("grid", nargs="*", help="key=v1,v2 overrides; each value a combination")
     parser.add_argument("--seeds", default="0-2", help="training seeds: 0-4 or 0,3,7")
     parser.add_argument("--workers", type=int, default=1, help="runs at once (local processes)")
@@ -274,6 +271,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     try:
+        args.config = config_path("train", args.config)  # a name: the shipped file
         cfg = load_train_config(args.config, args.set)
         todo = trials(cfg.name, parse_seeds(args.seeds), args.grid)
         if args.workers < 1:

@@ -19,6 +19,7 @@ __all__ = [
     "format_table",
     "format_value",
     "summarise",
+    "time_column",
 ]
 
 PAPER_COLUMNS = (
@@ -76,16 +77,28 @@ def format_value(value: float, fmt: str) -> str:
     return "-" if isinstance(value, float) and math.isnan(value) else format(value, fmt)
 
 
-def format_table(rows: dict[str, dict[str, float]], with_paper: bool = True) -> str:
-    """A Markdown table of our Table II with the paper's numbers beside."""
+def time_column(env_id: str) -> str:
+    """The heading of the table's time column: the time to grasp on Pick, to success (held
+    at the grasp pose) on Reach."""
+    return "mean time to success (s)" if "Reach" in env_id else "mean time to grasp (s)"
+
+
+def format_table(
+    rows: dict[str, dict[str, float]],
+    with_paper: bool = True,
+    time_heading: str = "mean time to grasp (s)",
+) -> str:
+    """A Markdown table of our Table II with the paper's numbers beside (``with_paper``),
+    like with like: a shape's row beside the paper's row of that shape, the "all" row beside
+    the paper's (its 15 trials over its three shapes) only where ours is over those three.
+    ``time_heading`` heads the last column (`time_column`)."""
     head = (
         "| shape | trials | success | mean e_grasp (mm) | max e_grasp (mm) | max N_switch "
-        "| mean time to grasp (s) |"
+        f"| {time_heading} |"
     )
     lines = [head, "|" + "---|" * 7]
-    # The paper's "all" is over its three shapes: beside ours only where ours is too.
     paper_rows = dict(PAPER_TABLE_II)
-    if not set(rows) - {"all"} <= set(PAPER_SHAPES):
+    if set(rows) - {"all"} != set(PAPER_SHAPES):
         del paper_rows["all"]
     shown = False
     for name, r in rows.items():

@@ -42,8 +42,10 @@ from ebvs_gym.train.artifacts import (
     normalizer_path,
     save_normalization,
 )
+from ebvs_gym.train.cli import OneLineParser, train_config_help
 from ebvs_gym.train.config import TrainConfig, load_train_config
 
+from ebvs_gym.cli import unwritable
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import make_observation_space
 from ebvs_gym.envs.config import OBS_MODES
@@ -490,9 +492,12 @@ def prepare_run_dir(run_dir: Path, resume: bool, overwrite: bool) -> None:
     checkpoint.
 
     Raises:
-        ConfigError: the folder holds a run and neither ``resume`` nor ``overwrite`` is set,
-            or ``resume`` finds no checkpoint.
+        ConfigError: the folder cannot be written, holds a run and neither ``resume`` nor
+            ``overwrite`` is set, or ``resume`` finds no checkpoint.
     """
+    problem = unwritable(run_dir)
+    if problem is not None:
+        raise ConfigError(f"the run folder {run_dir} (runs_dir/name): {problem}")
     if resume:
         if latest_checkpoint(run_dir) is None:
             raise ConfigError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
@@ -555,10 +560,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, overwri
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="ebvs-train", description="Train an SB3 agent on an EBVS task."
+    parser = OneLineParser(
+        prog="ebvs-train",
+        description="Train an SB3 agent on an EBVS task.",
+        formatter_class=argparse.HelpFormatter,
     )
-    parser.add_argument("config", help="a YAML file, e.g. configs/train/ppo_reach_features.yaml")
+    parser.add_argument("config", help=train_config_help())
     parser.add_argument(
         "overrides",
         nargs="*",

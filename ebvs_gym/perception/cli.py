@@ -21,8 +21,16 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
+from ebvs_gym.cli import OneLineParser, unwritable
 from ebvs_gym.config import ConfigError
-from ebvs_gym.events import OFF_COLOUR, ON_COLOUR, EventFileError, event_image, load_events
+from ebvs_gym.events import (
+    OFF_COLOUR,
+    ON_COLOUR,
+    EventFileError,
+    SensorSizeUnknownError,
+    event_image,
+    load_events,
+)
 from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.perception.pipeline import EventPipeline
 
@@ -106,8 +114,9 @@ def composite_frame(
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="ebvs-perceive",
+        formatter_class=argparse.HelpFormatter,  # the help says the defaults itself
         description="Run the perception layers (SAE, SACE, SAVE) over an event recording and "
         "write an MP4 of the event frame, heat-map, corners and centroid.",
     )
@@ -140,11 +149,22 @@ def main(argv: list[str] | None = None) -> int:
     if args.window_ms <= 0 or args.scale < 1 or (args.fps is not None and args.fps <= 0):
         print("ebvs-perceive: --window-ms, --scale and --fps must be positive", file=sys.stderr)
         return 2
+    problem = unwritable(args.out)
+    if problem is not None:
+        print(f"ebvs-perceive: --out {args.out}: {problem}", file=sys.stderr)
+        return 2
     try:
         events, (width, height) = load_events(
             args.recording, tuple(args.sensor_size) if args.sensor_size else None
         )
         config = PerceptionConfig.from_yaml(args.config) if args.config else PerceptionConfig()
+    except SensorSizeUnknownError:
+        print(
+            f"ebvs-perceive: {args.recording} does not give the sensor size: pass "
+            "--sensor-size W H",
+            file=sys.stderr,
+        )
+        return 2
     except (EventFileError, ConfigError) as exc:
         print(f"ebvs-perceive: {exc}", file=sys.stderr)
         return 2
