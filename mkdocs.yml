@@ -84,6 +84,7 @@ nav:
       - Hand-eye alignment: alignment.md
       - Speed: speed.md
       - Scale-out: scale-out.md
+      - Trusting model files: trust.md
       - Architecture: design.md
   - API reference:
       - ebvs_gym: api/ebvs_gym.md
