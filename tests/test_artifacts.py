@@ -182,21 +182,51 @@ def test_a_crafted_pickle_beside_a_zip_is_refused_and_never_run(agent, reach_v1,
     assert marker.exists()
 
 
-def test_ebvs_eval_refuses_a_pickle_in_one_line_and_exit_2(agent, tmp_path, capsys):
-    from ebvs_gym.train import evaluate
+def program_args(program: str, agent: Path, out: Path) -> tuple:
+    """(main, its arguments for one short episode of ``agent``) for each program."""
+    from ebvs_gym.train import compare, evaluate, record
 
+    policy = ["--policy", f"ppo:{agent / 'best_model.zip'}", "--env", "ebvs_gym/EBVSReach-v1"]
+    short = ["--shape", "triangle", "--episodes", "1", "--max-episode-steps", "3"]
+    if program == "ebvs-record":
+        extra = ["--obs-mode", "state", "--out", "pickled", "--data-path", str(out)]
+        return record.main, [*policy, *short, *extra]
+    return {"ebvs-eval": evaluate.main, "ebvs-compare": compare.main}[program], [
+        *policy, *short, "--out", str(out)]  # fmt: skip
+
+
+PROGRAMS = ["ebvs-eval", "ebvs-compare", "ebvs-record"]
+
+
+@pytest.mark.parametrize("program", PROGRAMS)
+def test_the_programs_refuse_a_pickle_in_one_line_and_exit_2(program, agent, tmp_path, capsys):
     marker = tmp_path / "pwned"
     (agent / "best_model_vecnormalize.npz").unlink()
     (agent / "best_model_vecnormalize.pkl").write_bytes(pickle.dumps(Exploit(marker)))
-    args = ["--policy", f"ppo:{agent / 'best_model.zip'}", "--env", "ebvs_gym/EBVSReach-v1",
-            "--shape", "triangle", "--episodes", "1", "--out", str(tmp_path / "out")]  # fmt: skip
+    main, args = program_args(program, agent, tmp_path / "out")
     with pytest.raises(SystemExit) as exit_:
-        evaluate.main(args)
+        main(args)
     assert exit_.value.code == 2
-    error = capsys.readouterr().err.strip().splitlines()[-1]
-    assert "runs any code" in error and "--trust-pickle" in error
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert "runs any code" in lines[-1] and "--trust-pickle" in lines[-1]
+    assert not lines[-1].startswith(" ") and "Traceback" not in "".join(lines)
     assert not marker.exists()
-    assert not (tmp_path / "out").exists()  # refused before any output
+    assert not (tmp_path / "out").exists() or not list((tmp_path / "out").iterdir())
+
+
+@pytest.mark.parametrize("program", PROGRAMS)
+def test_the_programs_load_an_old_pickle_with_the_flag(program, agent, reach_v1, tmp_path):
+    main, args = program_args(program, agent, tmp_path / "plain")
+    assert main(args) == 0
+    make_legacy(agent, reach_v1)
+    main, args = program_args(program, agent, tmp_path / "pickled")
+    assert main([*args, "--trust-pickle"]) == 0
+    if program == "ebvs-eval":  # the same records as from the plain statistics
+        plain, pickled = (json.loads((tmp_path / f / "episodes.json").read_text())
+                          for f in ("plain", "pickled"))  # fmt: skip
+        for episode in (*plain, *pickled):
+            episode.pop("wall_s")
+        assert plain == pickled
 
 
 def test_an_old_pickle_loads_with_the_flag_and_normalizes_as_the_plain_file(agent, reach_v1):

@@ -21,6 +21,7 @@ import textwrap
 from pathlib import Path
 
 from ebvs_gym.train.agents import SCRIPTED, SPEC_FORMS, is_scripted
+from ebvs_gym.train.artifacts import add_trust_pickle_option
 from ebvs_gym.train.cli import (
     EvaluationError,
     OneLineParser,
@@ -168,6 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("--out", metavar="DIR", default="out/compare", help="for compare.md and compare.png")
     add("--overwrite", action="store_true", help="clear a past comparison's --out")
     add_parallel_options(parser)
+    add_trust_pickle_option(parser)
     return parser
 
 
@@ -184,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         check_output("--out", out, args.overwrite, COMPARISON_MARKER)
         for env_id, spec in runs:  # a bad policy fails now, not after the others' episodes
-            check_policy(spec, env_id, config=args.config)
+            check_policy(spec, env_id, config=args.config, trust_pickle=args.trust_pickle)
             training(spec)
         clear_output(out, folder=True)
         for k, (env_id, spec) in enumerate(runs):
@@ -199,6 +201,7 @@ def main(argv: list[str] | None = None) -> int:
                 out=out / run_folder(k, env_id, spec),  # every episode kept as it ends
                 workers=args.workers,
                 ray=args.ray,
+                trust_pickle=args.trust_pickle,
             )
             rows += table_rows(spec, env_id, results)
     except (EvaluationError, ImportError, ConnectionError) as exc:

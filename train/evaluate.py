@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 from ebvs_gym.train.agents import SPEC_FORMS
+from ebvs_gym.train.artifacts import add_trust_pickle_option
 from ebvs_gym.train.cli import (
     EvaluationError,
     OneLineParser,
@@ -101,6 +102,7 @@ def evaluate(
     progress: bool = True,
     workers: int = 1,
     ray: str | None = None,
+    trust_pickle: bool = False,
 ) -> list[EpisodeResult]:
     """Run ``policy`` on seeded episodes of every shape in turn and return their results.
 
@@ -130,10 +132,12 @@ def evaluate(
             the CPUs of a local Ray runtime.
         ray: run the episodes as Ray tasks: ``"local"`` starts a Ray runtime here, an
             address joins that cluster; None: no Ray.
+        trust_pickle: let the policy's folder load what only unpickling loads, which runs
+            any code its author put in it (an old ``NAME_vecnormalize.pkl``; docs/trust.md).
 
     Raises:
         EvaluationError: a bad argument or policy, an output that exists without
-            ``overwrite``.
+            ``overwrite``, a policy that needs a pickle without ``trust_pickle``.
         ImportError, ConnectionError: ``ray`` without Ray installed, or no cluster there.
     """
     _check_arguments(shapes, episodes, seed, max_episode_steps)
@@ -155,7 +159,15 @@ def evaluate(
 
     tasks = [
         EpisodeTask(
-            policy, env_id, shape, seed + i, config, obs_mode, max_episode_steps, get_shape(shape)
+            policy,
+            env_id,
+            shape,
+            seed + i,
+            config,
+            obs_mode,
+            max_episode_steps,
+            get_shape(shape),
+            trust_pickle,
         )
         for shape in shapes
         for i in range(episodes)
@@ -259,6 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("--plot", metavar="FILE", help="PNG (or PDF, SVG, ...) of the first episode's path")
     add("--overwrite", action="store_true", help="clear a past --out, replace --video, --plot")
     add_parallel_options(parser)
+    add_trust_pickle_option(parser)
     return parser
 
 
@@ -289,6 +302,7 @@ def main(argv: list[str] | None = None) -> int:
             overwrite=args.overwrite,
             workers=args.workers,
             ray=args.ray,
+            trust_pickle=args.trust_pickle,
         )
     except (EvaluationError, ImportError, ConnectionError) as exc:
         parser.error(str(exc))

@@ -35,6 +35,7 @@ from ebvs_gym.train.agents import (
     load_policy,
     policy_obs_mode,
 )
+from ebvs_gym.train.artifacts import add_trust_pickle_option
 from ebvs_gym.train.cli import OneLineParser, env_config_help, policy_help, positive_int
 from ebvs_gym.train.episodes import run_episode
 from ebvs_gym.train.records import EpisodeResult
@@ -211,10 +212,10 @@ def _policy_mode(policy_spec: str, obs_mode: str) -> str:
     return needed or obs_mode  # an agent with no config.yaml beside it: the recorded mode
 
 
-def _load_checked(policy_spec: str, env: gym.Env) -> PolicyPredictor:
+def _load_checked(policy_spec: str, env: gym.Env, trust_pickle: bool = False) -> PolicyPredictor:
     """The policy, checked against the observations ``env`` feeds it."""
     try:
-        policy = load_policy(policy_spec, env)
+        policy = load_policy(policy_spec, env, trust_pickle)
     except (ValueError, FileNotFoundError, ImportError) as exc:
         raise RecordError(f"--policy {policy_spec}: {exc}") from None
     model = getattr(policy, "model", policy)  # a NormalizedPolicy holds its model
@@ -252,6 +253,7 @@ def record(
     data_path: str | Path | None = None,
     overwrite: bool = False,
     progress: bool = True,
+    trust_pickle: bool = False,
 ) -> MinariDataset:
     """Record a policy's seeded episodes into a Minari dataset (lossless: no JPEG) and return it.
 
@@ -275,9 +277,12 @@ def record(
         data_path: Minari's datasets folder; None: Minari's (``$MINARI_DATASETS_PATH``).
         overwrite: replace a dataset of that id instead of refusing.
         progress: show a progress bar with the running success rate.
+        trust_pickle: let the policy's folder load what only unpickling loads, which runs
+            any code its author put in it (an old ``NAME_vecnormalize.pkl``; docs/trust.md).
 
     Raises:
-        RecordError: a bad argument, an existing dataset without ``overwrite``, no Minari.
+        RecordError: a bad argument, an existing dataset without ``overwrite``, no Minari, a
+            policy that needs a pickle without ``trust_pickle``.
     """
     try:
         import h5py  # noqa: F401  (Minari's storage)
@@ -327,7 +332,7 @@ def record(
             for shape in shape_list:
                 made = make(shape=shape, obs_mode=env_mode)
                 with _Recorder(made, obs_mode, policy_mode, action_noise) as env:
-                    policy = _load_checked(policy_spec, env)
+                    policy = _load_checked(policy_spec, env, trust_pickle)
                     for i in range(episodes):
                         results.append(run_episode(env, policy, seed=seed + i))
                         success = np.mean([r.success for r in results])
@@ -417,6 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
         "dataset keeps the policy's own actions (0: none)")  # fmt: skip
     add("--data-path", metavar="DIR", help="datasets folder; None: $MINARI_DATASETS_PATH")
     add("--overwrite", action="store_true", help="replace a dataset of that id (else refused)")
+    add_trust_pickle_option(parser)
     return parser
 
 
