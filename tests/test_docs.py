@@ -114,3 +114,13 @@ def test_site_builds_strict(tmp_path):
         assert f'id="{name}"' in presets, name
     api = (site / "api" / "policies" / "index.html").read_text()
     assert 'id="ebvs_gym.policies.EBVSPolicy.from_env"' in api
+
+
+def test_every_picture_is_on_a_page():
+    """Each picture under docs/img/ is shown by the README or a page of docs/: none was lost
+    when the README's notebook moved to the guide's pages."""
+    text = README.read_text().replace("](docs/img/", "](img/")
+    text += "".join(p.read_text() for p in (ROOT / "docs").glob("*.md"))
+    shown = set(re.findall(r"!\[[^\]]*\]\(img/([^)\s]+)\)", text))
+    pictures = {p.name for p in (ROOT / "docs" / "img").iterdir() if p.suffix == ".png"}
+    assert pictures <= shown, sorted(pictures - shown)
