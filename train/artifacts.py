@@ -50,6 +50,7 @@ __all__ = [
     "convert",
     "find_normalization",
     "legacy_normalizer_path",
+    "load_legacy_normalization",
     "load_model",
     "load_normalization",
     "main",
