@@ -20,6 +20,7 @@ site's copy of it is ``bench-results.md``, and ``on_page_markdown`` rewrites the
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import inspect
 import re
@@ -104,7 +105,8 @@ def _source_tree() -> None:
             link.unlink()
     for name, target in wanted.items():
         if not (package / name).is_symlink():
-            (package / name).symlink_to(target)
+            with contextlib.suppress(FileExistsError):  # another build made it meanwhile
+                (package / name).symlink_to(target)
 
 
 _source_tree()  # before mkdocstrings' handler is made: hooks load with the config
