@@ -102,7 +102,7 @@ def _source_tree() -> None:
     wanted.update({name: ROOT / folder for name, folder in MAPPED.items()})
     for link in package.iterdir():
         if link.name not in wanted or not link.is_symlink() or link.resolve() != wanted[link.name]:
-            link.unlink()
+            link.unlink(missing_ok=True)
     for name, target in wanted.items():
         if not (package / name).is_symlink():
             with contextlib.suppress(FileExistsError):  # another build made it meanwhile
