@@ -136,7 +136,7 @@ def test_staged_pick_pays_each_stage_more_and_success_most(make_env):
     rewards, attached = np.array(rewards[:-1]), np.array(attached[:-1])  # the last: success
     assert attached.any() and (~attached).any()
     assert rewards[~attached].max() <= 0.7 < 0.8 <= rewards[attached].min()
-    assert rewards[attached].max() <= task.max_step_reward() == pytest.approx(1.0)
+    assert rewards[attached].max() <= task.max_step_reward() == pytest.approx(2.0)
     # success pays what the rest of the longest episode could: finishing always pays most
     steps = gym.spec("ebvs_gym/EBVSPick-v1").max_episode_steps
     assert info["reward_success"] == env.unwrapped.config.task.success_bonus

@@ -172,15 +172,22 @@ def test_overrides_may_follow_resume_on_the_command_line(capsys):
 
 
 def test_env_config_is_laid_over_the_preset():
-    """Every shipped config learns on the learning preset's rewards; its own keys win."""
+    """Every shipped config learns on its preset's rewards (v0: learning; v1: the id's own or
+    the staged scheme it names) laid over the id's defaults; its own keys win."""
     from ebvs_gym.envs import load_env_config
 
     learning = load_env_config("learning").task
     assert learning.failure_penalty > load_env_config(None).task.failure_penalty
     v1 = load_env_config(None, base="v1")
+    staged = load_env_config("staged", base="v1")
+    assert (staged.task.reward_scheme, v1.task.reward_scheme) == ("staged", "cost")
+    assert staged.observation == v1.observation and staged.action == v1.action
     for path in CONFIGS:
         cfg = load_train_config(path)
-        expected = v1.task if cfg.env_id.endswith("-v1") else learning
+        if cfg.env_id.endswith("-v1"):
+            expected = staged.task if cfg.env_preset == "staged" else v1.task
+        else:
+            expected = learning
         assert cfg.resolved_env_config().task == expected, path.stem
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_surfaces")]
     cfg = load_train_config(path, ["env_config.task.failure_penalty=7"])
