@@ -22,7 +22,7 @@ import warnings
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("LP_NUM_THREADS", "1")
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 # Each id's entry point and time limit (steps).
 _ENV_SPECS = {

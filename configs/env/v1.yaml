@@ -1,5 +1,5 @@
 # The defaults of the v1 envs (EBVSReach-v1, EBVSPick-v1): what the learners of v0 lacked,
-# as measured (README, Learning baselines). Other presets and a user's config are laid over it.
+# as measured (docs/learning.md, Learning on v0). Other presets and a user's config are laid over it.
 control_period_s: 0.1          # a decision every 0.1 s: 200 (Reach) or 300 (Pick) per episode
 action:
   reference: cups              # turning about the cups does not move them

@@ -2,7 +2,7 @@
 # contact speed kept): with configs/env/fast.yaml (the env's action limits scaled alike),
 #   ebvs-eval --policy ebvs:configs/policy/fast.yaml --config fast
 # picks 60/60 seeded Pick-v0 episodes with a 1.5 mm mean grasp error in 5.4 s on average
-# (the default: 14.5 s; bench/bench_servo_speed.py, README "How fast EBVS can go").
+# (the default: 14.5 s; bench/bench_servo_speed.py, docs/results.md "How fast EBVS can go").
 explore_speed_m_s: 0.5
 explore_slow_speed_m_s: 0.133333
 reach_speed_m_s: 0.5

@@ -1,7 +1,9 @@
 # The upper bound on Pick-v1: behaviour cloning of the scripted EBVS controller from the true
 # state (the expert reads the perception features of the same env; the student sees only
-# "state"). RL from the state does not pick (README: PPO hovers over the object, SAC + HER
-# does not find the grasp in its budget); demonstrations of the descent and the grasp do.
+# "state"). RL from the state under the cost reward does not pick (docs/learning.md: PPO
+# hovers over the object, SAC + HER does not find the grasp in its budget); demonstrations of
+# the descent and the grasp do, and so does PPO under the staged reward
+# (ppo_pick_v1_state_staged).
 # The same recipe as bc_pick_v1_features: clean and DART demonstrations, combined.
 #   ebvs-record --policy ebvs --env ebvs_gym/EBVSPick-v1 --episodes 20 --shape all
 #     --obs-mode state --seed 100000 --out pick-v1-closed-state

@@ -1,6 +1,6 @@
 # The upper bound of the v1 pick: PPO from the true state (no event camera is simulated) on
 # EBVSPick-v1, with SB3's VecNormalize; no demonstrations. The learned agents from events are
-# compared with it (README, Pick-v1).
+# compared with it (docs/learning.md, Learned agents).
 env_id: ebvs_gym/EBVSPick-v1
 obs_mode: state
 algo: ppo
