@@ -30,6 +30,7 @@ _ENV_SPECS = {
     "ebvs_gym/EBVSReach-v0": ("ebvs_gym.envs.reach:EBVSReachEnv", 750),  # 15 s
     "ebvs_gym/EBVSPick-v1": ("ebvs_gym.envs.pick:EBVSPickV1Env", 300),  # 30 s at 0.1 s
     "ebvs_gym/EBVSReach-v1": ("ebvs_gym.envs.reach:EBVSReachV1Env", 200),  # 20 s
+    "ebvs_gym/EBVSPickAndPlace-v1": ("ebvs_gym.envs.place:EBVSPickAndPlaceV1Env", 500),  # 50 s
 }
 ENV_IDS = tuple(_ENV_SPECS)
 

@@ -1,6 +1,7 @@
 """The paper's EBVS controller as a scripted policy with Stable-Baselines3's `predict`.
 
-The policy owns the switching strategy (explore, reach, align, descend, lift); perception
+The policy owns the switching strategy (explore, reach, align, descend, lift; and on
+EBVSPickAndPlace-v1 carry, place and release); perception
 owns heat-map detection versus corner tracking and counts N_switch. The policy sees only the
 non-privileged "features" (or "dict") observation: perception output and proprioception.
 """
@@ -24,7 +25,7 @@ from ebvs_gym.policies.geometry import ServoGeometry
 from gymnasium import spaces
 
 from ebvs_gym.config import Config, bounds, choices
-from ebvs_gym.envs.estimate import goal_offset_m
+from ebvs_gym.envs.estimate import goal_offset_m, target_offset_m
 from ebvs_gym.envs.features import FeatureLayout
 from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre, polygon_centroid, rotation_to_far_corner
@@ -46,6 +47,12 @@ class Phase(enum.IntEnum):
     DESCEND = 3
     LIFT = 4
     CALIBRATE = 5  # ours: a turn about the cups' axis that finds p_cc (calibrate_turn_deg)
+    # Pick and place (the paper's Place stage; observations with the target block): carry the
+    # object planar at the lift height over the target, lower it until it touches the table,
+    # release and rise.
+    CARRY = 6
+    PLACE = 7
+    RELEASE = 8
 
 
 @dataclass(frozen=True)
@@ -121,6 +128,22 @@ class EBVSPolicyConfig(Config):
     approach_speed_m_s: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contact_speed_m_s: float = field(default=0.01, metadata=bounds(0.0, 1.0))
     lift_speed_m_s: float = field(default=0.08, metadata=bounds(0.0, 1.0))
+    # Pick and place (ours; the paper relocates the object without saying how): lift this far
+    # above where the cups attached, carry planar at that height onto the target (the target
+    # block: V = gain x offset, saturated) until within the tolerance, then lower: fast while
+    # the object's bottom (the cups' height less their height at the grasp, which is the
+    # object's) is above place_approach_height_m, at the approach speed down to
+    # place_contact_height_m, then at the contact speed, centring on the target, until the
+    # object touches the table: the cups back at their grasp height, or stalled (they moved
+    # less than place_stall_fraction of the commanded contact speed in a step). Then release
+    # (suction off) and rise at the lift speed back to the carry height.
+    carry_height_m: float = field(default=0.10, metadata=bounds(0.0, 0.5))
+    carry_speed_m_s: float = field(default=0.15, metadata=bounds(0.001, 1.0))
+    carry_gain_per_s: float = field(default=3.0, metadata=bounds(0.0, 100.0))
+    carry_tolerance_m: float = field(default=0.001, metadata=bounds(0.0001, 0.1))
+    place_approach_height_m: float = field(default=0.03, metadata=bounds(0.0, 0.5))
+    place_contact_height_m: float = field(default=0.008, metadata=bounds(0.0, 0.5))
+    place_stall_fraction: float = field(default=0.25, metadata=bounds(0.0, 1.0))
 
     @classmethod
     def from_yaml(cls, path: str | os.PathLike) -> EBVSPolicyConfig:
@@ -151,6 +174,10 @@ class _EpisodeState:
     # The measured p_cc minus the calibrated one, as a lateral offset at the object (m,
     # camera frame): scaled to pixels at each depth. None: not calibrated.
     correction_m: np.ndarray | None = None
+    # Pick and place: the cups' height when they attached (the object's height, m) and a
+    # step ago in PLACE's contact zone (None: not there yet).
+    attach_height_m: float | None = None
+    last_height_m: float | None = None
 
 
 class EBVSPolicy:
@@ -304,9 +331,78 @@ class EBVSPolicy:
             twist = self._calibrate(st, obs)
         elif st.phase == Phase.DESCEND:
             twist, suction = self._descend(st, obs)
+        elif st.phase == Phase.LIFT:
+            twist, suction = self._lift(st, obs)
+        elif st.phase == Phase.CARRY:
+            twist, suction = self._carry(st, obs)
+        elif st.phase == Phase.PLACE:
+            twist, suction = self._place(st, obs)
         else:
-            twist, suction = np.array([0, 0, -cfg.lift_speed_m_s, 0, 0, 0.0]), True
+            twist, suction = self._release(st, obs)
         return geo.action_from(twist, suction)
+
+    # -- pick and place -----------------------------------------------------------------------
+    def _cups_height_m(self, obs: dict) -> float:
+        return (obs["gripper_z"] + 1.0) * self.geometry.working_height_m
+
+    def _lift(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
+        """Rise holding the object; with a place target, carry once at the carry height."""
+        cfg = self.config
+        lift = np.array([0, 0, -cfg.lift_speed_m_s, 0, 0, 0.0])
+        if "target_dx" not in obs:  # Pick: lift until the episode ends
+            return lift, True
+        if st.attach_height_m is None:
+            st.attach_height_m = self._cups_height_m(obs)
+        if self._cups_height_m(obs) >= st.attach_height_m + cfg.carry_height_m:
+            st.phase = Phase.CARRY
+            return self._carry(st, obs)
+        return lift, True
+
+    def _towards_target(self, obs: dict, speed_m_s: float) -> tuple[np.ndarray, float]:
+        """The planar twist onto the target (V = gain x offset, saturated) and the distance."""
+        offset = target_offset_m(obs)
+        twist = np.zeros(6)
+        twist[:2] = saturate(self.config.carry_gain_per_s * offset, speed_m_s)
+        return twist, float(np.linalg.norm(offset))
+
+    def _carry(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
+        cfg = self.config
+        twist, distance = self._towards_target(obs, cfg.carry_speed_m_s)
+        if distance < cfg.carry_tolerance_m:
+            st.phase, st.last_height_m = Phase.PLACE, None
+            return self._place(st, obs)
+        return twist, True
+
+    def _place(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
+        """Lower onto the table, centring on the target, until the object touches it."""
+        cfg, dt = self.config, self.geometry.control_period_s
+        height = self._cups_height_m(obs)
+        bottom = height - (st.attach_height_m or 0.0)  # the object's bottom over the table
+        stalled = (
+            st.last_height_m is not None
+            and st.last_height_m - height < cfg.place_stall_fraction * cfg.contact_speed_m_s * dt
+        )
+        if bottom <= 0.0 or stalled:  # touching: let go
+            st.phase = Phase.RELEASE
+            return self._release(st, obs)
+        if bottom > cfg.place_approach_height_m:
+            speed = cfg.descend_speed_m_s
+        elif bottom > cfg.place_contact_height_m:
+            speed = cfg.approach_speed_m_s
+        else:
+            speed = cfg.contact_speed_m_s
+        twist, _ = self._towards_target(obs, cfg.approach_speed_m_s)
+        twist[2] = speed
+        # The stall test compares steps at the contact speed only.
+        st.last_height_m = height if speed == cfg.contact_speed_m_s else None
+        return twist, True
+
+    def _release(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
+        """Suction off, rise back to the carry height, then hold."""
+        cfg = self.config
+        top = (st.attach_height_m or 0.0) + cfg.carry_height_m
+        rise = cfg.lift_speed_m_s if self._cups_height_m(obs) < top else 0.0
+        return np.array([0, 0, -rise, 0, 0, 0.0]), False
 
     def _explore(self, st: _EpisodeState, obs: dict) -> np.ndarray:
         geo, cfg = self.geometry, self.config
@@ -475,6 +571,8 @@ class EBVSPolicy:
         cfg = self.config
         if obs["attached"] > 0.5:
             st.phase = Phase.LIFT
+            if "target_dx" in obs:
+                st.attach_height_m = self._cups_height_m(obs)
             return np.array([0, 0, -cfg.lift_speed_m_s, 0, 0, 0.0]), True
         touching = obs["cup1_contact"] > 0.5 or obs["cup2_contact"] > 0.5
         geo = self.geometry

@@ -28,6 +28,7 @@ import ebvs_gym
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.base import OBS_MODES, UnsupportedShapeError
 from ebvs_gym.envs.config import EnvConfig, load_env_config
+from ebvs_gym.envs.task import PickAndPlaceTask
 from ebvs_gym.sim.shapes import PAPER_SHAPES, Shape, register_shape, shape_names
 
 __all__ = [
@@ -76,6 +77,9 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
         if frames is not None:
             frames.append(annotated_frame(env, policy, phase))
     dt = env.unwrapped.config.control_period_s
+    place = None
+    if isinstance(env.unwrapped.task, PickAndPlaceTask):
+        place = float(info.get("place_error_mm", np.nan))
     return EpisodeResult(
         shape=info["shape"],
         seed=seed,
@@ -89,6 +93,7 @@ def run_episode(env: gym.Env, policy: Any, seed: int, frames: list | None = None
         failure=info["failure"],
         frames_rendered=int(info["frames_rendered"]),
         path=path,
+        place_error_mm=place,
     )
 
 

@@ -51,6 +51,7 @@ from ebvs_gym.train.records import EVALUATION_MARKER, EpisodeResult, write_resul
 from ebvs_gym.train.tables import (
     PAPER_ENV_IDS,
     PAPER_TABLE_II,
+    format_place_table,
     format_table,
     summarise,
     time_column,
@@ -306,9 +307,13 @@ def main(argv: list[str] | None = None) -> int:
         )
     except (EvaluationError, ImportError, ConnectionError) as exc:
         parser.error(str(exc))
-    table = format_table(
-        summarise(results), with_paper=args.env in PAPER_ENV_IDS, time_heading=time_column(args.env)
-    )
+    rows = summarise(results)
+    if any(r.place_error_mm is not None for r in results):
+        table = format_place_table(rows)
+    else:
+        table = format_table(
+            rows, with_paper=args.env in PAPER_ENV_IDS, time_heading=time_column(args.env)
+        )
     print(table)
     out = Path(args.out)
     (out / TABLE_FILE).write_text(table + "\n")

@@ -16,6 +16,7 @@ if TYPE_CHECKING:
 __all__ = [
     "PAPER_ENV_IDS",
     "PAPER_TABLE_II",
+    "format_place_table",
     "format_table",
     "format_value",
     "summarise",
@@ -68,6 +69,16 @@ def summarise(results: list[EpisodeResult]) -> dict[str, dict[str, float]]:
             "mean_time_to_grasp_s": float(np.mean(times)) if times else float("nan"),
             "mean_wall_s": float(np.mean([r.wall_s for r in group])),
         }
+        if any(r.place_error_mm is not None for r in group):  # pick and place
+            placed = np.array([r.place_error_mm for r in group], dtype=float)
+            placed = placed[np.isfinite(placed)]
+            del rows[name]["mean_time_to_grasp_s"]  # the episode ends at the place
+            rows[name] |= {
+                "placed": int(placed.size),
+                "mean_place_error_mm": float(placed.mean()) if placed.size else float("nan"),
+                "max_place_error_mm": float(placed.max()) if placed.size else float("nan"),
+                "mean_time_to_place_s": float(np.mean(times)) if times else float("nan"),
+            }
     return rows
 
 
@@ -81,6 +92,29 @@ def time_column(env_id: str) -> str:
     """The heading of the table's time column: the time to grasp on Pick, to success (held
     at the grasp pose) on Reach."""
     return "mean time to success (s)" if "Reach" in env_id else "mean time to grasp (s)"
+
+
+def format_place_table(rows: dict[str, dict[str, float]]) -> str:
+    """A Markdown table of pick and place (`summarise`'s rows with the place keys): success,
+    e_grasp over the successes (as Table II), e_place over every episode whose object came
+    to rest after a release (a placement off the target included), N_switch and the time to
+    place. The paper publishes no place figures: nothing stands beside them."""
+    lines = [
+        "| shape | trials | success | mean e_grasp (mm) | max e_grasp (mm) | mean e_place (mm) "
+        "| max e_place (mm) | max N_switch | mean time to place (s) |",
+        "|" + "---|" * 9,
+    ]
+    for name, r in rows.items():
+        lines.append(
+            f"| {name} | {r['trials']} | {format_value(r['success_rate'], '.0%')} "
+            f"| {format_value(r['mean_grasp_error_mm'], '.1f')} "
+            f"| {format_value(r['max_grasp_error_mm'], '.1f')} "
+            f"| {format_value(r['mean_place_error_mm'], '.1f')} "
+            f"| {format_value(r['max_place_error_mm'], '.1f')} "
+            f"| {format_value(r['max_n_switch'], 'd')} "
+            f"| {format_value(r['mean_time_to_place_s'], '.1f')} |"
+        )
+    return "\n".join(lines)
 
 
 def format_table(

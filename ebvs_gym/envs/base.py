@@ -24,19 +24,26 @@ from ebvs_gym.envs.config import (
     EnvConfig,
     load_env_config,
 )
-from ebvs_gym.envs.estimate import GoalEstimate, GoalEstimator, desired_point_px, goal_block
+from ebvs_gym.envs.estimate import (
+    GoalEstimate,
+    GoalEstimator,
+    desired_point_px,
+    goal_block,
+    target_block,
+)
 from ebvs_gym.envs.features import (
     GOAL,
     MOTION,
     PROPRIOCEPTION,
     SEARCH,
+    TARGET,
     FeatureLayout,
     pixels_to_entries,
 )
 from ebvs_gym.envs.render import HumanWindow, composite_view
 from ebvs_gym.envs.search import SweepPlan, SweepProgress
 from ebvs_gym.envs.sensor import EventSensor
-from ebvs_gym.envs.task import Task, shape_choices, signed_alignment_rad
+from ebvs_gym.envs.task import PickAndPlaceTask, Task, shape_choices, signed_alignment_rad
 from ebvs_gym.events import empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion
 from ebvs_gym.sim import Scene
@@ -47,6 +54,7 @@ __all__ = [
     "REWARD_MODES",
     "STATE_NAMES",
     "STATE_NAMES_GOAL",
+    "STATE_NAMES_PLACE",
     "EBVSEnv",
     "UnsupportedShapeError",
     "make_observation_space",
@@ -67,6 +75,15 @@ STATE_NAMES = (
 # With config.observation.goal (v1): the true goal in the action's frame, as the features'
 # goal block estimates it, the cups' height over the top face, the size, and the motion.
 STATE_NAMES_GOAL = (*GOAL, "goal_dz", "object_radius", *PROPRIOCEPTION, *MOTION)
+# With config.observation.place_target too (EBVSPickAndPlace-v1): the target block after them.
+STATE_NAMES_PLACE = (*STATE_NAMES_GOAL, *TARGET)
+
+
+def state_names(config: EnvConfig) -> tuple[str, ...]:
+    """The entries of the "state" observation of an env of ``config``."""
+    if not config.observation.goal:
+        return STATE_NAMES
+    return STATE_NAMES_PLACE if config.observation.place_target else STATE_NAMES_GOAL
 
 
 class UnsupportedShapeError(ValueError):
@@ -93,7 +110,7 @@ def make_observation_space(config: EnvConfig, obs_mode: str) -> spaces.Space:
             n = len(layout.proprioception_names)
             entries["proprioception"] = spaces.Box(-1.0, 1.0, (n,), np.float32)
         return spaces.Dict(entries)
-    names = STATE_NAMES_GOAL if goal else STATE_NAMES
+    names = state_names(config) if goal else STATE_NAMES
     return spaces.Box(-STATE_BOUND, STATE_BOUND, (len(names),), np.float32)
 
 
@@ -106,7 +123,7 @@ class EBVSEnv(gym.Env, EzPickle):
     }
     task_class: ClassVar[type[Task]]
     # The preset a version's defaults come from (configs/env/NAME.yaml); None: the code's.
-    base_config: ClassVar[str | None] = None
+    base_config: ClassVar[str | tuple[str, ...] | None] = None
     # This class's id, and the id whose "state" observation has no shape one-hot (v1's).
     env_id: ClassVar[str] = ""
     goal_state_env_id: ClassVar[str] = ""
@@ -154,6 +171,15 @@ class EBVSEnv(gym.Env, EzPickle):
         width, height = self.sensor.width, self.sensor.height
         self.perception = EventPipeline(cfg.perception, width=width, height=height)
         self.task = self.task_class(cfg.task, self.scene, shape, reward_mode)
+        if cfg.observation.place_target and not isinstance(self.task, PickAndPlaceTask):
+            raise ValueError(
+                f"config.observation.place_target: {type(self.task).__name__} has no place "
+                "target; use ebvs_gym/EBVSPickAndPlace-v1, or leave place_target false"
+            )
+        if cfg.observation.place_target and not cfg.observation.goal:
+            raise ValueError(
+                "config.observation.place_target needs config.observation.goal (the v1 blocks)"
+            )
         self.layout = FeatureLayout.of(cfg)
         self._arm_entries = self.layout.proprioception_indices()
         f, _, _ = self.scene.intrinsics
@@ -265,7 +291,12 @@ class EBVSEnv(gym.Env, EzPickle):
             sensor_size=(self.sensor.width, self.sensor.height),
             time_s=max(self.scene.time_s - SETTLE_S, 0.0),  # the episode's clock
             tracking=self.perception.tracking,
+            **self._picture_extras(),
         )
+
+    def _picture_extras(self) -> dict[str, Any]:
+        """More for `composite_view` (keywords): a task's own marks; none here."""
+        return {}
 
     def close(self) -> None:
         if self._closed:
@@ -390,6 +421,8 @@ class EBVSEnv(gym.Env, EzPickle):
         if self.layout.goal:
             blocks = np.concatenate([goal_block(self._goal), self._motion(), self._search()])
             entries |= dict(zip(GOAL + MOTION + SEARCH, blocks, strict=True))
+        if self.layout.place_target:
+            entries |= dict(zip(TARGET, self._target(), strict=True))
         corners = pixels_to_entries(corners[: self.layout.max_corners], size)
         vec = self.layout.pack(entries, corners)
         # p_cc leaves the sensor close to contact and the gripper may leave the workspace:
@@ -425,6 +458,13 @@ class EBVSEnv(gym.Env, EzPickle):
         distance = float(np.linalg.norm(offset))
         return np.append(offset / max(distance, 1e-9), distance / 1.5)
 
+    def _target(self) -> np.ndarray:
+        """The place target block: the target minus the cups' centre in the action's frame
+        (the robot knows the target in its own frame; no estimate)."""
+        rotation, _ = self.scene.camera_pose()  # the camera looks straight down
+        offset = self.task.target_xy - self.scene.gripper.center()[:2]
+        return target_block(rotation[:2, :2].T @ offset)
+
     def _state(self) -> np.ndarray:
         """Privileged state: true object pose relative to the cups (upper-bound baselines)."""
         scene, task = self.scene, self.task
@@ -439,6 +479,8 @@ class EBVSEnv(gym.Env, EzPickle):
             truth = GoalEstimate(True, True, 0.0, (rotation.T @ rel)[:2], -angle)
             height = -rel[2] / 0.1
             parts = [goal_block(truth), [height, radius], self._proprioception(), self._motion()]
+            if self.config.observation.place_target:
+                parts.append(self._target())
         else:
             self.check_state_shape(task.current_shape, "state")  # whoever asks for it
             shape = np.array([task.current_shape == s for s in PAPER_SHAPES], dtype=np.float64)

@@ -100,6 +100,11 @@ class ObservationConfig(Config):
     # from the arm, not from events (FeatureLayout.proprioception_names), so that a learner
     # can see the events as surfaces alone and still know where the arm is.
     proprioception: bool = False
+    # The place target block (EBVSPickAndPlace-v1): the target on the table relative to the
+    # cups, in the action's frame, in the features, the "proprioception" entry and the state
+    # (`ebvs_gym.envs.features.TARGET`). The robot knows it, as the paper's did: it is no
+    # estimate. Only an env whose task has a place target takes it.
+    place_target: bool = False
 
 
 @dataclass(frozen=True)
@@ -136,8 +141,16 @@ class TaskConfig(Config):
     stage_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost, staged
     contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))  # terms, staged
     lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))  # terms, staged
-    success_bonus: float = field(default=10.0, metadata=bounds(0.0, 1000.0))
+    success_bonus: float = field(default=10.0, metadata=bounds(0.0, 10_000.0))
     failure_penalty: float = field(default=5.0, metadata=bounds(0.0, 10_000.0))
+    # Pick and place (EBVSPickAndPlace-v1; issue 24). The target is drawn in the sampling
+    # region at least this far from the object's start (m); success: released, upright, at
+    # rest on the table, the top-face centre within the tolerance of it in the table plane
+    # (m; Fetch's PickAndPlace: 5 cm); released with its lowest point higher than the drop
+    # height (m) is a failure (`object_dropped`).
+    place_tolerance_m: float = field(default=0.02, metadata=bounds(0.001, 0.2))
+    place_min_distance_m: float = field(default=0.25, metadata=bounds(0.0, 0.6))
+    place_drop_height_m: float = field(default=0.02, metadata=bounds(0.001, 0.2))
 
 
 @dataclass(frozen=True)
@@ -182,8 +195,9 @@ def preset_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
-def base_config_of(env_id: str) -> str | None:
-    """The preset an env id's defaults come from (its class's ``base_config``; v0: None)."""
+def base_config_of(env_id: str) -> str | tuple[str, ...] | None:
+    """The preset (or presets, laid in turn) an env id's defaults come from (its class's
+    ``base_config``; v0: None)."""
     import importlib
 
     import gymnasium as gym
@@ -200,7 +214,7 @@ def _preset(name: str) -> dict[str, Any]:
 
 def load_env_config(
     config: EnvConfig | Mapping[str, Any] | str | Path | None,
-    base: str | EnvConfig | None = None,
+    base: str | tuple[str, ...] | EnvConfig | None = None,
 ) -> EnvConfig:
     """Resolve the ``config`` argument of the envs.
 
@@ -208,8 +222,9 @@ def load_env_config(
         config: None (the defaults), an EnvConfig (taken as it is), a mapping laid over the
             defaults, a preset name shipped in ``configs/env/`` (e.g. ``"paper"``,
             ``"noisy"``) or a YAML file path, laid over the defaults too.
-        base: the defaults: a preset (an env version's, e.g. ``"v1"``), an EnvConfig (a
-            trained agent's), or None (the code's).
+        base: the defaults: a preset (an env version's, e.g. ``"v1"``) or presets laid in
+            turn (``("v1", "place")``: EBVSPickAndPlace-v1's), an EnvConfig (a trained
+            agent's), or None (the code's).
 
     Raises:
         ConfigError: unknown preset or file, unknown key, value out of range.
@@ -217,7 +232,9 @@ def load_env_config(
     if isinstance(base, EnvConfig):
         defaults = base
     else:
-        defaults = EnvConfig() if base is None else EnvConfig().merged(_preset(base))
+        defaults = EnvConfig()
+        for name in (base,) if isinstance(base, str) else base or ():
+            defaults = defaults.merged(_preset(name))
     if config is None:
         return defaults
     if isinstance(config, EnvConfig):

@@ -16,13 +16,22 @@ import numpy as np
 from ebvs_gym.perception import PerceptionFeatures
 from ebvs_gym.perception.polygon import circumcentre, rotation_to_far_corner
 
-__all__ = ["GoalEstimate", "GoalEstimator", "desired_point_px", "goal_block", "goal_offset_m"]
+__all__ = [
+    "GoalEstimate",
+    "GoalEstimator",
+    "desired_point_px",
+    "goal_block",
+    "goal_offset_m",
+    "target_block",
+    "target_offset_m",
+]
 
 CIRCLE_RESIDUAL_PX = 3.0  # as the scripted controller's circle_residual_px
 FAR_CORNER_RATIO = 0.85  # as its farthest_corner_ratio
 MIN_CORNERS = 3  # a polygon has at least three
 OFFSET_SCALE_M = 0.5  # goal_dx/_dy: offset over this
 FINE_SCALE_M = 0.01  # goal_dx/_dy_fine: tanh(offset over this)
+TARGET_SCALE_M = 1.5  # target_dx/_dy: offset over this (the workspace's diagonal fits)
 
 
 @dataclass(frozen=True)
@@ -65,6 +74,27 @@ def goal_offset_m(entries: Mapping[str, float]) -> np.ndarray:
     )
 
 
+def target_block(offset_m: np.ndarray) -> np.ndarray:
+    """The observation entries of ``features.TARGET``, in order: the place target minus the
+    cups' centre (m, action's frame) coarse and fine."""
+    dx, dy = np.asarray(offset_m, dtype=np.float64)[:2]
+    return np.array([
+        dx / TARGET_SCALE_M, dy / TARGET_SCALE_M,
+        np.tanh(dx / FINE_SCALE_M), np.tanh(dy / FINE_SCALE_M),
+    ])  # fmt: skip
+
+
+def target_offset_m(entries: Mapping[str, float]) -> np.ndarray:
+    """The target's offset (2,) in metres back from a target block (names as
+    ``features.TARGET``): from the fine entries within a few centimetres, else the coarse."""
+    fine = np.array([entries["target_dx_fine"], entries["target_dy_fine"]], dtype=np.float64)
+    coarse = np.array([entries["target_dx"], entries["target_dy"]], dtype=np.float64)
+    near = np.abs(fine) < 0.99  # within 2.6 cm
+    return np.where(
+        near, FINE_SCALE_M * np.arctanh(np.clip(fine, -0.99, 0.99)), coarse * TARGET_SCALE_M
+    )
+
+
 class GoalEstimator:
     """Turns each step's perception into a goal estimate, remembered in the world frame.
 
@@ -82,6 +112,12 @@ class GoalEstimator:
         self._world_xy: np.ndarray | None = None  # the object centre (m, world)
         self._world_yaw = 0.0  # the camera yaw that aligns the cups (rad, world, mod π)
         self._seen_s = 0.0
+
+    def hold(self, cups_xy: np.ndarray) -> None:
+        """The object is held at the cups (pick and place's carry): the remembered centre
+        moves with them, so that after release the estimate is where it was set down."""
+        if self._world_xy is not None:
+            self._world_xy = np.array(cups_xy, dtype=np.float64)
 
     def update(
         self,

@@ -51,6 +51,14 @@ search_dx/_dy      the direction (unit vector) from the view's centre to the sea
 search_distance    the distance to that waypoint (m) over 1.5 m
 =================  =======================================================================
 
+With ``place_target=True`` (EBVSPickAndPlace-v1) the target block follows, in the same frame.
+The robot knows the target (the paper's "desired location"): these entries are no estimate.
+
+=================  =======================================================================
+target_dx/_dy      place target minus cups' centre (m) over 1.5 m, in the action's frame
+target_dx/_dy_fine the same, tanh(offset / 1 cm): millimetres near the target
+=================  =======================================================================
+
 The goal block is perception's estimate: the centre of the circle through the corners (or
 their mean when none fits) back-projected at the nominal object depth, and the far-corner
 rotation of the paper's alignment (`ebvs_gym.perception.polygon`).
@@ -73,6 +81,7 @@ __all__ = [
     "MOTION",
     "PROPRIOCEPTION",
     "SEARCH",
+    "TARGET",
     "FeatureLayout",
     "entries_to_pixels",
     "pixels_to_entries",
@@ -93,6 +102,7 @@ GOAL = (
 )  # fmt: skip
 MOTION = ("last_vx", "last_vy", "last_vz", "last_wz", "elapsed")
 SEARCH = ("search_dx", "search_dy", "search_distance")
+TARGET = ("target_dx", "target_dy", "target_dx_fine", "target_dy_fine")
 PROPRIOCEPTION = (
     "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
     "suction", "cup1_contact", "cup2_contact", "attached",
@@ -119,6 +129,7 @@ class FeatureLayout:
     max_corners: int = 8
     goal: bool = False  # the v1 blocks: goal estimate and motion
     contiguity_scale: int = 3  # C_th of the env's perception: ``contiguity`` is count / it
+    place_target: bool = False  # the target block (EBVSPickAndPlace-v1)
 
     @classmethod
     def of(cls, config: EnvConfig) -> FeatureLayout:
@@ -127,6 +138,7 @@ class FeatureLayout:
             config.observation.max_corners,
             config.observation.goal,
             config.perception.save.contiguity_threshold,
+            config.observation.place_target,
         )
 
     @cached_property
@@ -134,6 +146,7 @@ class FeatureLayout:
         corners = tuple(f"corner{i}_{c}" for i in range(self.max_corners) for c in ("x", "y"))
         mask = tuple(f"corner{i}_valid" for i in range(self.max_corners))
         extra = GOAL + MOTION + SEARCH if self.goal else ()
+        extra += TARGET if self.place_target else ()
         return PERCEPTION_HEAD + corners + mask + PERCEPTION_TAIL + PROPRIOCEPTION + extra
 
     @property
@@ -178,7 +191,11 @@ class FeatureLayout:
         """The entries that come from the arm, not from events: the dict observation's
         ``proprioception`` (with ``observation.proprioception``), for a learner that sees
         the events only as surfaces."""
-        return PROPRIOCEPTION + (MOTION + SEARCH if self.goal else ())
+        return (
+            PROPRIOCEPTION
+            + (MOTION + SEARCH if self.goal else ())
+            + (TARGET if self.place_target else ())
+        )
 
     def proprioception_indices(self) -> np.ndarray:
         """Where `proprioception_names` sit in the features vector."""

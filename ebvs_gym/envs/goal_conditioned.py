@@ -16,6 +16,12 @@ the truth in "state"; the arm's own entries), never from the simulator:
   desired goal is (0, 0, 0, 0, lift height): held and lifted. Relabelled goals ask for the
   cups at a point above, beside or on the object, and for lesser lifts, so the descent and
   the grasp are skills HER can credit before the first pick.
+- Pick and place (Fetch's PickAndPlace form): the object's position in the world (m): x and
+  y of its centre (the cups' position from the arm's kinematics plus the goal block's offset,
+  turned by the camera's yaw; at the cups while held) and its lift (how far the cups rose
+  since they attached; 0 when not held). The desired goal is the target on the table (the
+  target block, read at reset), lift 0. Relabelled goals ask for the object anywhere it was
+  carried to or left, so carrying it is a skill HER credits before the first place.
 """
 
 from __future__ import annotations
@@ -26,8 +32,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ebvs_gym.envs.base import STATE_NAMES_GOAL
-from ebvs_gym.envs.task import PickTask
+from ebvs_gym.envs.base import STATE_NAMES_GOAL, state_names
+from ebvs_gym.envs.estimate import TARGET_SCALE_M
+from ebvs_gym.envs.task import PickAndPlaceTask, PickTask
 
 __all__ = ["GoalConditionedEnv"]
 
@@ -46,8 +53,9 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     The reward is 0 when the achieved goal is within tolerance of the desired one, else -1:
     the offset (Pick: with the height) within the position tolerance, the rotation within the
-    angle's, and (Pick) the lift at least the desired one. Episodes end as the wrapped env's
-    do.
+    angle's, and (Pick) the lift at least the desired one; pick and place: the object within
+    the position tolerance (None: the task's place tolerance, 20 mm) of the target in 3-D, as
+    Fetch's. Episodes end as the wrapped env's do.
     """
 
     def __init__(
@@ -69,27 +77,72 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 f"'features' or 'state', got obs_mode={base.obs_mode!r} and "
                 f"goal={base.config.observation.goal}"
             )
+        self.place = isinstance(base.task, PickAndPlaceTask)
         names = base.feature_names if base.obs_mode == "features" else STATE_NAMES_GOAL
         entries = ("goal_known", "goal_dx", "goal_dy", "goal_angle", "gripper_z", "attached")
+        if self.place:
+            names = base.feature_names if base.obs_mode == "features" else state_names(base.config)
+            entries += ("gripper_x", "gripper_y", "camera_yaw_sin", "camera_yaw_cos")
+            entries += ("target_dx", "target_dy")
+            self._workspace = base.scene.workspace
         self._index = {n: names.index(n) for n in entries}
         task = base.config.task
+        if self.place:
+            position_tolerance_m = position_tolerance_m or task.place_tolerance_m
         self.position_tolerance_m = position_tolerance_m or task.reach_position_tolerance_m
         self.angle_tolerance_rad = np.radians(angle_tolerance_deg or task.reach_angle_tolerance_deg)
         self.pick = isinstance(base.task, PickTask)
         self._working_height_m = base.scene.config.working_height_m
         self._nominal_top_m = float(np.mean(task.height_range_m))  # the robot's prior
         self._attach_height_m: float | None = None
-        self.desired_goal = np.zeros(5 if self.pick else 3, np.float32)
-        if self.pick:
+        self.desired_goal = np.zeros(5 if self.pick and not self.place else 3, np.float32)
+        if self.pick and not self.place:
             self.desired_goal[4] = task.lift_height_m
         goal = spaces.Box(-GOAL_BOUND, GOAL_BOUND, self.desired_goal.shape, np.float32)
         self.observation_space = spaces.Dict(
             {"observation": env.observation_space, "achieved_goal": goal, "desired_goal": goal}
         )
 
+    def _cups_and_axes(self, observation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The cups' centre in the world plane (m) and the action frame's x and y axes there
+        (columns: the camera looks straight down), from the arm's entries."""
+        i, ws = self._index, self._workspace
+        cups = np.array([observation[i["gripper_x"]], observation[i["gripper_y"]]], np.float64)
+        cups = cups * ws.size / 2.0 + ws.center
+        yaw = np.arctan2(observation[i["camera_yaw_sin"]], observation[i["camera_yaw_cos"]])
+        c, s = np.cos(yaw), np.sin(yaw)
+        return cups, np.array([[c, s], [s, -c]])
+
+    def target_goal(self, observation: np.ndarray) -> np.ndarray:
+        """Pick and place's desired goal: the target (x, y) in the world (m) from the target
+        block, lift 0."""
+        i = self._index
+        cups, axes = self._cups_and_axes(observation)
+        offset = TARGET_SCALE_M * np.array(
+            [observation[i["target_dx"]], observation[i["target_dy"]]]
+        )
+        return np.array([*(cups + axes @ offset), 0.0], np.float32)
+
+    def _place_goal(self, observation: np.ndarray) -> np.ndarray:
+        i = self._index
+        cups, axes = self._cups_and_axes(observation)
+        if observation[i["attached"]] >= 0.5:
+            height = (observation[i["gripper_z"]] + 1.0) * self._working_height_m
+            if self._attach_height_m is None:
+                self._attach_height_m = height
+            return np.array([*cups, height - self._attach_height_m], np.float32)
+        self._attach_height_m = None
+        if observation[i["goal_known"]] < 0.5:
+            return np.array([*(cups + UNKNOWN_OFFSET_M), 0.0], np.float32)
+        offset = 0.5 * np.array([observation[i["goal_dx"]], observation[i["goal_dy"]]])
+        return np.array([*(cups + axes @ offset), 0.0], np.float32)
+
     def achieved_goal(self, observation: np.ndarray) -> np.ndarray:
         """Reach: (dx, dy) (m) and the rotation (rad) the observation's goal block holds;
-        Pick: then the object's height relative to the cups and its lift (m)."""
+        Pick: then the object's height relative to the cups and its lift (m); pick and place:
+        the object's (x, y) in the world and its lift (m)."""
+        if self.place:
+            return self._place_goal(observation)
         i = self._index
         if observation[i["goal_known"]] < 0.5:
             planar = [UNKNOWN_OFFSET_M, UNKNOWN_OFFSET_M, 0.0]
@@ -115,6 +168,10 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         """0 where the achieved goal is within tolerance of the desired one, else -1; takes
         batches (leading axes) as HER does."""
         achieved, desired = np.asarray(achieved_goal), np.asarray(desired_goal)
+        if self.place:
+            distance = np.linalg.norm(achieved - desired, axis=-1)
+            reward = (distance <= self.position_tolerance_m).astype(np.float32) - 1.0
+            return float(reward) if reward.ndim == 0 else reward
         position = [0, 1, 3] if self.pick else [0, 1]
         offset = np.linalg.norm(achieved[..., position] - desired[..., position], axis=-1)
         turn = np.abs((achieved[..., 2] - desired[..., 2] + np.pi / 2) % np.pi - np.pi / 2)
@@ -134,6 +191,8 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def reset(self, **kwargs: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         self._attach_height_m = None
         observation, info = self.env.reset(**kwargs)
+        if self.place:
+            self.desired_goal = self.target_goal(observation)
         return self._goal_observation(observation), info
 
     def step(

@@ -20,6 +20,7 @@ __all__ = ["HumanWindow", "composite_view", "save_image"]
 CORNER_COLOUR = (60, 230, 60)  # detected corners a cross, tracked corners a square
 CENTROID_COLOUR = (255, 40, 255)  # p_voc, a filled dot
 DESIRED_COLOUR = (0, 230, 255)  # p_cc, a ring
+TARGET_COLOUR = (255, 140, 0)  # pick and place's target on the scene, a cross in a ring
 BACKGROUND = (24, 24, 32)  # the SAVE panel's empty pixels
 SCALE = 2  # each tile is the sensor's size, magnified this much
 _FONT = cv2.FONT_HERSHEY_SIMPLEX
@@ -113,6 +114,15 @@ def _desired(image: np.ndarray, centre: tuple[int, int]) -> None:
     cv2.circle(image, centre, 9, DESIRED_COLOUR, 1, cv2.LINE_AA)
 
 
+def _target(image: np.ndarray, centre_px: np.ndarray, ring_px: np.ndarray) -> None:
+    """The place target on the scene panel: a cross in its tolerance ring (both outlined)."""
+    centre = _point(centre_px)
+    ring = np.rint(np.asarray(ring_px, dtype=float) * SCALE + (SCALE - 1) / 2).astype(np.int32)
+    for colour, width in ((_BLACK, 3), (TARGET_COLOUR, 1)):
+        cv2.polylines(image, [ring.reshape(-1, 1, 2)], True, colour, width, cv2.LINE_AA)
+        cv2.drawMarker(image, centre, colour, cv2.MARKER_CROSS, 12, width + 1, cv2.LINE_AA)
+
+
 def _swatch(image: np.ndarray, x: int, y: int, colour) -> int:
     """A filled square of ``colour`` with its bottom at the text baseline ``y``."""
     cv2.rectangle(image, (x, y - 10), (x + 10, y), colour, -1)
@@ -154,6 +164,7 @@ def composite_view(
     *,
     time_s: float | None = None,
     tracking: bool | None = None,
+    target: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """A 2 x 2 mosaic, each tile at sensor size, scaled 2x: scene | events / heat-map | SAVE.
 
@@ -168,6 +179,9 @@ def composite_view(
         time_s: the simulated time, written in the scene panel's title bar (None: none).
         tracking: whether the corners are tracked (True) or detected (False); None: unknown,
             drawn as detected.
+        target: pick and place's target in the scene panel: its centre (2,) and a ring
+            around it (N, 2), in the scene camera's pixels (at sensor size); drawn orange, a
+            cross in the ring, named in the legend. None: none.
     """
     width, height = sensor_size
     size = (SCALE * width, SCALE * height)
@@ -191,10 +205,16 @@ def composite_view(
         if desired is not None:
             _desired(tile, _point(desired))
 
+    if target is not None:
+        _target(scene, *target)
     clock = "" if time_s is None else f"t = {time_s:.2f} s (sim)"
     _title(scene, caption or "scene (overview camera)", clock)
     bottom = size[1] - 6  # the marker legend's last baseline
-    _shade(scene, bottom - 3 * _ROW - 2, size[1])
+    rows = 3 if target is None else 4
+    _shade(scene, bottom - rows * _ROW - 2, size[1])
+    if target is not None:
+        x = _swatch(scene, 5, bottom - 3 * _ROW, TARGET_COLOUR)
+        _text(scene, "place target, 20 mm ring", (x, bottom - 3 * _ROW))
     _text(scene, "markers on the events and the heat-map:", (5, bottom - 2 * _ROW))
     _marker_legend(scene, bottom - _ROW, tracking)
 

@@ -15,6 +15,7 @@ from ebvs_gym.sim import Scene
 from ebvs_gym.sim.shapes import PAPER_SHAPES, get_shape, shape_names
 
 __all__ = [
+    "PickAndPlaceTask",
     "PickTask",
     "ReachTask",
     "Task",
@@ -263,3 +264,188 @@ class ReachTask(Task):
             }
         success = self._held_s >= cfg.reach_hold_s - 1e-9
         return self._finish(success, None if success else self.failure(), terms)
+
+
+# Pick and place: the object is at rest when its centroid moves slower than this and turns
+# slower than that, and on the table when its lowest point is within ON_TABLE_M of the top.
+REST_SPEED_M_S = 0.005
+REST_SPIN_RAD_S = 0.1
+ON_TABLE_M = 0.003
+TARGET_DRAWS = 1000  # rejection sampling of the target: far more than ever needed
+
+
+class PickAndPlaceTask(PickTask):
+    """The paper's whole task: Pick, then carry the object to a target on the table and set
+    it down (issue 24).
+
+    The target is drawn after the object, from the same stream (the object's placement is
+    Pick's for the same seed): uniform over the sampling region (where the arm reaches tool
+    down, the object held or not), at least ``place_min_distance_m`` from the object's start.
+    The object is released when the cups stop holding it (suction off or contact lost); its
+    release height is its lowest point's height at the last step it was held. It is placed
+    once released (suction off) after a grasp, resting upright on the table, not dropped from
+    higher than ``place_drop_height_m``, its top-face centre within ``place_tolerance_m`` of
+    the target in the table plane; ``place_error_mm`` is that distance when it first comes to
+    rest after each release.
+    """
+
+    def reset(self) -> None:
+        super().reset()
+        cfg, rng = self.config, self.np_random
+        start = np.asarray(self.scene.object.pose()[0][:2])
+        for _ in range(TARGET_DRAWS):
+            xy = self.scene.sampling_region.sample(rng)
+            if np.linalg.norm(xy - start) >= cfg.place_min_distance_m:
+                break
+        else:  # the sampling region is smaller than the minimum distance allows
+            raise RuntimeError(
+                f"no place target {cfg.place_min_distance_m} m from the object in "
+                f"{TARGET_DRAWS} draws: lower task.place_min_distance_m"
+            )
+        self.target_xy = np.asarray(xy, dtype=np.float64)
+        self.place_error_mm = float("nan")
+        self.release_height_m = float("nan")
+        self._held_lowest_m = float("nan")
+        self._ever_attached = False
+        self._was_attached = False
+        self._awaiting_rest = False
+
+    # -- geometry -------------------------------------------------------------------------
+    def object_to_target_xy_m(self) -> float:
+        """Distance in the table plane from the top-face centre to the target."""
+        return float(np.linalg.norm(self.scene.object.top_center()[:2] - self.target_xy))
+
+    def lowest_point_m(self) -> float:
+        """Height of the object's lowest corner over the table top (m)."""
+        return float(self.scene.object.corners()[:, 2].min())
+
+    def at_rest(self) -> bool:
+        velocity = self.scene.object.velocity()
+        return bool(
+            np.linalg.norm(velocity[:3]) < REST_SPEED_M_S
+            and np.linalg.norm(velocity[3:]) < REST_SPIN_RAD_S
+        )
+
+    def dropped(self) -> bool:
+        """The last release let the object go higher than the drop height."""
+        return bool(self.release_height_m > self.config.place_drop_height_m)
+
+    def placed(self) -> bool:
+        """Released after a grasp (suction off), upright on the table, not dropped, within the
+        tolerance of the target; at rest or not."""
+        scene = self.scene
+        return (
+            self._ever_attached
+            and not scene.gripper.suction
+            and not scene.gripper.attached()
+            and not self.dropped()
+            and not scene.object.toppled()
+            and self.lowest_point_m() <= ON_TABLE_M
+            and self.object_to_target_xy_m() <= self.config.place_tolerance_m
+        )
+
+    # -- the step ---------------------------------------------------------------------------
+    def evaluate(self, dt_s: float) -> TaskStatus:
+        cfg, scene = self.config, self.scene
+        self.record_grasp()
+        attached = scene.gripper.attached()
+        if attached:
+            self._ever_attached = True
+            self._held_lowest_m = self.lowest_point_m()
+        elif self._was_attached:  # released in this step: where it was when last held
+            self.release_height_m = self._held_lowest_m
+            self._awaiting_rest = True
+        self._was_attached = attached
+        if self._awaiting_rest and not attached and self.at_rest():
+            self.place_error_mm = 1000.0 * self.object_to_target_xy_m()
+            self._awaiting_rest = False
+        distance = self.object_to_target_xy_m()
+        lift = float(scene.object.pose()[0][2]) - self._initial_height if attached else 0.0
+        lifted = float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0))
+        # Near the target the lift is no longer wanted: setting the object down is.
+        at_target = distance <= cfg.place_tolerance_m
+        lowered = 1.0 - float(np.clip(self.lowest_point_m() / cfg.lift_height_m, 0.0, 1.0))
+        placed = self.placed()
+        if cfg.reward_scheme == "cost":
+            terms = self._place_cost_terms(attached, placed, lifted, lowered, at_target, distance)
+        elif cfg.reward_scheme == "staged":
+            terms = self._place_staged_terms(attached, placed, lifted, lowered, at_target, distance)
+        else:
+            terms = {
+                "distance": -cfg.distance_weight * self.cups_to_top_xy_m() / 0.1,
+                "alignment": -cfg.alignment_weight * self.alignment_error_rad() / (np.pi / 4),
+                "contact": cfg.contact_weight * sum(scene.gripper.contacts()) / 2,
+                "lift": cfg.lift_weight * lifted * (not at_target),
+                "place_distance": -cfg.distance_weight * distance / 0.1 * self._ever_attached,
+            }
+        success = placed and self.at_rest()
+        failure = None
+        if not success:
+            failure = "object_dropped" if self.dropped() else self.failure()
+        return self._finish(success, failure, terms)
+
+    @staticmethod
+    def _nearness(distance_m: float) -> float:
+        """1 at the target, 0 from STAGED_FAR_M on: linear far out, sharp within 2 cm."""
+        far = 1.0 - min(distance_m / STAGED_FAR_M, 1.0)
+        near = 1.0 - float(np.tanh(distance_m / STAGED_NEAR_M))
+        return 0.5 * (far + near)
+
+    def _place_cost_terms(
+        self,
+        attached: bool,
+        placed: bool,
+        lifted: float,
+        lowered: float,
+        at_target: bool,
+        distance_m: float,
+    ) -> dict[str, float]:
+        """Three stages, each step dearer than any of the next's: picking (Pick's costs before
+        attaching, with 3 x stage_weight), carrying (attached: stage_weight, plus up to
+        stage_weight for the distance to the target and half of it for the clearance: the lift
+        still to go away from the target, the height still to lower at it) and placed
+        (released on the target, coming to rest: half the stage_weight)."""
+        s = self.config.stage_weight
+        if placed:
+            return {"stage": -0.5 * s}
+        if attached:
+            clearance = (1.0 - lowered) if at_target else (1.0 - lifted)
+            return {
+                "stage": -s,
+                "place_distance": -s * (1.0 - self._nearness(distance_m)),
+                "clearance": -0.5 * s * clearance,
+            }
+        cups, top = self.scene.gripper.center(), self.scene.object.top_center()
+        return {**self._cost_terms(False, 0.0, cups[2] - top[2]), "stage": -3.0 * s}
+
+    def max_step_cost(self) -> float:
+        return super().max_step_cost() + self.config.stage_weight
+
+    def _place_staged_terms(
+        self,
+        attached: bool,
+        placed: bool,
+        lifted: float,
+        lowered: float,
+        at_target: bool,
+        distance_m: float,
+    ) -> dict[str, float]:
+        """Picking pays as Pick before attaching; carrying, stage_weight and a third of
+        lift_weight each for the lift (full at the target, where it is no longer wanted), the
+        nearness to the target and, at it, the lowering; placed pays both weights whole, the
+        most a step pays (Pick's attached maximum)."""
+        cfg = self.config
+        if placed:
+            return {"stage": cfg.stage_weight, "place": cfg.lift_weight}
+        if attached:
+            third = cfg.lift_weight / 3.0
+            return {
+                "stage": cfg.stage_weight,
+                "lift": third * (1.0 if at_target else lifted),
+                "place_distance": third * self._nearness(distance_m),
+                "lower": third * (lowered if at_target else 0.0),
+            }
+        distance = float(
+            np.linalg.norm(self.scene.gripper.center() - self.scene.object.top_center())
+        )
+        return self._staged_terms(False, 0.0, distance)
