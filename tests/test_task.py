@@ -135,7 +135,7 @@ def test_staged_pick_pays_each_stage_more_and_success_most(make_env):
     assert info["is_success"] and terminated
     rewards, attached = np.array(rewards[:-1]), np.array(attached[:-1])  # the last: success
     assert attached.any() and (~attached).any()
-    assert rewards[~attached].max() <= 0.7 < 0.8 <= rewards[attached].min()
+    assert rewards[~attached].max() <= 0.7 <= rewards[attached].min()
     assert rewards[attached].max() <= task.max_step_reward() == pytest.approx(2.0)
     # success pays what the rest of the longest episode could: finishing always pays most
     steps = gym.spec("ebvs_gym/EBVSPick-v1").max_episode_steps
@@ -160,3 +160,14 @@ def test_staged_reach_pays_nearness_and_alignment(make_env):
     terms = env.task.evaluate(env.config.control_period_s).terms
     assert set(terms) == {"reward_distance", "reward_alignment"}
     assert terms["reward_distance"] == pytest.approx(0.2 * (1 - 0.03 / 0.8 + 1 - np.tanh(1.5)))
+
+
+def test_staged_lift_is_signed_and_never_below_a_step_before_attaching(staged):
+    cfg, task = staged.config.task, staged.task
+    assert task._staged_terms(True, 0.05, 0.0) == {"stage": 0.8, "lift": pytest.approx(0.6)}
+    assert task._staged_terms(True, 0.2, 0.0)["lift"] == pytest.approx(1.2)  # at most the lift's
+    pressed = task._staged_terms(True, -0.003, 0.0)  # the object pressed 3 mm into the table
+    assert pressed["lift"] == pytest.approx(-1.2 * 0.03)
+    deep = sum(task._staged_terms(True, -0.05, 0.0).values())
+    assert deep == pytest.approx(0.7) == 0.4 + 0.1 + 0.2  # a step before attaching, at most
+    assert cfg.lift_height_m == 0.1

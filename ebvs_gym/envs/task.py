@@ -191,7 +191,7 @@ class PickTask(Task):
         if cfg.reward_scheme == "cost":
             terms = self._cost_terms(attached, lifted, cups[2] - top[2])
         elif cfg.reward_scheme == "staged":
-            terms = self._staged_terms(attached, lifted, distance)
+            terms = self._staged_terms(attached, lift, distance)
         else:
             terms = {
                 "distance": -cfg.distance_weight * distance / 0.1,
@@ -218,23 +218,28 @@ class PickTask(Task):
         cfg = self.config
         return super().max_step_cost() + 2.0 * cfg.stage_weight + 3.0 * cfg.height_weight
 
-    def _staged_terms(self, attached: bool, lifted: float, distance_m: float) -> dict[str, float]:
+    def _staged_terms(self, attached: bool, lift_m: float, distance_m: float) -> dict[str, float]:
         """Before attaching: nearness of the cups' centre to the top-face centre (in 3-D: the
         descent pays as the approach does), alignment and the cups' contacts; attached: the
-        stage and the lift."""
+        stage and the lift, signed (an object pressed into the table costs, so that the first
+        millimetre up pays), never below what a step before attaching can pay."""
         cfg = self.config
         if attached:
-            return {"stage": cfg.stage_weight, "lift": cfg.lift_weight * lifted}
+            lifted = float(np.clip(lift_m / cfg.lift_height_m, -1.0, 1.0))
+            floor = self._max_staged_before_attaching() - cfg.stage_weight
+            return {"stage": cfg.stage_weight, "lift": max(cfg.lift_weight * lifted, floor)}
         contacts = self.scene.gripper.contacts()
         return {
             **self.pose_staged_terms(distance_m),
             "contact": cfg.contact_weight * (contacts[0] + contacts[1]) / 2,
         }
 
+    def _max_staged_before_attaching(self) -> float:
+        return super().max_step_reward() + self.config.contact_weight
+
     def max_step_reward(self) -> float:
         cfg = self.config
-        before = super().max_step_reward() + cfg.contact_weight
-        return max(before, cfg.stage_weight + cfg.lift_weight)
+        return max(self._max_staged_before_attaching(), cfg.stage_weight + cfg.lift_weight)
 
 
 class ReachTask(Task):
