@@ -194,6 +194,22 @@ def test_each_stage_costs_less_and_a_failure_more_than_an_episode(make_env):
     assert max(sum(c.values()) for c in carrying) <= -s < sum(placed.values()) < 0
 
 
+def test_the_staged_place_pays_each_stage_more(make_env):
+    env = make_env(PLACE, obs_mode="state", config="staged_place")
+    env.reset(seed=1)
+    task = env.unwrapped.task
+    before = task._max_staged_before_attaching()
+    carrying = [
+        task._place_staged_terms(True, False, lifted, lowered, near, d)
+        for lifted, lowered, near, d in [(-1, 0, False, 5.0), (1, 0, False, 0.3), (1, 1, True, 0)]
+    ]
+    placed = task._place_staged_terms(False, True, 0.0, 1.0, True, 0.0)
+    assert before <= min(sum(c.values()) for c in carrying)
+    assert sum(carrying[0].values()) < sum(carrying[1].values()) < sum(carrying[2].values())
+    assert max(sum(c.values()) for c in carrying) <= sum(placed.values()) == 2.0
+    assert task.max_step_reward() == 2.0
+
+
 def test_sparse_pays_only_the_place(make_env):
     env = make_env(PLACE, obs_mode="state", reward_mode="sparse")
     env.reset(seed=1)

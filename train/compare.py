@@ -102,7 +102,11 @@ def run_folder(index: int, env_id: str, spec: str) -> str:
 def table_rows(spec: str, env_id: str, results: list[EpisodeResult]) -> list[list[str]]:
     rows = []
     for shape, r in summarise(results).items():
-        errors_and_time = [format_value(r[key], ".1f") for key in _ERRORS_AND_TIME]
+        # Pick and place's rows time the place, not the grasp: '-' here until compare's
+        # table has the place's columns (issue 24's learned agents).
+        errors_and_time = [
+            format_value(r.get(key, float("nan")), ".1f") for key in _ERRORS_AND_TIME
+        ]
         rows.append([
             spec, env_id.split("/")[-1], shape, str(r["trials"]), f"{r['success_rate']:.0%}",
             *errors_and_time, str(r["max_n_switch"]), *training(spec),

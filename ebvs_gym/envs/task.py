@@ -374,7 +374,8 @@ class PickAndPlaceTask(PickTask):
         if cfg.reward_scheme == "cost":
             terms = self._place_cost_terms(attached, placed, lifted, lowered, at_target, distance)
         elif cfg.reward_scheme == "staged":
-            terms = self._place_staged_terms(attached, placed, lifted, lowered, at_target, distance)
+            signed = float(np.clip(lift / cfg.lift_height_m, -1.0, 1.0))  # pressing costs
+            terms = self._place_staged_terms(attached, placed, signed, lowered, at_target, distance)
         else:
             terms = {
                 "distance": -cfg.distance_weight * self.cups_to_top_xy_m() / 0.1,
@@ -436,17 +437,19 @@ class PickAndPlaceTask(PickTask):
         distance_m: float,
     ) -> dict[str, float]:
         """Picking pays as Pick before attaching; carrying, stage_weight and a third of
-        lift_weight each for the lift (full at the target, where it is no longer wanted), the
-        nearness to the target and, at it, the lowering; placed pays both weights whole, the
-        most a step pays (Pick's attached maximum)."""
+        lift_weight each for the lift (signed, as Pick's: pressing the object into the table
+        costs, never below what a step before attaching pays; whole at the target, where it
+        is no longer wanted), the nearness to the target and, at it, the lowering; placed pays
+        both weights whole, the most a step pays (Pick's attached maximum)."""
         cfg = self.config
         if placed:
             return {"stage": cfg.stage_weight, "place": cfg.lift_weight}
         if attached:
             third = cfg.lift_weight / 3.0
+            floor = self._max_staged_before_attaching() - cfg.stage_weight
             return {
                 "stage": cfg.stage_weight,
-                "lift": third * (1.0 if at_target else lifted),
+                "lift": third if at_target else max(third * lifted, floor),
                 "place_distance": third * self._nearness(distance_m),
                 "lower": third * (lowered if at_target else 0.0),
             }
