@@ -141,6 +141,7 @@ class EBVSPickAndPlaceV1Env(EBVSPickEnv):
     def __init__(self, *args: Any, **kwargs: Any):
         super().__init__(*args, **kwargs)
         if not self.config.observation.place_target:
+            self.close()
             raise ValueError(
                 "EBVSPickAndPlace-v1 needs config.observation.place_target (its defaults, "
                 "configs/env/place.yaml, set it): without the target the robot cannot know "
