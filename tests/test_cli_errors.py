@@ -18,7 +18,7 @@ import ebvs_gym
 from ebvs_gym.envs.config import preset_names
 from ebvs_gym.perception import cli as perceive
 
-PICK, REACH, PICK_V1, REACH_V1 = ebvs_gym.ENV_IDS
+PICK, REACH, PICK_V1, REACH_V1 = ebvs_gym.ENV_IDS[:4]
 SHORT = ["--env", REACH_V1, "--shape", "triangle", "--episodes", "1", "--max-episode-steps", "3"]
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -15,7 +15,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 import ebvs_gym
 
-PICK, REACH, PICK_V1, REACH_V1 = ebvs_gym.ENV_IDS
+PICK, REACH, PICK_V1, REACH_V1 = ebvs_gym.ENV_IDS[:4]
 # One short episode of Reach-v1 (an override may follow: argparse takes the last).
 SHORT = ["--env", REACH_V1, "--shape", "triangle", "--episodes", "1", "--max-episode-steps", "3"]
 
