@@ -165,6 +165,9 @@ def test_the_path_plot_shows_every_phase(tmp_path, figures):
     steps += [(Phase.REACH, top + np.array([0.3 - 0.01 * i, 0.0])) for i in range(30)]
     for phase, n in ((Phase.CALIBRATE, 8), (Phase.ALIGN, 5), (Phase.DESCEND, 20), (Phase.LIFT, 10)):
         steps += [(phase, top + rng.normal(0, 0.002, 2)) for _ in range(n)]
+    # Pick and place's phases (the place's path kept near the object here).
+    for phase, n in ((Phase.CARRY, 6), (Phase.PLACE, 6), (Phase.RELEASE, 3)):
+        steps += [(phase, top + rng.normal(0, 0.002, 2)) for _ in range(n)]
     out = tmp_path / "path.png"
     pictures.plot_path(episode(steps), fake_env(top), out)
     assert out.stat().st_size > 10_000
