@@ -141,7 +141,7 @@ class TaskConfig(Config):
     stage_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))  # cost, staged
     contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))  # terms, staged
     lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))  # terms, staged
-    success_bonus: float = field(default=10.0, metadata=bounds(0.0, 10_000.0))
+    success_bonus: float = field(default=10.0, metadata=bounds(0.0, 1000.0))
     failure_penalty: float = field(default=5.0, metadata=bounds(0.0, 10_000.0))
     # Pick and place (EBVSPickAndPlace-v1; issue 24). The target is drawn in the sampling
     # region at least this far from the object's start (m); success: released, upright, at

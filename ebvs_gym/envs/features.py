@@ -56,7 +56,8 @@ The robot knows the target (the paper's "desired location"): these entries are n
 
 =================  =======================================================================
 target_dx/_dy      place target minus cups' centre (m) over 1.5 m, in the action's frame
-target_dx/_dy_fine the same, tanh(offset / 1 cm): millimetres near the target
+target_dx_fine/    the same, tanh(offset / 1 cm): millimetres near the target
+target_dy_fine
 =================  =======================================================================
 
 The goal block is perception's estimate: the centre of the circle through the corners (or

@@ -112,7 +112,7 @@ class EBVSPickAndPlaceV1Env(EBVSPickEnv):
     `is_success`, `grasp_error_mm` (as Pick's: cups' centre to the top-face centre in the
     table plane when the cups first attach; the key appears then), `place_error_mm` (the
     top-face centre to the target in the table plane when the object comes to rest after a
-    release, updated at every release; the key appears then), `n_switch`, `shape`,
+    release, updated at every release and at success; the key appears then), `n_switch`, `shape`,
     `n_events`, `frames_rendered`, `failure`, the reward terms; `events` with
     `return_events=True`. The target is `env.unwrapped.task.target_xy` (m, world).
 

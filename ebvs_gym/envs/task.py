@@ -291,7 +291,7 @@ class PickAndPlaceTask(PickTask):
     once released (suction off) after a grasp, resting upright on the table, not dropped from
     higher than ``place_drop_height_m``, its top-face centre within ``place_tolerance_m`` of
     the target in the table plane; ``place_error_mm`` is that distance when it first comes to
-    rest after each release.
+    rest after each release, and at success.
     """
 
     def reset(self) -> None:
@@ -385,6 +385,8 @@ class PickAndPlaceTask(PickTask):
                 "place_distance": -cfg.distance_weight * distance / 0.1 * self._ever_attached,
             }
         success = placed and self.at_rest()
+        if success:  # where it lies now, however it came to rest there
+            self.place_error_mm = 1000.0 * distance
         failure = None
         if not success:
             failure = "object_dropped" if self.dropped() else self.failure()
