@@ -247,11 +247,11 @@ def test_seeded_episodes_replay_and_the_checkers_pass(make_env):
     assert data_equivalence(
         rollout(make_env(PLACE, obs_mode="dict")), rollout(make_env(PLACE, obs_mode="dict"))
     )
-    for mode in ("features", "state"):
-        env = make_env(PLACE, obs_mode=mode)
+    for mode in ("features", "state", "dict", "surfaces"):
+        env = make_env(PLACE, obs_mode=mode, render_mode="rgb_array")
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            check_env(env.unwrapped, skip_render_check=True)
+            check_env(env.unwrapped, skip_render_check=mode != "dict")
             sb3_check_env(env.unwrapped, warn=True)
 
 
