@@ -32,6 +32,13 @@ STAGED_FAR_M = 0.8
 STAGED_NEAR_M = 0.02
 
 
+def staged_nearness(distance_m: float) -> float:
+    """1 at distance 0, 0 from STAGED_FAR_M on: linear far out, sharp within STAGED_NEAR_M."""
+    far = 1.0 - min(distance_m / STAGED_FAR_M, 1.0)
+    near = 1.0 - float(np.tanh(distance_m / STAGED_NEAR_M))
+    return 0.5 * (far + near)
+
+
 def shape_choices() -> tuple[str, ...]:
     """The envs' ``shape=`` values: every registered shape, and ``"random"`` (one of the
     paper's three, drawn as published)."""
@@ -146,10 +153,8 @@ class Task:
         """The "staged" scheme's pose terms (>= 0): nearness to the grasp point on two scales
         (linear over the workspace, tanh within a few centimetres) and alignment."""
         cfg = self.config
-        far = 1.0 - min(distance_m / STAGED_FAR_M, 1.0)
-        near = 1.0 - float(np.tanh(distance_m / STAGED_NEAR_M))
         return {
-            "distance": cfg.distance_weight * 0.5 * (far + near),
+            "distance": cfg.distance_weight * staged_nearness(distance_m),
             "alignment": cfg.alignment_weight * (1.0 - self.alignment_error_rad() / (np.pi / 2)),
         }
 
@@ -392,13 +397,6 @@ class PickAndPlaceTask(PickTask):
             failure = "object_dropped" if self.dropped() else self.failure()
         return self._finish(success, failure, terms)
 
-    @staticmethod
-    def _nearness(distance_m: float) -> float:
-        """1 at the target, 0 from STAGED_FAR_M on: linear far out, sharp within 2 cm."""
-        far = 1.0 - min(distance_m / STAGED_FAR_M, 1.0)
-        near = 1.0 - float(np.tanh(distance_m / STAGED_NEAR_M))
-        return 0.5 * (far + near)
-
     def _place_cost_terms(
         self,
         attached: bool,
@@ -420,7 +418,7 @@ class PickAndPlaceTask(PickTask):
             clearance = (1.0 - lowered) if at_target else (1.0 - lifted)
             return {
                 "stage": -s,
-                "place_distance": -s * (1.0 - self._nearness(distance_m)),
+                "place_distance": -s * (1.0 - staged_nearness(distance_m)),
                 "clearance": -0.5 * s * clearance,
             }
         cups, top = self.scene.gripper.center(), self.scene.object.top_center()
@@ -452,7 +450,7 @@ class PickAndPlaceTask(PickTask):
             return {
                 "stage": cfg.stage_weight,
                 "lift": third if at_target else max(third * lifted, floor),
-                "place_distance": third * self._nearness(distance_m),
+                "place_distance": third * staged_nearness(distance_m),
                 "lower": third * (lowered if at_target else 0.0),
             }
         distance = float(
