@@ -1,5 +1,6 @@
 """Training: every shipped config trains, saves, reloads and evaluates; resume; bad configs."""
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -121,6 +122,31 @@ def test_resume_reaches_the_same_step_count(tmp_path):
     assert latest_checkpoint(cfg.run_dir).name == "model_64_steps.zip"
     resumed = train(cfg, resume=True, progress=False)
     assert resumed.num_timesteps == full.num_timesteps == 128
+
+
+def test_a_resumed_run_keeps_its_evaluations_and_their_best(tmp_path):
+    """The curve and the best model of a run resumed from a checkpoint go on from what was
+    evaluated up to the checkpoint (not from nothing: a worse model taken for the best)."""
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_features")]
+    overrides = [*fast_overrides(path, tmp_path), "eval.freq_steps=32", "name=interrupted"]
+    cfg = load_train_config(path, overrides)
+    train(cfg.replace(total_steps=64), progress=False)
+    log = cfg.run_dir / "eval" / "evaluations.npz"
+    before = np.load(log)
+    assert list(before["timesteps"]) == [32, 64]
+    envs = train_module.make_envs(cfg, 1, seed=1, vec_env="dummy", training=False)
+    try:
+        callbacks = train_module.make_callbacks(cfg, envs, time.perf_counter() + 60.0, 32)
+        evaluation = callbacks.callbacks[-1]
+        assert evaluation.evaluations_timesteps == [32]  # what came after the checkpoint: not
+        assert evaluation.best_mean_reward == pytest.approx(before["results"][0].mean())
+    finally:
+        envs.close()
+    train(cfg, resume=True, progress=False)
+    after = np.load(log)
+    assert list(after["timesteps"]) == [32, 64, 96, 128]
+    np.testing.assert_array_equal(after["results"][:2], before["results"])
+    np.testing.assert_array_equal(after["successes"][:2], before["successes"])
 
 
 @pytest.mark.parametrize(
@@ -267,7 +293,6 @@ def test_ebvs_eval_builds_the_env_the_agent_learned_on(tmp_path):
 def test_the_budget_leaves_room_for_the_final_evaluation(tmp_path):
     """Training stops once what is left of the budget is shorter than the longest evaluation
     so far, so that the final one does not run past it."""
-    import time
 
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_v1_state")]
     cfg = load_train_config(path, [*fast_overrides(path, tmp_path), "budget_minutes=10"])

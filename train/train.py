@@ -322,7 +322,9 @@ def resumed_normalization(checkpoint: Path, envs):
 
 
 # -- 4. the callbacks -------------------------------------------------------------------------
-def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
+def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float, resumed_at: int | None = None):
+    """Checkpoints, seeded evaluations (with the best model) and the budget's stop; a run
+    resumed at ``resumed_at`` env steps keeps its evaluations up to then and their best."""
     from stable_baselines3.common.callbacks import (
         BaseCallback,
         CallbackList,
@@ -372,6 +374,20 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
                 )
             return keep_going
 
+        def restore(self, log: Path, until_steps: int) -> None:
+            """Take up the evaluations a run made up to ``until_steps`` (its checkpoint) and
+            their best mean return, so that a resumed run neither loses its curve nor takes a
+            worse model for its best."""
+            data = np.load(log)
+            keep = data["timesteps"] <= until_steps
+            self.evaluations_timesteps = data["timesteps"][keep].tolist()
+            self.evaluations_results = data["results"][keep].tolist()
+            self.evaluations_length = data["ep_lengths"][keep].tolist()
+            if "successes" in data.files:
+                self.evaluations_successes = data["successes"][keep].tolist()
+            if keep.any():
+                self.best_mean_reward = float(np.max(np.mean(data["results"][keep], axis=1)))
+
         def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
             super()._log_success_callback(locals_, globals_)
             if locals_["done"]:
@@ -401,6 +417,9 @@ def make_callbacks(cfg: TrainConfig, eval_envs, deadline: float):
         deterministic=True,
         callback_on_new_best=SaveNormalizer(),
     )
+    log = cfg.run_dir / "eval" / "evaluations.npz"
+    if resumed_at is not None and log.exists():
+        evaluation.restore(log, resumed_at)
     return CallbackList([
         StopAtBudget(evaluation),
         Checkpoint(
@@ -535,7 +554,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, overwri
         if cfg.pretrain is not None and not resume:  # a checkpoint holds the cloned policy
             pretrain(cfg, model, progress)
         deadline = start + 60.0 * (cfg.budget_minutes or 0.0)
-        callbacks = make_callbacks(cfg, eval_envs, deadline)
+        callbacks = make_callbacks(cfg, eval_envs, deadline, already if resume else None)
         model.learn(
             total_timesteps=max(cfg.total_steps - already, 0),
             callback=callbacks,
