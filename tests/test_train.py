@@ -124,6 +124,20 @@ def test_resume_reaches_the_same_step_count(tmp_path):
     assert resumed.num_timesteps == full.num_timesteps == 128
 
 
+def test_resume_passes_over_a_checkpoint_cut_short(tmp_path):
+    """A run stopped while writing its newest checkpoint resumes from the one before (an
+    interrupted Tune sweep met a truncated zip and could not resume)."""
+    path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_features")]
+    overrides = [*fast_overrides(path, tmp_path), "checkpoint_freq_steps=32", "name=cut"]
+    cfg = load_train_config(path, overrides)
+    train(cfg.replace(total_steps=64), progress=False)
+    newest = latest_checkpoint(cfg.run_dir)
+    assert newest.name == "model_64_steps.zip"
+    newest.write_bytes(newest.read_bytes()[:100])  # cut short, as a kill mid-write leaves it
+    assert latest_checkpoint(cfg.run_dir).name == "model_32_steps.zip"
+    assert train(cfg, resume=True, progress=False).num_timesteps >= 128  # from 32, by rollouts
+
+
 def test_a_resumed_run_keeps_its_evaluations_and_their_best(tmp_path):
     """The curve and the best model of a run resumed from a checkpoint go on from what was
     evaluated up to the checkpoint (not from nothing: a worse model taken for the best)."""

@@ -30,6 +30,7 @@ import re
 import shutil
 import time
 import warnings
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -270,13 +271,14 @@ def normalized(envs, cfg: TrainConfig, training: bool):
 
 # -- 3. the algorithm --------------------------------------------------------------------------
 def latest_checkpoint(run_dir: Path) -> Path | None:
-    """The newest ``checkpoints/model_N_steps.zip`` of a run."""
-    found = [
+    """The newest whole ``checkpoints/model_N_steps.zip`` of a run: one cut short (the run
+    stopped while writing it) is passed over for the one before."""
+    found = sorted(
         (int(m.group(1)), p)
         for p in (run_dir / "checkpoints").glob("model_*_steps.zip")
         if (m := re.search(r"_(\d+)_steps", p.name))
-    ]
-    return max(found)[1] if found else None
+    )
+    return next((p for _, p in reversed(found) if zipfile.is_zipfile(p)), None)
 
 
 def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
