@@ -65,6 +65,8 @@ def test_configs_resolve_by_name_from_the_wheel_outside_the_clone(unpacked_wheel
         "cfg = load_train_config('ppo_reach_v1_features', ['total_steps=7'])\n"
         "assert (cfg.name, cfg.total_steps) == ('ppo_reach_v1_features', 7)\n"
         "assert load_env_config('noisy').dvs != load_env_config(None).dvs\n"
+        "noisy = load_env_config('configs/env/noisy.yaml')  # the clone's path, outside it\n"
+        "assert noisy == load_env_config('noisy'), 'configs/env/noisy.yaml'\n"
     )
     run = subprocess.run(
         [sys.executable, "-c", check],

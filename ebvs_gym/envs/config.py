@@ -9,12 +9,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from ebvs_gym.camera import DVSConfig, SamplingConfig
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
+from ebvs_gym.configs import config_path, shipped_names
 from ebvs_gym.perception import PerceptionConfig
 from ebvs_gym.sim import SceneConfig
 from ebvs_gym.sim.config import TWIST_AXES
@@ -191,8 +191,7 @@ class EnvConfig(Config):
 
 def preset_names() -> list[str]:
     """Names of the overlays shipped under ``configs/env/``."""
-    folder = resources.files("ebvs_gym.configs") / "env"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    return shipped_names("env")
 
 
 def base_config_of(env_id: str) -> str | tuple[str, ...] | None:
@@ -207,9 +206,7 @@ def base_config_of(env_id: str) -> str | tuple[str, ...] | None:
 
 
 def _preset(name: str) -> dict[str, Any]:
-    overlay = resources.files("ebvs_gym.configs") / "env" / f"{name}.yaml"
-    with resources.as_file(overlay) as overlay_path:
-        return load_yaml(overlay_path)
+    return load_yaml(config_path("env", name))
 
 
 def load_env_config(
@@ -243,8 +240,8 @@ def load_env_config(
         return defaults.merged(config)
     if isinstance(config, (str, Path)):
         path = Path(config)
-        if path.suffix in (".yaml", ".yml"):
-            return defaults.merged(load_yaml(path))
+        if path.suffix in (".yaml", ".yml"):  # a file that exists, else the shipped one
+            return defaults.merged(load_yaml(config_path("env", path)))
         name = str(config)
         if name in preset_names():
             return defaults.merged(_preset(name))
