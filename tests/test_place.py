@@ -200,8 +200,12 @@ def test_the_staged_place_pays_each_stage_more(make_env):
     task = env.unwrapped.task
     before = task._max_staged_before_attaching()
     carrying = [
-        task._place_staged_terms(True, False, lifted, lowered, near, d)
-        for lifted, lowered, near, d in [(-1, 0, False, 5.0), (1, 0, False, 0.3), (1, 1, True, 0)]
+        task._place_staged_terms(True, False, lift_m, lowered, near, d)
+        for lift_m, lowered, near, d in [
+            (-0.1, 0, False, 5.0),
+            (0.1, 0, False, 0.3),
+            (0.1, 1, True, 0),
+        ]
     ]
     placed = task._place_staged_terms(False, True, 0.0, 1.0, True, 0.0)
     assert before <= min(sum(c.values()) for c in carrying)

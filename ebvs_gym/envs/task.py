@@ -118,6 +118,10 @@ class Task:
             np.linalg.norm(self.scene.gripper.center()[:2] - self.scene.object.top_center()[:2])
         )
 
+    def cups_to_top_m(self) -> float:
+        """Distance in 3-D from the cups' centre to the top-face centre (the grasp point)."""
+        return float(np.linalg.norm(self.scene.gripper.center() - self.scene.object.top_center()))
+
     def alignment_error_rad(self) -> float:
         top = self.scene.object.top_center()[:2]
         return alignment_error_rad(
@@ -163,6 +167,11 @@ class Task:
         rest of an episode of them)."""
         return self.config.distance_weight + self.config.alignment_weight
 
+    def lift_m(self, attached: bool) -> float:
+        """How far the held object rose from where it rested (m; below 0 pressed into the
+        table); 0 while not attached."""
+        return float(self.scene.object.pose()[0][2]) - self._initial_height if attached else 0.0
+
     def record_grasp(self) -> None:
         """The paper's e_grasp, taken when the cups first attach: cups' centre to centroid."""
         if np.isnan(self.grasp_error_mm) and self.scene.gripper.attached():
@@ -188,10 +197,10 @@ class PickTask(Task):
         cfg, scene = self.config, self.scene
         self.record_grasp()
         cups, top = scene.gripper.center(), scene.object.top_center()
-        distance = float(np.linalg.norm(cups - top))
+        distance = self.cups_to_top_m()
         contacts = scene.gripper.contacts()
         attached = scene.gripper.attached()
-        lift = float(scene.object.pose()[0][2]) - self._initial_height if attached else 0.0
+        lift = self.lift_m(attached)
         lifted = float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0))
         if cfg.reward_scheme == "cost":
             terms = self._cost_terms(attached, lifted, cups[2] - top[2])
@@ -230,14 +239,19 @@ class PickTask(Task):
         millimetre up pays), never below what a step before attaching can pay."""
         cfg = self.config
         if attached:
-            lifted = float(np.clip(lift_m / cfg.lift_height_m, -1.0, 1.0))
-            floor = self._max_staged_before_attaching() - cfg.stage_weight
-            return {"stage": cfg.stage_weight, "lift": max(cfg.lift_weight * lifted, floor)}
+            return {"stage": cfg.stage_weight, "lift": self._staged_lift(lift_m, cfg.lift_weight)}
         contacts = self.scene.gripper.contacts()
         return {
             **self.pose_staged_terms(distance_m),
             "contact": cfg.contact_weight * (contacts[0] + contacts[1]) / 2,
         }
+
+    def _staged_lift(self, lift_m: float, weight: float) -> float:
+        """``weight`` x the lift's share, signed (pressing costs), never so low that a held
+        step pays less than the most a step before attaching can."""
+        lifted = float(np.clip(lift_m / self.config.lift_height_m, -1.0, 1.0))
+        floor = self._max_staged_before_attaching() - self.config.stage_weight
+        return max(weight * lifted, floor)
 
     def _max_staged_before_attaching(self) -> float:
         return super().max_step_reward() + self.config.contact_weight
@@ -370,7 +384,7 @@ class PickAndPlaceTask(PickTask):
             self.place_error_mm = 1000.0 * self.object_to_target_xy_m()
             self._awaiting_rest = False
         distance = self.object_to_target_xy_m()
-        lift = float(scene.object.pose()[0][2]) - self._initial_height if attached else 0.0
+        lift = self.lift_m(attached)
         lifted = float(np.clip(lift / cfg.lift_height_m, 0.0, 1.0))
         # Near the target the lift is no longer wanted: setting the object down is.
         at_target = distance <= cfg.place_tolerance_m
@@ -379,8 +393,7 @@ class PickAndPlaceTask(PickTask):
         if cfg.reward_scheme == "cost":
             terms = self._place_cost_terms(attached, placed, lifted, lowered, at_target, distance)
         elif cfg.reward_scheme == "staged":
-            signed = float(np.clip(lift / cfg.lift_height_m, -1.0, 1.0))  # pressing costs
-            terms = self._place_staged_terms(attached, placed, signed, lowered, at_target, distance)
+            terms = self._place_staged_terms(attached, placed, lift, lowered, at_target, distance)
         else:
             terms = {
                 "distance": -cfg.distance_weight * self.cups_to_top_xy_m() / 0.1,
@@ -431,7 +444,7 @@ class PickAndPlaceTask(PickTask):
         self,
         attached: bool,
         placed: bool,
-        lifted: float,
+        lift_m: float,
         lowered: float,
         at_target: bool,
         distance_m: float,
@@ -446,14 +459,10 @@ class PickAndPlaceTask(PickTask):
             return {"stage": cfg.stage_weight, "place": cfg.lift_weight}
         if attached:
             third = cfg.lift_weight / 3.0
-            floor = self._max_staged_before_attaching() - cfg.stage_weight
             return {
                 "stage": cfg.stage_weight,
-                "lift": third if at_target else max(third * lifted, floor),
+                "lift": third if at_target else self._staged_lift(lift_m, third),
                 "place_distance": third * staged_nearness(distance_m),
                 "lower": third * (lowered if at_target else 0.0),
             }
-        distance = float(
-            np.linalg.norm(self.scene.gripper.center() - self.scene.object.top_center())
-        )
-        return self._staged_terms(False, 0.0, distance)
+        return self._staged_terms(False, 0.0, self.cups_to_top_m())
