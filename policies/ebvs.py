@@ -342,9 +342,6 @@ class EBVSPolicy:
         return geo.action_from(twist, suction)
 
     # -- pick and place -----------------------------------------------------------------------
-    def _cups_height_m(self, obs: dict) -> float:
-        return (obs["gripper_z"] + 1.0) * self.geometry.working_height_m
-
     def _lift(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
         """Rise holding the object; with a place target, carry once at the carry height."""
         cfg = self.config
@@ -352,8 +349,8 @@ class EBVSPolicy:
         if "target_dx" not in obs:  # Pick: lift until the episode ends
             return lift, True
         if st.attach_height_m is None:
-            st.attach_height_m = self._cups_height_m(obs)
-        if self._cups_height_m(obs) >= st.attach_height_m + cfg.carry_height_m:
+            st.attach_height_m = self.geometry.cups_height_m(obs)
+        if self.geometry.cups_height_m(obs) >= st.attach_height_m + cfg.carry_height_m:
             st.phase = Phase.CARRY
             return self._carry(st, obs)
         return lift, True
@@ -376,7 +373,7 @@ class EBVSPolicy:
     def _place(self, st: _EpisodeState, obs: dict) -> tuple[np.ndarray, bool]:
         """Lower onto the table, centring on the target, until the object touches it."""
         cfg, dt = self.config, self.geometry.control_period_s
-        height = self._cups_height_m(obs)
+        height = self.geometry.cups_height_m(obs)
         bottom = height - (st.attach_height_m or 0.0)  # the object's bottom over the table
         stalled = (
             st.last_height_m is not None
@@ -401,7 +398,7 @@ class EBVSPolicy:
         """Suction off, rise back to the carry height, then hold."""
         cfg = self.config
         top = (st.attach_height_m or 0.0) + cfg.carry_height_m
-        rise = cfg.lift_speed_m_s if self._cups_height_m(obs) < top else 0.0
+        rise = cfg.lift_speed_m_s if self.geometry.cups_height_m(obs) < top else 0.0
         return np.array([0, 0, -rise, 0, 0, 0.0]), False
 
     def _explore(self, st: _EpisodeState, obs: dict) -> np.ndarray:
@@ -572,11 +569,11 @@ class EBVSPolicy:
         if obs["attached"] > 0.5:
             st.phase = Phase.LIFT
             if "target_dx" in obs:
-                st.attach_height_m = self._cups_height_m(obs)
+                st.attach_height_m = self.geometry.cups_height_m(obs)
             return np.array([0, 0, -cfg.lift_speed_m_s, 0, 0, 0.0]), True
         touching = obs["cup1_contact"] > 0.5 or obs["cup2_contact"] > 0.5
         geo = self.geometry
-        cups_height = (obs["gripper_z"] + 1.0) * geo.working_height_m
+        cups_height = geo.cups_height_m(obs)
         near = cups_height < geo.nominal_object_height_m + cfg.approach_height_m
         speed = (
             cfg.contact_speed_m_s

@@ -110,10 +110,13 @@ class ServoGeometry:
         """Yaw of the camera's x axis in the world plane (rad)."""
         return float(np.arctan2(obs["camera_yaw_sin"], obs["camera_yaw_cos"]))
 
+    def cups_height_m(self, obs: dict) -> float:
+        """Height of the cups' centre over the table top (m), from the arm's entry."""
+        return (obs["gripper_z"] + 1.0) * self.working_height_m
+
     def object_depth_m(self, obs: dict) -> float:
         """Depth of a nominal object's top face from the gripper height (paper: from the arm)."""
-        cups_height = (obs["gripper_z"] + 1.0) * self.working_height_m
-        camera_height = cups_height + self.cups_offset_m[2]
+        camera_height = self.cups_height_m(obs) + self.cups_offset_m[2]
         return max(camera_height - self.nominal_object_height_m, MIN_DEPTH_M)
 
     def view_half_extent_m(self, depth_m: float) -> np.ndarray:

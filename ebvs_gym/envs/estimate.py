@@ -63,15 +63,21 @@ def goal_block(goal: GoalEstimate) -> np.ndarray:
     ])  # fmt: skip
 
 
-def goal_offset_m(entries: Mapping[str, float]) -> np.ndarray:
-    """The offset (2,) in metres back from a goal block (names as ``features.GOAL``): from the
-    fine entries within a few centimetres, where they resolve a tenth of a millimetre."""
-    fine = np.array([entries["goal_dx_fine"], entries["goal_dy_fine"]], dtype=np.float64)
-    coarse = np.array([entries["goal_dx"], entries["goal_dy"]], dtype=np.float64)
+def _block_offset_m(entries: Mapping[str, float], prefix: str, coarse_scale_m: float) -> np.ndarray:
+    """An offset (2,) in metres back from a block's ``PREFIX_dx``, ``PREFIX_dy`` entries and
+    their ``_fine`` twins: the fine within a few centimetres (a tenth of a millimetre's
+    resolution), else the coarse."""
+    fine = np.array([entries[f"{prefix}_dx_fine"], entries[f"{prefix}_dy_fine"]], np.float64)
+    coarse = np.array([entries[f"{prefix}_dx"], entries[f"{prefix}_dy"]], dtype=np.float64)
     near = np.abs(fine) < 0.99  # within 2.6 cm
     return np.where(
-        near, FINE_SCALE_M * np.arctanh(np.clip(fine, -0.99, 0.99)), coarse * OFFSET_SCALE_M
+        near, FINE_SCALE_M * np.arctanh(np.clip(fine, -0.99, 0.99)), coarse * coarse_scale_m
     )
+
+
+def goal_offset_m(entries: Mapping[str, float]) -> np.ndarray:
+    """The offset (2,) in metres back from a goal block (names as ``features.GOAL``)."""
+    return _block_offset_m(entries, "goal", OFFSET_SCALE_M)
 
 
 def target_block(offset_m: np.ndarray) -> np.ndarray:
@@ -86,13 +92,8 @@ def target_block(offset_m: np.ndarray) -> np.ndarray:
 
 def target_offset_m(entries: Mapping[str, float]) -> np.ndarray:
     """The target's offset (2,) in metres back from a target block (names as
-    ``features.TARGET``): from the fine entries within a few centimetres, else the coarse."""
-    fine = np.array([entries["target_dx_fine"], entries["target_dy_fine"]], dtype=np.float64)
-    coarse = np.array([entries["target_dx"], entries["target_dy"]], dtype=np.float64)
-    near = np.abs(fine) < 0.99  # within 2.6 cm
-    return np.where(
-        near, FINE_SCALE_M * np.arctanh(np.clip(fine, -0.99, 0.99)), coarse * TARGET_SCALE_M
-    )
+    ``features.TARGET``)."""
+    return _block_offset_m(entries, "target", TARGET_SCALE_M)
 
 
 class GoalEstimator:
