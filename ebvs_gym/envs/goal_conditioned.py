@@ -123,15 +123,26 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         )
         return np.array([*(cups + axes @ offset), 0.0], np.float32)
 
+    def _cups_height_m(self, observation: np.ndarray) -> float:
+        return (observation[self._index["gripper_z"]] + 1.0) * self._working_height_m
+
+    def _held_lift_m(self, observation: np.ndarray) -> float | None:
+        """How far the cups rose since they attached (m), the attach remembered; None while
+        they hold nothing."""
+        if observation[self._index["attached"]] < 0.5:
+            self._attach_height_m = None
+            return None
+        height = self._cups_height_m(observation)
+        if self._attach_height_m is None:
+            self._attach_height_m = height
+        return height - self._attach_height_m
+
     def _place_goal(self, observation: np.ndarray) -> np.ndarray:
         i = self._index
         cups, axes = self._cups_and_axes(observation)
-        if observation[i["attached"]] >= 0.5:
-            height = (observation[i["gripper_z"]] + 1.0) * self._working_height_m
-            if self._attach_height_m is None:
-                self._attach_height_m = height
-            return np.array([*cups, height - self._attach_height_m], np.float32)
-        self._attach_height_m = None
+        lift = self._held_lift_m(observation)
+        if lift is not None:
+            return np.array([*cups, lift], np.float32)
         if observation[i["goal_known"]] < 0.5:
             return np.array([*(cups + UNKNOWN_OFFSET_M), 0.0], np.float32)
         offset = 0.5 * np.array([observation[i["goal_dx"]], observation[i["goal_dy"]]])
@@ -154,13 +165,11 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
             ]
         if not self.pick:
             return np.array(planar, np.float32)
-        cups_height_m = (observation[i["gripper_z"]] + 1.0) * self._working_height_m
-        if observation[i["attached"]] < 0.5:
-            self._attach_height_m = None
-            return np.array([*planar, self._nominal_top_m - cups_height_m, 0.0], np.float32)
-        if self._attach_height_m is None:
-            self._attach_height_m = cups_height_m
-        return np.array([0.0, 0.0, 0.0, 0.0, cups_height_m - self._attach_height_m], np.float32)
+        lift = self._held_lift_m(observation)
+        if lift is None:
+            height = self._nominal_top_m - self._cups_height_m(observation)
+            return np.array([*planar, height, 0.0], np.float32)
+        return np.array([0.0, 0.0, 0.0, 0.0, lift], np.float32)
 
     def compute_reward(
         self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any
