@@ -221,11 +221,10 @@ def _header(text: str) -> str:
 
 
 def _presets() -> str:
-    from importlib import resources
+    from ebvs_gym.configs import config_path
 
     from ebvs_gym.envs.config import preset_names
 
-    folder = resources.files("ebvs_gym.configs") / "env"
     lines = [
         "# Config presets",
         "",
@@ -239,7 +238,7 @@ def _presets() -> str:
     ]
     bodies = []
     for name in preset_names():
-        text = (folder / f"{name}.yaml").read_text()
+        text = config_path("env", name).read_text()
         lines.append(f"| [`{name}`](#{name}) | {_header(text)} |")
         body = "\n".join(line for line in text.splitlines() if not line.startswith("#"))
         bodies += [f"## {name}", "", _header(text), "", "```yaml", body.strip(), "```", ""]
