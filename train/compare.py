@@ -36,7 +36,7 @@ from ebvs_gym.train.cli import (
 from ebvs_gym.train.episodes import check_policy
 from ebvs_gym.train.evaluate import evaluate
 from ebvs_gym.train.records import EpisodeResult
-from ebvs_gym.train.tables import format_value, summarise
+from ebvs_gym.train.tables import format_value, places, summarise
 
 import ebvs_gym
 from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names
@@ -48,7 +48,12 @@ COMPARISON_MARKER = "compare.md"  # every comparison folder holds it (written at
 
 COLUMNS = ("policy", "task", "shape", "trials", "success", "mean e_grasp (mm)", "max e_grasp (mm)",
            "mean time (s)", "max N_switch", "train steps", "train wall (min)")  # fmt: skip
-_ERRORS_AND_TIME = ("mean_grasp_error_mm", "max_grasp_error_mm", "mean_time_to_grasp_s")
+# A comparison with pick and place: its place errors beside the grasp's ('-' on other tasks).
+PLACE_COLUMNS = (*COLUMNS[:7], "mean e_place (mm)", "max e_place (mm)", *COLUMNS[7:])
+_GRASP_ERRORS = ("mean_grasp_error_mm", "max_grasp_error_mm")
+_PLACE_ERRORS = ("mean_place_error_mm", "max_place_error_mm")
+# The time to success: `summarise` gives the time to place instead where the task places.
+_TIMES = ("mean_time_to_grasp_s", "mean_time_to_place_s")
 
 
 def _algo_and_run(spec: str) -> tuple[str, Path]:
@@ -99,23 +104,28 @@ def run_folder(index: int, env_id: str, spec: str) -> str:
     return f"{index}-{label}-{env_id.split('/')[-1]}"
 
 
-def table_rows(spec: str, env_id: str, results: list[EpisodeResult]) -> list[list[str]]:
+def table_rows(
+    spec: str, env_id: str, results: list[EpisodeResult], place: bool = False
+) -> list[list[str]]:
+    """One row per shape (and "all") of `COLUMNS`, or of `PLACE_COLUMNS` with ``place``: the
+    place errors over the episodes whose object came to rest after a release, the time to
+    success (the place's on pick and place) over the successes."""
     rows = []
     for shape, r in summarise(results).items():
-        # Pick and place's rows time the place, not the grasp: '-' here until compare's
-        # table has the place's columns (issue 24's learned agents).
-        errors_and_time = [
-            format_value(r.get(key, float("nan")), ".1f") for key in _ERRORS_AND_TIME
-        ]
+        time_key = next(key for key in _TIMES if key in r)
+        keys = [*_GRASP_ERRORS, *(_PLACE_ERRORS if place else ()), time_key]
+        figures = [format_value(r.get(key, float("nan")), ".1f") for key in keys]
         rows.append([
             spec, env_id.split("/")[-1], shape, str(r["trials"]), f"{r['success_rate']:.0%}",
-            *errors_and_time, str(r["max_n_switch"]), *training(spec),
+            *figures, str(r["max_n_switch"]), *training(spec),
         ])  # fmt: skip
     return rows
 
 
-def markdown(rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+def markdown(rows: list[list[str]], place: bool = False) -> str:
+    """The rows under `COLUMNS`, or `PLACE_COLUMNS` with ``place``."""
+    columns = PLACE_COLUMNS if place else COLUMNS
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines)
 
@@ -186,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     runs = list(itertools.product(env_ids, args.policy))
     shapes = list(PAPER_SHAPES) if args.shape == "all" else [args.shape]
     out = Path(args.out)
-    rows: list[list[str]] = []
+    evaluated: list[tuple[str, str, list[EpisodeResult]]] = []
     try:
         check_output("--out", out, args.overwrite, COMPARISON_MARKER)
         for env_id, spec in runs:  # a bad policy fails now, not after the others' episodes
@@ -207,10 +217,12 @@ def main(argv: list[str] | None = None) -> int:
                 ray=args.ray,
                 trust_pickle=args.trust_pickle,
             )
-            rows += table_rows(spec, env_id, results)
+            evaluated.append((spec, env_id, results))
     except (EvaluationError, ImportError, ConnectionError) as exc:
         parser.error(str(exc))
-    text = markdown(rows)
+    place = any(places(results) for _, _, results in evaluated)
+    rows = [row for run in evaluated for row in table_rows(*run, place=place)]
+    text = markdown(rows, place=place)
     (out / COMPARISON_MARKER).write_text(text + "\n")
     plot(rows, out / "compare.png")
     print(text)

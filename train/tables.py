@@ -19,6 +19,7 @@ __all__ = [
     "format_place_table",
     "format_table",
     "format_value",
+    "places",
     "summarise",
     "time_column",
 ]
@@ -46,6 +47,11 @@ PAPER_TABLE_II = {
 PAPER_ENV_IDS = ("ebvs_gym/EBVSPick-v0", "ebvs_gym/EBVSPick-v1")
 
 
+def places(results: list[EpisodeResult]) -> bool:
+    """Whether the episodes are pick and place's (their records have a place error)."""
+    return any(r.place_error_mm is not None for r in results)
+
+
 def summarise(results: list[EpisodeResult]) -> dict[str, dict[str, float]]:
     """Table II rows per shape and over all shapes."""
     rows: dict[str, dict[str, float]] = {}
@@ -69,7 +75,7 @@ def summarise(results: list[EpisodeResult]) -> dict[str, dict[str, float]]:
             "mean_time_to_grasp_s": float(np.mean(times)) if times else float("nan"),
             "mean_wall_s": float(np.mean([r.wall_s for r in group])),
         }
-        if any(r.place_error_mm is not None for r in group):  # pick and place
+        if places(group):
             placed = np.array([r.place_error_mm for r in group], dtype=float)
             placed = placed[np.isfinite(placed)]
             del rows[name]["mean_time_to_grasp_s"]  # the episode ends at the place
