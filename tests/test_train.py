@@ -95,7 +95,7 @@ def test_config_trains_saves_reloads_and_evaluates(path, tmp_path, datasets):
         envs.close()
     assert 1 <= lengths[0] <= 24  # the run's time limit holds for its reloaded envs
     assert np.isfinite(rewards[0])
-    if cfg.goal_conditioned or cfg.obs_keys:  # ebvs-eval wraps the env as the agent saw it
+    if cfg.goal_conditioned or cfg.obs_keys or cfg.residual:  # as the agent saw its envs
         from ebvs_gym.train.evaluate import evaluate
 
         spec = f"{cfg.algo}:{run / 'final_model.zip'}"
@@ -224,11 +224,15 @@ def test_env_config_is_laid_over_the_preset():
     assert staged.observation == v1.observation and staged.action == v1.action
     for path in CONFIGS:
         cfg = load_train_config(path)
-        if cfg.env_id.endswith("-v1"):
+        if "PickAndPlace" in cfg.env_id:  # v1 and the place preset under it
+            expected = load_env_config(cfg.env_preset, base=("v1", "place")).task
+            assert expected.reward_scheme == ("staged" if cfg.env_preset else "cost")
+        elif cfg.env_id.endswith("-v1"):
             expected = staged.task if cfg.env_preset == "staged" else v1.task
         else:
             expected = learning
-        assert cfg.resolved_env_config().task == expected, path.stem
+        own = cfg.env_config.get("task", {})  # e.g. the residual's grasp term
+        assert cfg.resolved_env_config().task == expected.merged(own), path.stem
     path = CONFIGS[[p.stem for p in CONFIGS].index("ppo_reach_surfaces")]
     cfg = load_train_config(path, ["env_config.task.failure_penalty=7"])
     resolved = cfg.resolved_env_config()

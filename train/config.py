@@ -27,6 +27,7 @@ __all__ = [
     "EvalConfig",
     "NormalizeConfig",
     "PretrainConfig",
+    "ResidualConfig",
     "TrainConfig",
     "apply_overrides",
     "load_train_config",
@@ -77,6 +78,27 @@ class PretrainConfig(Config):
 
 
 @dataclass(frozen=True)
+class ResidualConfig(Config):
+    """Residual RL (`ebvs_gym.policies.residual.ResidualEnv`): the agent learns a bounded
+    correction of a base policy's actions, and sees the base's action beside the features.
+    ``ebvs-eval`` builds the base from the run's config.yaml.
+    """
+
+    base: str = "ebvs"  # the scripted controller: "ebvs" (its defaults) or "ebvs:POLICY.yaml"
+    scale: float = field(default=0.5, metadata=bounds(0.0, 2.0))  # share of each axis's range
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        from ebvs_gym.train.agents import is_scripted
+
+        if not is_scripted(self.base):
+            raise ConfigError(
+                f"ResidualConfig.base={self.base!r} must be the scripted controller: 'ebvs' or "
+                "'ebvs:POLICY.yaml'"
+            )
+
+
+@dataclass(frozen=True)
 class TrainConfig(Config):
     """One training run. ``algo_kwargs`` and ``policy_kwargs`` go to the SB3 constructor."""
 
@@ -118,6 +140,7 @@ class TrainConfig(Config):
     eval: EvalConfig = field(default_factory=EvalConfig)
     normalize: NormalizeConfig | None = None  # None: raw observations and rewards
     pretrain: PretrainConfig | None = None  # None: reinforcement learning from scratch
+    residual: ResidualConfig | None = None  # None: the agent's action is the env's
     runs_dir: str = "runs"
 
     def __post_init__(self) -> None:
@@ -134,19 +157,32 @@ class TrainConfig(Config):
                 f"obs_keys={list(self.obs_keys)} picks entries of a 'dict' observation: "
                 f"set obs_mode: dict (not {self.obs_mode!r}) and name at least one entry"
             )
+        if self.residual is not None and (self.obs_mode != "features" or self.goal_conditioned):
+            raise ConfigError(
+                "residual: the base controller and its corrector read the features: set "
+                f"obs_mode: features (not {self.obs_mode!r}) and goal_conditioned: false"
+            )
 
     @property
     def run_dir(self) -> Path:
         return Path(self.runs_dir) / self.name
 
     def agent_view(self, env: gym.Env) -> gym.Env:
-        """``env`` as the agent sees it: its ``obs_keys`` only, goal-conditioned for HER."""
+        """``env`` as the agent sees it: its ``obs_keys`` only, goal-conditioned for HER, or
+        as the residual over its base policy."""
         from gymnasium.wrappers import FilterObservation
 
         from ebvs_gym.envs.goal_conditioned import GoalConditionedEnv
 
         if self.obs_keys is not None:
             env = FilterObservation(env, list(self.obs_keys))
+        if self.residual is not None:
+            from ebvs_gym.policies import EBVSPolicy
+            from ebvs_gym.policies.residual import ResidualEnv
+            from ebvs_gym.train.agents import scripted_config
+
+            base = EBVSPolicy.from_env(env, scripted_config(self.residual.base))
+            env = ResidualEnv(env, base, self.residual.scale)
         return GoalConditionedEnv(env) if self.goal_conditioned else env
 
     def resolved_env_config(self) -> EnvConfig:

@@ -142,6 +142,9 @@ class TaskConfig(Config):
     contact_weight: float = field(default=0.5, metadata=bounds(0.0, 100.0))  # terms, staged
     lift_weight: float = field(default=5.0, metadata=bounds(0.0, 100.0))  # terms, staged
     success_bonus: float = field(default=10.0, metadata=bounds(0.0, 1000.0))
+    # Every scheme: at the step the cups first attach, a "grasp" term of -this x e_grasp (per
+    # mm), so that a learner trades time against the grasp's precision; 0: none (v0, v1).
+    grasp_error_weight: float = field(default=0.0, metadata=bounds(0.0, 100.0))
     failure_penalty: float = field(default=5.0, metadata=bounds(0.0, 10_000.0))
     # Pick and place (EBVSPickAndPlace-v1; issue 24). The target is drawn in the sampling
     # region at least this far from the object's start (m); success: released, upright, at

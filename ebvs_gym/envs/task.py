@@ -172,10 +172,15 @@ class Task:
         table); 0 while not attached."""
         return float(self.scene.object.pose()[0][2]) - self._initial_height if attached else 0.0
 
-    def record_grasp(self) -> None:
-        """The paper's e_grasp, taken when the cups first attach: cups' centre to centroid."""
-        if np.isnan(self.grasp_error_mm) and self.scene.gripper.attached():
-            self.grasp_error_mm = 1000.0 * self.cups_to_top_xy_m()
+    def record_grasp(self) -> dict[str, float]:
+        """Take the paper's e_grasp when the cups first attach (cups' centre to centroid);
+        the reward's "grasp" term of that step (-grasp_error_weight x e_grasp in mm), if any.
+        """
+        if not (np.isnan(self.grasp_error_mm) and self.scene.gripper.attached()):
+            return {}
+        self.grasp_error_mm = 1000.0 * self.cups_to_top_xy_m()
+        weight = self.config.grasp_error_weight
+        return {"grasp": -weight * self.grasp_error_mm} if weight > 0 else {}
 
     def evaluate(self, dt_s: float) -> TaskStatus:
         raise NotImplementedError
@@ -195,7 +200,7 @@ class PickTask(Task):
 
     def evaluate(self, dt_s: float) -> TaskStatus:
         cfg, scene = self.config, self.scene
-        self.record_grasp()
+        grasp = self.record_grasp()
         cups, top = scene.gripper.center(), scene.object.top_center()
         distance = self.cups_to_top_m()
         contacts = scene.gripper.contacts()
@@ -214,7 +219,7 @@ class PickTask(Task):
                 "lift": cfg.lift_weight * lifted,
             }
         success = attached and lift >= cfg.lift_height_m
-        return self._finish(success, None if success else self.failure(), terms)
+        return self._finish(success, None if success else self.failure(), {**terms, **grasp})
 
     def _cost_terms(self, attached: bool, lifted: float, height_m: float) -> dict[str, float]:
         """Two stages: before attaching, the pose and height costs plus 2 x stage_weight;
@@ -371,7 +376,7 @@ class PickAndPlaceTask(PickTask):
     # -- the step ---------------------------------------------------------------------------
     def evaluate(self, dt_s: float) -> TaskStatus:
         cfg, scene = self.config, self.scene
-        self.record_grasp()
+        grasp = self.record_grasp()
         attached = scene.gripper.attached()
         if attached:
             self._ever_attached = True
@@ -408,7 +413,7 @@ class PickAndPlaceTask(PickTask):
         failure = None
         if not success:
             failure = "object_dropped" if self.dropped() else self.failure()
-        return self._finish(success, failure, terms)
+        return self._finish(success, failure, {**terms, **grasp})
 
     def _place_cost_terms(
         self,
