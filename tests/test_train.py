@@ -226,7 +226,8 @@ def test_env_config_is_laid_over_the_preset():
         cfg = load_train_config(path)
         if "PickAndPlace" in cfg.env_id:  # v1 and the place preset under it
             expected = load_env_config(cfg.env_preset, base=("v1", "place")).task
-            assert expected.reward_scheme == ("staged" if cfg.env_preset == "staged_place" else "cost")
+            scheme = "staged" if cfg.env_preset == "staged_place" else "cost"
+            assert expected.reward_scheme == scheme, path.stem
         elif cfg.env_id.endswith("-v1"):
             expected = staged.task if cfg.env_preset == "staged" else v1.task
         else:
