@@ -1,0 +1,28 @@
+# Imitation from events only on the paper's whole task: behaviour cloning of the scripted
+# EBVS controller on EBVSPickAndPlace-v1 from the perception features (62: v1's 58 and the
+# place target block; no ground truth at any time). bc_pick_v1_features.yaml's recipe: clean
+# episodes (when to descend, carry, lower, release) and DART episodes (the twist executed with
+# noise, the expert's own action kept: the corrections a drifting student needs), combined.
+# Seeds 100000-100049 per shape, far from the evaluation's 0-59 and training's 10000-10029.
+#   ebvs-record --policy ebvs --env ebvs_gym/EBVSPickAndPlace-v1 --episodes 50 --shape all
+#     --obs-mode features --seed 100000 --out place-v1-clean-features
+#   ebvs-record ... (the same) --action-noise 0.1 --out place-v1-dart-features
+#   minari combine ebvs/place-v1-clean-features-v0 ebvs/place-v1-dart-features-v0
+#     --dataset-id ebvs/place-v1-mixed-features-v0
+env_id: ebvs_gym/EBVSPickAndPlace-v1
+obs_mode: features
+algo: ppo
+policy: MlpPolicy
+policy_kwargs: {net_arch: [256, 256], activation_fn: tanh}
+normalize: {}
+pretrain:
+  dataset: ebvs/place-v1-mixed-features-v0
+  epochs: 40
+  batch_size: 256
+  learning_rate: 1.0e-3
+  validation_fraction: 0.1
+  dagger_rounds: 0
+n_envs: 1
+vec_env: dummy
+total_steps: 0               # imitation only
+eval: {freq_steps: 10000, episodes: 30, seed: 10000}
