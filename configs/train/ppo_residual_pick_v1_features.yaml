@@ -13,19 +13,22 @@ residual: {base: ebvs, scale: 0.5}
 algo: ppo
 policy: MlpPolicy
 algo_kwargs:
-  n_steps: 512           # per env: 1024 transitions per update with 2 envs
+  n_steps: 256           # per env: 512 transitions per update with 2 envs
   batch_size: 128
-  n_epochs: 10
-  learning_rate: 3.0e-4
+  n_epochs: 5
+  learning_rate: 1.0e-4  # small steps: at 3e-4 the mean residual drifted from zero faster than
+  target_kl: 0.01        # its returns taught it, and success fell to 60-70 % in 10 updates
   gamma: 0.99            # a pick takes about 150 decisions of 0.1 s
   gae_lambda: 0.95
-  clip_range: 0.2
-# A small initial spread: the base already picks, the agent explores around it.
-policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -1.2}
+  clip_range: 0.1
+# A small initial spread (0.1, x 0.5: 5 % of each axis's range): the base already picks, the
+# agent explores around it. At 15 % (log_std_init -1.2) the reach's centring rarely held and a
+# third of the training episodes failed from the first update (measured, 2026-12-24).
+policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -2.3}
 n_envs: 2
 vec_env: dummy           # three seeds share the 2 cores: one process each
 normalize: {}
 total_steps: 400000
-budget_minutes: 70
+budget_minutes: 75
 checkpoint_freq_steps: 10240
 eval: {freq_steps: 10240, episodes: 10, seed: 10000}
