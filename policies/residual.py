@@ -2,9 +2,16 @@
 
 The learner's action is a bounded correction of the base's (Silver et al., "Residual Policy
 Learning", 2018; Johannink et al., "Residual Reinforcement Learning for Robot Control",
-2019): the env executes ``clip(base + scale x residual, -1, 1)``. The learner observes the
-env's observation and the action the base is about to take, so a residual of zero is the
-base policy exactly, and what the learner adds to it is learned, not tuned into the base.
+2019), added to it or scaling it:
+
+- "additive": the env executes ``clip(base + scale x residual, -1, 1)``;
+- "multiplicative": ``clip(base x (1 + scale x residual), -1, 1)``, a learned gain per axis:
+  where the base commands nothing (a servo at its set point) the learner cannot push, so its
+  exploration and its drift never move the base's equilibria, only how fast it gets there.
+
+The learner observes the env's observation and the action the base is about to take, so a
+residual of zero is the base policy exactly, and what the learner adds to it is learned, not
+tuned into the base.
 """
 
 from __future__ import annotations
@@ -18,30 +25,34 @@ from gymnasium import spaces
 if TYPE_CHECKING:
     from ebvs_gym.train.agents import PolicyPredictor
 
-__all__ = ["ResidualEnv"]
+__all__ = ["RESIDUAL_MODES", "ResidualEnv"]
+
+RESIDUAL_MODES = ("additive", "multiplicative")
 
 
 class ResidualEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """``env`` as a residual learner over ``base`` sees it.
 
     Observation: the wrapped env's vector observation, then the base's next action (in
-    [-1, 1], the action space's order). Action: the residual, in [-1, 1] per axis; the env
-    executes ``clip(base + scale x residual, -1, 1)``. ``info["base_action"]`` is what the
+    [-1, 1], the action space's order). Action: the residual, in [-1, 1] per axis, added to
+    the base's action or scaling it (``mode``, above). ``info["base_action"]`` is what the
     base chose at that step.
 
     Args:
         env: an env with a vector (Box) observation and a Box action space in [-1, 1].
         base: the base policy (SB3's ``predict``), fed ``env``'s observations, reset with
             each episode.
-        scale: the residual's bound, a fraction of each axis's range (0: the base alone).
+        scale: the residual's bound: a share of each axis's range ("additive") or of the
+            base's action ("multiplicative"); 0: the base alone.
+        mode: "additive" or "multiplicative".
 
     Raises:
         ValueError: a non-vector observation, an action space other than [-1, 1], a scale
-            below 0.
+            below 0, an unknown mode.
     """
 
-    def __init__(self, env: gym.Env, base: PolicyPredictor, scale: float):
-        gym.utils.RecordConstructorArgs.__init__(self, scale=scale)
+    def __init__(self, env: gym.Env, base: PolicyPredictor, scale: float, mode: str = "additive"):
+        gym.utils.RecordConstructorArgs.__init__(self, scale=scale, mode=mode)
         super().__init__(env)
         obs_space, act_space = env.observation_space, env.action_space
         if not isinstance(obs_space, spaces.Box) or len(obs_space.shape) != 1:
@@ -55,7 +66,9 @@ class ResidualEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
             raise ValueError(f"a residual needs actions in [-1, 1], not {act_space}")
         if not scale >= 0.0:
             raise ValueError(f"the residual's scale must be >= 0, not {scale}")
-        self.base, self.scale = base, float(scale)
+        if mode not in RESIDUAL_MODES:
+            raise ValueError(f"the residual's mode must be one of {RESIDUAL_MODES}, not {mode!r}")
+        self.base, self.scale, self.mode = base, float(scale), mode
         self.observation_space = spaces.Box(
             np.concatenate([obs_space.low, act_space.low]).astype(np.float32),
             np.concatenate([obs_space.high, act_space.high]).astype(np.float32),
@@ -78,8 +91,9 @@ class ResidualEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 f"the residual must be {self.action_space.shape[0]} finite numbers, got "
                 f"{np.asarray(action).tolist()}"
             )
-        base = self._base_action
-        executed = np.clip(base + np.float32(self.scale) * residual, -1.0, 1.0)
+        base, correction = self._base_action, np.float32(self.scale) * residual
+        corrected = base + correction if self.mode == "additive" else base * (1 + correction)
+        executed = np.clip(corrected, -1.0, 1.0)
         obs, reward, terminated, truncated, info = self.env.step(executed)
         info["base_action"] = base
         return self._observe(obs, episode_start=False), reward, terminated, truncated, info

@@ -72,6 +72,19 @@ def test_the_executed_action_is_the_base_plus_the_scaled_residual_clipped():
     assert base.starts[-1] is True  # a new episode restarts the base
 
 
+def test_a_multiplicative_residual_is_a_gain_that_cannot_move_a_set_point():
+    env, base = Recorder(), ObsBase()
+    wrapped = ResidualEnv(env, base, scale=1.0, mode="multiplicative")
+    wrapped.reset()
+    residual = np.array([1.0, 0.6, -1.0, 0.5, 1.0], np.float32)
+    wrapped.step(residual)  # at obs 0 the base commands nothing: nothing is executed
+    np.testing.assert_array_equal(env.executed[0], np.zeros(5))
+    wrapped.step(residual)  # obs 1: direction x (2, 1.6, 0, 1.5, 2)
+    np.testing.assert_allclose(env.executed[1], [0.8, -0.48, 0.0, 0.375, -1.0], atol=1e-6)
+    wrapped.step(residual)  # obs 2: 2 x direction x the same, clipped
+    np.testing.assert_allclose(env.executed[2], [1.0, -0.96, 0.0, 0.75, -1.0], atol=1e-6)
+
+
 @pytest.mark.parametrize("bad", [[0.0, 0.0, np.nan, 0.0, 0.0], [0.0] * 4, [0.0, np.inf, 0, 0, 0]])
 def test_a_residual_that_is_not_five_finite_numbers_is_refused(bad):
     wrapped = ResidualEnv(Recorder(), Zero(), scale=0.5)
@@ -94,14 +107,18 @@ def test_a_residual_needs_a_vector_observation_and_a_unit_action_box():
         ResidualEnv(Wide(), Zero(), 0.5)
     with pytest.raises(ValueError, match="scale must be >= 0"):
         ResidualEnv(Recorder(), Zero(), -0.1)
+    with pytest.raises(ValueError, match="mode must be one of"):
+        ResidualEnv(Recorder(), Zero(), 0.5, mode="gain")
 
 
-def test_a_zero_residual_is_the_controller_to_the_digit(make_env):
+@pytest.mark.parametrize("mode", ["additive", "multiplicative"])
+def test_a_zero_residual_is_the_controller_to_the_digit(make_env, mode):
     """The same seeded Pick-v1 episode, step by step: the controller alone, and a zero
     residual over the controller built from a run config as ebvs-eval builds it."""
     alone = make_env("ebvs_gym/EBVSPick-v1", obs_mode="features")
     policy = EBVSPolicy.from_env(alone)
-    wrapped = TrainConfig.from_dict(RESIDUAL).agent_view(
+    config = {**RESIDUAL, "residual": {"scale": 0.5, "mode": mode}}
+    wrapped = TrainConfig.from_dict(config).agent_view(
         make_env("ebvs_gym/EBVSPick-v1", obs_mode="features")
     )
     obs_a, _ = alone.reset(seed=2)
@@ -125,6 +142,7 @@ def test_a_zero_residual_is_the_controller_to_the_digit(make_env):
         ({"goal_conditioned": True}, "goal_conditioned: false"),
         ({"residual": {"base": "ppo:runs/x/best_model.zip"}}, "must be the scripted controller"),
         ({"residual": {"scale": -1}}, "scale"),
+        ({"residual": {"mode": "gain"}}, "mode"),
     ],
 )
 def test_a_residual_config_that_cannot_work_is_named(change, says):

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 from ebvs_gym.configs import config_path
+from ebvs_gym.policies.residual import RESIDUAL_MODES
 
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
 from ebvs_gym.envs.config import (
@@ -80,12 +81,15 @@ class PretrainConfig(Config):
 @dataclass(frozen=True)
 class ResidualConfig(Config):
     """Residual RL (`ebvs_gym.policies.residual.ResidualEnv`): the agent learns a bounded
-    correction of a base policy's actions, and sees the base's action beside the features.
-    ``ebvs-eval`` builds the base from the run's config.yaml.
+    correction of a base policy's actions (added to them, or a gain per axis), and sees the
+    base's action beside the features. ``ebvs-eval`` builds the base from the run's
+    config.yaml.
     """
 
     base: str = "ebvs"  # the scripted controller: "ebvs" (its defaults) or "ebvs:POLICY.yaml"
-    scale: float = field(default=0.5, metadata=bounds(0.0, 2.0))  # share of each axis's range
+    mode: str = field(default="additive", metadata=choices(*RESIDUAL_MODES))
+    # The bound: a share of each axis's range (additive) or of the base's action (multiplicative)
+    scale: float = field(default=0.5, metadata=bounds(0.0, 2.0))
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -182,7 +186,7 @@ class TrainConfig(Config):
             from ebvs_gym.train.agents import scripted_config
 
             base = EBVSPolicy.from_env(env, scripted_config(self.residual.base))
-            env = ResidualEnv(env, base, self.residual.scale)
+            env = ResidualEnv(env, base, self.residual.scale, self.residual.mode)
         return GoalConditionedEnv(env) if self.goal_conditioned else env
 
     def resolved_env_config(self) -> EnvConfig:
