@@ -7,7 +7,10 @@ Learning", 2018; Johannink et al., "Residual Reinforcement Learning for Robot Co
 - "additive": the env executes ``clip(base + scale x residual, -1, 1)``;
 - "multiplicative": ``clip(base x (1 + scale x residual), -1, 1)``, a learned gain per axis:
   where the base commands nothing (a servo at its set point) the learner cannot push, so its
-  exploration and its drift never move the base's equilibria, only how fast it gets there.
+  exploration and its drift never move the base's equilibria, only how fast it gets there;
+- "speed": the same with one gain for every axis (the residual is one number): a learned
+  speed for the base, which keeps the direction of every action it takes (and, with a scale
+  below 1, every sign: a suction command stays what it was).
 
 The learner observes the env's observation and the action the base is about to take, so a
 residual of zero is the base policy exactly, and what the learner adds to it is learned, not
@@ -27,16 +30,16 @@ if TYPE_CHECKING:
 
 __all__ = ["RESIDUAL_MODES", "ResidualEnv"]
 
-RESIDUAL_MODES = ("additive", "multiplicative")
+RESIDUAL_MODES = ("additive", "multiplicative", "speed")
 
 
 class ResidualEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """``env`` as a residual learner over ``base`` sees it.
 
     Observation: the wrapped env's vector observation, then the base's next action (in
-    [-1, 1], the action space's order). Action: the residual, in [-1, 1] per axis, added to
-    the base's action or scaling it (``mode``, above). ``info["base_action"]`` is what the
-    base chose at that step.
+    [-1, 1], the action space's order). Action: the residual, in [-1, 1] per axis (one
+    number in mode "speed"), added to the base's action or scaling it (``mode``, above).
+    ``info["base_action"]`` is what the base chose at that step.
 
     Args:
         env: an env with a vector (Box) observation and a Box action space in [-1, 1].
@@ -44,7 +47,7 @@ class ResidualEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
             each episode.
         scale: the residual's bound: a share of each axis's range ("additive") or of the
             base's action ("multiplicative"); 0: the base alone.
-        mode: "additive" or "multiplicative".
+        mode: "additive", "multiplicative" or "speed".
 
     Raises:
         ValueError: a non-vector observation, an action space other than [-1, 1], a scale
@@ -69,6 +72,8 @@ class ResidualEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if mode not in RESIDUAL_MODES:
             raise ValueError(f"the residual's mode must be one of {RESIDUAL_MODES}, not {mode!r}")
         self.base, self.scale, self.mode = base, float(scale), mode
+        if mode == "speed":
+            self.action_space = spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
         self.observation_space = spaces.Box(
             np.concatenate([obs_space.low, act_space.low]).astype(np.float32),
             np.concatenate([obs_space.high, act_space.high]).astype(np.float32),

@@ -85,6 +85,22 @@ def test_a_multiplicative_residual_is_a_gain_that_cannot_move_a_set_point():
     np.testing.assert_allclose(env.executed[2], [1.0, -0.96, 0.0, 0.75, -1.0], atol=1e-6)
 
 
+def test_a_speed_residual_is_one_gain_for_every_axis():
+    env, base = Recorder(), ObsBase()
+    wrapped = ResidualEnv(env, base, scale=0.9, mode="speed")
+    assert wrapped.action_space.shape == (1,)
+    assert wrapped.observation_space.shape == (11,)  # the base's whole action beside the obs
+    wrapped.reset()
+    wrapped.step(np.array([0.5], np.float32))
+    np.testing.assert_array_equal(env.executed[0], np.zeros(5))
+    wrapped.step(np.array([0.5], np.float32))  # obs 1: direction x 1.45
+    np.testing.assert_allclose(env.executed[1], 1.45 * base.direction, atol=1e-6)
+    wrapped.step(np.array([-1.0], np.float32))  # obs 2: 2 x direction x 0.1, every sign kept
+    np.testing.assert_allclose(env.executed[2], 0.2 * base.direction, atol=1e-6)
+    with pytest.raises(ValueError, match="the residual must be 1 finite numbers"):
+        wrapped.step(np.zeros(5, np.float32))
+
+
 @pytest.mark.parametrize("bad", [[0.0, 0.0, np.nan, 0.0, 0.0], [0.0] * 4, [0.0, np.inf, 0, 0, 0]])
 def test_a_residual_that_is_not_five_finite_numbers_is_refused(bad):
     wrapped = ResidualEnv(Recorder(), Zero(), scale=0.5)
@@ -111,7 +127,7 @@ def test_a_residual_needs_a_vector_observation_and_a_unit_action_box():
         ResidualEnv(Recorder(), Zero(), 0.5, mode="gain")
 
 
-@pytest.mark.parametrize("mode", ["additive", "multiplicative"])
+@pytest.mark.parametrize("mode", ["additive", "multiplicative", "speed"])
 def test_a_zero_residual_is_the_controller_to_the_digit(make_env, mode):
     """The same seeded Pick-v1 episode, step by step: the controller alone, and a zero
     residual over the controller built from a run config as ebvs-eval builds it."""
@@ -129,7 +145,9 @@ def test_a_zero_residual_is_the_controller_to_the_digit(make_env, mode):
         action, _ = policy.predict(obs_a)
         np.testing.assert_array_equal(obs_b[-5:], action)
         obs_a, reward_a, term_a, trunc_a, info_a = alone.step(action)
-        obs_b, reward_b, term_b, trunc_b, info_b = wrapped.step(np.zeros(5, np.float32))
+        obs_b, reward_b, term_b, trunc_b, info_b = wrapped.step(
+            np.zeros(wrapped.action_space.shape, np.float32)
+        )
         assert (reward_a, term_a, trunc_a) == (reward_b, term_b, trunc_b)
         done = term_a or trunc_a
     assert info_a["is_success"] and info_b["grasp_error_mm"] == info_a["grasp_error_mm"]
