@@ -14,12 +14,18 @@ the separate Gymnasium-Robotics venv) can import it too.
 from __future__ import annotations
 
 import datetime
+import importlib.abc
+import importlib.machinery
+import importlib.util
 import os
 import platform
 import statistics
+import subprocess
+import sys
 import time
 from collections import defaultdict
 from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -34,6 +40,62 @@ ONE_CORE_VARS = ("LP_NUM_THREADS", "NUMBA_NUM_THREADS", "OMP_NUM_THREADS")
 ONE_CORE_PREFIX = (
     "LP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 MUJOCO_GL=egl taskset -c 0"
 )
+# A benchmark run with this variable set imports the package from that checkout (see
+# import_from_checkout): how a before/after pair is measured in one run.
+CHECKOUT_VAR = "EBVS_BENCH_CHECKOUT"
+# Where each package of the distribution lives in a checkout (pyproject.toml's package-dir).
+PACKAGE_DIRS = {
+    "ebvs_gym": "ebvs_gym",
+    "ebvs_gym.train": "train",
+    "ebvs_gym.policies": "policies",
+    "ebvs_gym.configs": "configs",
+}
+THIS_CHECKOUT = Path(__file__).resolve().parents[1]
+
+
+class _CheckoutFinder(importlib.abc.MetaPathFinder):
+    """Finds the distribution's packages in one checkout, ahead of any installed copy."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+
+    def find_spec(self, name, path=None, target=None) -> importlib.machinery.ModuleSpec | None:
+        folder = PACKAGE_DIRS.get(name)
+        if folder is None:
+            return None
+        init = self.root / folder / "__init__.py"
+        return importlib.util.spec_from_file_location(
+            name, init, submodule_search_locations=[str(init.parent)]
+        )
+
+
+def import_from_checkout() -> None:
+    """Import ebvs_gym (and its train, policies, configs) from the checkout that
+    ``$EBVS_BENCH_CHECKOUT`` names, else from this one (whatever is installed); call it before
+    ebvs_gym is imported. Processes started from this one (SB3's subprocess envs) inherit the
+    variable, and re-run the script that calls it.
+
+    Raises:
+        SystemExit: the variable names no checkout of the package.
+    """
+    root = os.environ.get(CHECKOUT_VAR, str(THIS_CHECKOUT))
+    if not (Path(root) / "ebvs_gym" / "__init__.py").is_file():
+        raise SystemExit(f"{CHECKOUT_VAR}={root} is not a checkout of ebvs-gym")
+    sys.meta_path.insert(0, _CheckoutFinder(Path(root).resolve()))
+
+
+def run_in_checkout(checkout: Path, script: Path, args: list[str]) -> str:
+    """Run a benchmark script with the package imported from ``checkout``; its stdout.
+
+    Raises:
+        SystemExit: the run failed (its stderr is shown).
+    """
+    env = {**os.environ, CHECKOUT_VAR: str(checkout)}
+    command = [sys.executable, str(script), *args]
+    done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise SystemExit(f"{script.name} in {checkout} failed ({done.returncode}):\n{done.stderr}")
+    return done.stdout
 
 
 def median_of(values: list[float]) -> float:
