@@ -285,11 +285,22 @@ class CornerHeatMap:
         """The map's maximum at ``t_us``."""
         return float(self._scale[1]) * self.scale_at(t_us)
 
+    @property
+    def empty(self) -> bool:
+        """G is 0 everywhere: its running maximum is (every splat raises it above 0)."""
+        return self._scale[1] == 0.0
+
     def shift(self, t_us: int, affine: np.ndarray) -> None:
-        """Move the stored map by the (2, 3) ``affine`` at time ``t_us`` (renormalising it)."""
-        self._g = self.image(t_us, affine)
-        cv2.threshold(self._g, _FLUSH_TO_ZERO, 0.0, cv2.THRESH_TOZERO, dst=self._g)
-        self._scale[:] = (1.0, float(self._g.max()))
+        """Move the stored map by the (2, 3) ``affine`` at time ``t_us`` (renormalising it).
+
+        An empty map stays empty, so only its reference time moves (what the warp of zeros
+        gives, without the warp: a learner's view is mostly empty).
+        """
+        if not self.empty:
+            self._g = self.image(t_us, affine)
+            cv2.threshold(self._g, _FLUSH_TO_ZERO, 0.0, cv2.THRESH_TOZERO, dst=self._g)
+            self._scale[:] = (1.0, float(self._g.max()))
+        self._scale[0] = 1.0
         self._t_ref[0] = t_us
 
     def peaks(self, t_us: int, affine: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -303,6 +314,8 @@ class CornerHeatMap:
         """
         cfg = self.config
         none = np.empty((0, 2)), np.empty(0)
+        if self.empty:
+            return none
         if affine is None:
             if self.max_value(t_us) < cfg.peak_threshold:
                 return none  # the running maximum is exact between shifts

@@ -95,12 +95,6 @@ def _events_ok(ts, xs, ys, ps, width, height, t_min, t_max):  # pragma: no cover
     return previous <= t_max
 
 
-def _flow(motion: ImageMotion | None, dt_us: int) -> np.ndarray | None:
-    if motion is None or motion.is_zero or dt_us <= 0:
-        return None
-    return motion.flow(dt_us * 1e-6)
-
-
 class EventPipeline:
     """The paper's three layers over a sensor of ``width`` x ``height`` pixels.
 
@@ -164,6 +158,9 @@ class EventPipeline:
         self._frame_us = 0  # the stored map and tracked corners are as of this time
         self._segments: list[_Segment] = []
         self._latest_motion: ImageMotion | None = None  # the last process() call's hint
+        # The flows of one hint by duration (see _flow), and that hint.
+        self._flows: dict[int, np.ndarray | None] = {}
+        self._flows_of: ImageMotion | None = None
         self.n_switch = 0
         self.n_events = 0
         self.n_filtered_events = 0
@@ -433,10 +430,29 @@ class EventPipeline:
         """The flow from the stored frame to ``t_us`` (None when there is none)."""
         total = None
         for seg in self._segments:
-            step = _flow(seg.motion, min(seg.stop_us, t_us) - max(seg.start_us, self._frame_us))
+            step = self._flow(
+                seg.motion, min(seg.stop_us, t_us) - max(seg.start_us, self._frame_us)
+            )
             if step is not None:
                 total = step if total is None else compose_affine(step, total)
         return total
+
+    def _flow(self, motion: ImageMotion | None, dt_us: int) -> np.ndarray | None:
+        """The (2, 3) flow of ``motion`` over ``dt_us`` (None: no motion), read-only.
+
+        Memoised for the latest hint (held, so the identity test is sound): the updates of a
+        step ask for the flow of the same hint over the same period ten times.
+        """
+        if motion is None or dt_us <= 0:
+            return None
+        if motion is not self._flows_of:
+            self._flows_of, self._flows = motion, {}
+        if dt_us not in self._flows:
+            affine = None if motion.is_zero else motion.flow(dt_us * 1e-6)
+            if affine is not None:
+                affine.flags.writeable = False
+            self._flows[dt_us] = affine
+        return self._flows[dt_us]
 
     def _outlined(self, corners: np.ndarray, t_us: int) -> np.ndarray:
         """The corners of the newest events' outline around ``corners`` at ``t_us`` where it
