@@ -192,6 +192,7 @@ class EBVSEnv(gym.Env, EzPickle):
         self._goal = GoalEstimate(False, False, 0.0, np.zeros(2), 0.0)
         self._waypoint = np.zeros(2)
         self._last_twist = np.zeros(6)
+        self._nominal_height_m = float(np.mean(cfg.task.height_range_m))  # see _depth_m
         self._free = np.array([AXES.index(a) for a in cfg.action.free_axes])
         self._scales = np.array(cfg.action.scales)
         self._scene_view = None  # renderer of the overview camera, made on the first render()
@@ -491,8 +492,7 @@ class EBVSEnv(gym.Env, EzPickle):
     # -- geometry the observations need (calibration, not ground truth) -------------------
     def _depth_m(self) -> float:
         """Depth of the expected object top along the optical axis (from the gripper height)."""
-        nominal_height = float(np.mean(self.config.task.height_range_m))
-        return max(self.scene.camera_height_m() - nominal_height, MIN_DEPTH_M)
+        return max(self.scene.camera_height_m() - self._nominal_height_m, MIN_DEPTH_M)
 
     def _desired_point(self) -> np.ndarray:
         """p_cc = c + f·d/Z: where the cups' centre projects at the current depth."""

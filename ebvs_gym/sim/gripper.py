@@ -12,6 +12,7 @@ import math
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from ebvs_gym.sim.model import CUP_NAMES
 from ebvs_gym.sim.prism import PrismObject
@@ -22,6 +23,19 @@ __all__ = ["SuctionGripper", "contact_geoms"]
 def contact_geoms(data: mujoco.MjData) -> np.ndarray:
     """The geom ids (ncon, 2) of the current contacts."""
     return data.contact.geom[: data.ncon].reshape(-1, 2)
+
+
+@njit(cache=True, nogil=True)
+def _touching(pairs: np.ndarray, target: int, left: int, right: int) -> tuple[bool, bool]:
+    """Whether a contact of ``pairs`` (n, 2) joins ``target`` with ``left``, with ``right``
+    (compiled: the adhesion asks before every physics substep)."""
+    with_left = with_right = False
+    for k in range(pairs.shape[0]):
+        a, b = pairs[k, 0], pairs[k, 1]
+        other = b if a == target else (a if b == target else -1)
+        with_left |= other == left
+        with_right |= other == right
+    return with_left, with_right
 
 
 class SuctionGripper:
@@ -41,6 +55,7 @@ class SuctionGripper:
         self._center_site = model.site("cups_center").id
         self._cup_sites = [model.site(f"{name}_site").id for name in CUP_NAMES]
         self.geoms = np.array([model.geom(f"{name}_geom").id for name in CUP_NAMES])
+        self._left, self._right = (int(g) for g in self.geoms)
         self._adhesion = np.array(
             [model.actuator(n.replace("cup", "suction")).id for n in CUP_NAMES]
         )
@@ -68,13 +83,7 @@ class SuctionGripper:
 
     def contacts(self) -> tuple[bool, bool]:
         """Whether each cup (left, right) touches the object."""
-        geoms = contact_geoms(self.data)
-        obj = self._target.geom_id
-        # The other geom of every contact that involves the object (-1 otherwise).
-        other = np.where(
-            geoms[:, 0] == obj, geoms[:, 1], np.where(geoms[:, 1] == obj, geoms[:, 0], -1)
-        )
-        return bool((other == self.geoms[0]).any()), bool((other == self.geoms[1]).any())
+        return _touching(contact_geoms(self.data), self._target.geom_id, self._left, self._right)
 
     def attached(self) -> bool:
         """Suction on and both cups touching the object (the adhesion is acting)."""

@@ -325,6 +325,7 @@ class ArmController:
         # Slices are views: the per-substep update reads and writes without copies.
         self._qpos = _consecutive(self.qpos_adr, "joint qpos addresses")
         self._ctrl = _consecutive(actuators, "actuator ids")
+        self._servo_ctrl = data.ctrl[self._ctrl]  # a view: no indexing per substep
         self._dof0 = _consecutive(self.dof_adr, "joint dof addresses").start
         self.site_ids = {
             "camera": model.site("camera_site").id,
@@ -357,7 +358,7 @@ class ArmController:
         self._axis_ref = rotation[:, 2].copy()
         self._x_ref = rotation[:, 0].copy()
         self._hold_point = data.site_xpos[self.site_ids["camera"]].copy()
-        data.ctrl[self._ctrl] = self.q_target
+        self._servo_ctrl[:] = self.q_target
 
     def command_twist(self, twist6: Sequence[float], reference: str = "camera") -> np.ndarray:
         """Command a camera twist until the next command; it is re-resolved at the inner rate.
@@ -399,14 +400,14 @@ class ArmController:
             self.lower, self.upper, self.speed_limits, config.limit_horizon_s,
             config.max_tracking_error_rad, self.q_target, self.qdot,
         )  # fmt: skip
-        data.ctrl[self._ctrl] = self.q_target + self.feedforward_s * self.qdot
+        self._servo_ctrl[:] = self.q_target + self.feedforward_s * self.qdot
         return self.qdot.copy()
 
     def advance(self, dt: float) -> None:
         """Integrate the servo target over one substep and write the servo commands."""
         step = self.qdot * dt
         self.q_target += step
-        self.data.ctrl[self._ctrl] += step
+        self._servo_ctrl += step
 
     def _lock_feedback(self, data: mujoco.MjData, rotation: np.ndarray, site: int) -> np.ndarray:
         """Twist (6,) driving each locked component's error to zero (free components: 0)."""

@@ -151,16 +151,20 @@ class Scene:
             raise TypeError(f"n_substeps must be an int, got {n_substeps!r}")
         if n_substeps < 1:
             raise ValueError(f"n_substeps must be >= 1, got {n_substeps}")
-        model, data, arm, gripper = self.model, self.data, self.arm, self.gripper
+        model, data, every = self.model, self.data, self._resolve_every
+        resolve, advance, adhere = self.arm.resolve, self.arm.advance, self.gripper.adhere
+        step1, step2 = mujoco.mj_step1, mujoco.mj_step2
         dt = model.opt.timestep
+        substep = self._substep
         for _ in range(int(n_substeps)):
-            if self._substep % self._resolve_every == 0:
-                arm.resolve()
-            self._substep += 1
-            arm.advance(dt)
-            gripper.adhere()
-            mujoco.mj_step2(model, data)
-            mujoco.mj_step1(model, data)
+            if substep % every == 0:
+                resolve()
+            substep += 1
+            advance(dt)
+            adhere()
+            step2(model, data)
+            step1(model, data)
+        self._substep = substep
 
     @property
     def time_s(self) -> float:
