@@ -9,27 +9,34 @@ and simulated seconds per second of wall time over the timed part.
 
 ``--versus KEY=VALUE`` (repeatable, ``ebvs-train``'s override syntax) measures a second
 variant of the config in the same run, alternating the two ``--rounds`` times, and prints the
-medians and their ratio::
+medians and their ratio; ``--versus-checkout PATH`` instead measures the config as shipped
+with the package of another checkout (say, a worktree of main), each round a fresh process
+per checkout (``common.import_from_checkout``; the subprocess envs follow it)::
 
     MUJOCO_GL=egl LP_NUM_THREADS=1 OMP_NUM_THREADS=1 python bench/bench_train.py \\
         [--config ppo_reach_v1_features] [--rollouts 3] \\
-        [--versus env_config.sampling.skip_empty_views=false] [--rounds 3]
+        [--versus env_config.sampling.skip_empty_views=false | --versus-checkout ../main] \\
+        [--rounds 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
-import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is imported)
+from common import THIS_CHECKOUT, import_from_checkout, machine_line, run_in_checkout
+
+import_from_checkout()  # before ebvs_gym, here and in the subprocess envs (they re-run this)
 
 # isort: split
-from common import machine_line
-from ebvs_gym.train.config import TrainConfig, load_train_config
-from ebvs_gym.train.train import build_model, check_config, make_envs
+from ebvs_gym.train.config import TrainConfig, load_train_config  # noqa: E402
+from ebvs_gym.train.train import build_model, check_config, make_envs  # noqa: E402
+
+import ebvs_gym  # noqa: E402, F401  (sets MUJOCO_GL=egl when unset, before mujoco is imported)
 
 CONFIGS = Path(__file__).parents[1] / "configs" / "train"
 
@@ -63,8 +70,18 @@ def main(argv: list[str] | None = None) -> None:
         metavar="KEY=VALUE",
         help="overrides of a second variant measured in the same run",
     )
+    parser.add_argument(
+        "--versus-checkout",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="the package of this checkout measured in the same run (instead of --versus)",
+    )
     parser.add_argument("--rounds", type=int, default=1, help="alternations of the variants")
+    parser.add_argument("--json", action="store_true", help="one measurement, as a JSON line")
     args = parser.parse_args(argv)  # fmt: skip
+    if args.versus and args.versus_checkout:
+        parser.error("--versus and --versus-checkout measure different things: give one")
     variants = {"as shipped": []} | ({"versus": args.versus} if args.versus else {})
     rates: dict[str, list[float]] = {name: [] for name in variants}
     with tempfile.TemporaryDirectory() as runs:
@@ -72,9 +89,20 @@ def main(argv: list[str] | None = None) -> None:
             name: load_train_config(CONFIGS / f"{args.config}.yaml", [f"runs_dir={runs}", *o])
             for name, o in variants.items()
         }
+        if args.json:
+            print(json.dumps({"steps_per_s": steps_per_s(configs["as shipped"], args.rollouts)}))
+            return
+        one = ["--json", "--config", args.config, "--rollouts", str(args.rollouts)]
         for _ in range(args.rounds):
-            for name, cfg in configs.items():
-                rates[name].append(steps_per_s(cfg, args.rollouts))
+            if args.versus_checkout:
+                for name, root in (("as shipped", THIS_CHECKOUT), ("versus", args.versus_checkout)):
+                    out = run_in_checkout(root.resolve(), Path(__file__), one)
+                    rates.setdefault(name, []).append(
+                        json.loads(out.splitlines()[-1])["steps_per_s"]
+                    )
+            else:
+                for name, cfg in configs.items():
+                    rates[name].append(steps_per_s(cfg, args.rollouts))
     print(machine_line())
     cfg = configs["as shipped"]
     dt = cfg.resolved_env_config().control_period_s
@@ -84,11 +112,16 @@ def main(argv: list[str] | None = None) -> None:
         f"{args.rollouts} rollouts of {rollout} steps with their updates, median of "
         f"{args.rounds} round(s):"
     )
+    labels = {"as shipped": f"as shipped ({THIS_CHECKOUT})"} if args.versus_checkout else {}
+    labels["versus"] = str(args.versus_checkout) if args.versus_checkout else " ".join(args.versus)
     for name, values in rates.items():
         rate = statistics.median(values)
-        label = name if name == "as shipped" else " ".join(args.versus)
-        print(f"  {label}: {rate:.1f} env steps/s, {rate * dt:.2f} simulated s per wall s")
-    if args.versus:
+        runs_list = " ".join(f"{v:.1f}" for v in values)
+        print(
+            f"  {labels.get(name, name)}: {rate:.1f} env steps/s (rounds: {runs_list}), "
+            f"{rate * dt:.2f} simulated s per wall s"
+        )
+    if "versus" in rates:
         ratio = statistics.median(rates["as shipped"]) / statistics.median(rates["versus"])
         print(f"  ratio (as shipped / versus): {ratio:.2f}")
 
