@@ -258,3 +258,12 @@ def test_motion_hint_moves_heatmap_peaks_between_updates():
     )
     pipe.process(empty_events(), until_us=420_000, motion=ImageMotion((0.0, 0.0)))
     assert len(pipe.corners) == 3
+
+
+def test_hint_flow_is_memoised_read_only_and_exact():
+    pipe = EventPipeline()
+    hint = ImageMotion((30.0, -12.0), ((0.5, 0.2), (-0.2, 0.5)), (120.0, 90.0))
+    first = pipe._flow(hint, 10_000)
+    assert pipe._flow(hint, 10_000) is first and not first.flags.writeable
+    assert first.tobytes() == hint.flow(0.01).tobytes()
+    assert pipe._flow(ImageMotion((0.0, 0.0)), 10_000) is None and pipe._flow(hint, 0) is None

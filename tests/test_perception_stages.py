@@ -401,6 +401,32 @@ def test_heatmap_shift_moves_the_map():
     assert vals[0] == pytest.approx(0.9 * np.exp(-0.006), rel=1e-5)
 
 
+class _AlwaysWarped(CornerHeatMap):
+    """A heat-map that never takes the empty map's short cut."""
+
+    empty = property(lambda self: False)
+
+
+def test_heatmap_empty_map_skips_the_warp_exactly():
+    """Shifts and peak searches of an empty map, then splats, give the warped map's every bit."""
+    maps = [CornerHeatMap(HeatMapConfig(), W, H), _AlwaysWarped(HeatMapConfig(), W, H)]
+    affine = np.array([[1.01, 0.02, 3.2], [-0.02, 1.01, -2.1]])
+    for hm in maps:
+        assert hm.peaks(0, affine)[0].size == 0
+        for t in (10_000, 20_000):
+            hm.shift(t, affine)
+        assert hm.peaks(25_000, affine)[0].size == 0
+        hm.add([20.0] * 6, [15.0] * 6, [30_000] * 6)
+        hm.shift(40_000, affine)
+    fast, warped = maps
+    assert not fast.empty and CornerHeatMap(HeatMapConfig(), W, H).empty
+    assert fast._g.tobytes() == warped._g.tobytes()
+    assert fast._scale.tobytes() == warped._scale.tobytes()
+    assert fast._t_ref.tobytes() == warped._t_ref.tobytes()
+    for got, want in zip(fast.peaks(45_000, affine), warped.peaks(45_000, affine), strict=True):
+        assert got.tobytes() == want.tobytes() and got.size > 0
+
+
 # -- tracking -----------------------------------------------------------------------------------
 def test_tracker_moving_average_and_gate():
     tr = CornerTracker(TrackingConfig(gate_px=5.0))

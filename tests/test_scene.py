@@ -11,6 +11,7 @@ import pytest
 
 from ebvs_gym.config import ConfigError
 from ebvs_gym.sim import PAPER_SHAPES, Scene, SceneConfig
+from ebvs_gym.sim.gripper import _touching
 from ebvs_gym.sim.model import ACTUATOR_NAMES, JOINT_NAMES, _build_spec
 from ebvs_gym.sim.robot import rotation_vector, yaw_error
 
@@ -517,3 +518,16 @@ def test_bad_input_raises_clear_errors(scene: Scene) -> None:
         Scene(SceneConfig.from_dict({"arm": {"home_xy_m": [1.9, 0.0]}}))
     with pytest.raises(TypeError, match="SceneConfig"):
         Scene({"arm": {}})
+
+
+@pytest.mark.parametrize(
+    ("pairs", "expected"),
+    [
+        ([], (False, False)),
+        ([[9, 4], [4, 2]], (True, False)),  # the object (9) with the left cup (4) only
+        ([[5, 9], [4, 5]], (False, True)),  # with the right cup (5); the cups touching: no
+        ([[4, 9], [9, 5], [0, 9]], (True, True)),
+    ],
+)
+def test_cup_contacts_are_the_pairs_with_the_object(pairs, expected):
+    assert _touching(np.array(pairs, np.int32).reshape(-1, 2), 9, 4, 5) == expected
