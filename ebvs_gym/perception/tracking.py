@@ -171,6 +171,8 @@ class CornerTracker:
 
     def transform(self, affine: np.ndarray) -> None:
         """Move the tracked corners (and the check's reference) by a (2, 3) affine map."""
+        if len(self.corners) == 0:  # not tracking: nothing to move
+            return
         self.corners = self.corners @ affine[:, :2].T + affine[:, 2]
         self._at_last_check = self._at_last_check @ affine[:, :2].T + affine[:, 2]
 
