@@ -5,9 +5,10 @@ Figure (issue 23, part 3): env steps per wall second of ``ebvs_gym/EBVSPick-v1``
 episodes (``EBVSPolicy``, which sees the object and makes the event camera render) and a new
 learner's (uniform random actions: the object mostly out of view). Each run is one process:
 ``--steps`` steps from seed 0 (an ended episode resets with the next seed), the env's time
-only (not the actor's), after 20 untimed steps (GL context, numba dispatch). Both clocks are
-printed: wall time, and the process's CPU time, which a machine shared with other jobs
-inflates far less (the figure per core is steps per CPU second).
+only (not the actor's), after 20 untimed steps of each actor (GL context, numba dispatch);
+a first short run per checkout, not counted, fills numba's cache (a new checkout compiles).
+Both clocks are printed: wall time, and the process's CPU time, which a machine shared with
+other jobs inflates far less (the figure per core is steps per CPU second).
 
 ``--versus-checkout PATH`` measures this checkout and the one at PATH (say, a worktree of
 main) alternately, ``--rounds`` times, each run a fresh process importing the package from
@@ -80,7 +81,8 @@ def run_actor(env: gym.Env, actor: str, steps: int) -> dict[str, float]:
 def rates(steps: int) -> dict[str, dict[str, float]]:
     """Per actor: env steps per wall and per CPU second, events and frames per step."""
     env = gym.make(ENV_ID, obs_mode="features")
-    run_actor(env, "expert", 20)
+    for actor in ACTORS:  # warm-up: GL context, numba dispatch
+        run_actor(env, actor, 20)
     out = {}
     for actor in ACTORS:
         r = run_actor(env, actor, steps)
@@ -116,7 +118,7 @@ def breakdown(actor: str, steps: int) -> str:
         (u, "_observation", "observation (EBVSEnv._observation)"),
         (u.task, "evaluate", "task and reward (Task.evaluate)"),
     ]
-    run_actor(env, "expert", 20)
+    run_actor(env, actor, 20)
     timer = StageTimer()
     for obj, method, stage in stages:
         timer.wrap(obj, method, stage)
@@ -146,6 +148,8 @@ def main(argv: list[str] | None = None) -> None:
     if args.versus_checkout is not None:
         checkouts["versus"] = args.versus_checkout.resolve()
     runs: dict[str, list[dict]] = {name: [] for name in checkouts}
+    for root in checkouts.values():  # numba's cache, compiled in a new checkout: not timed
+        run_in_checkout(root, Path(__file__), ["--json", "--steps", "20"])
     for _ in range(args.rounds):
         for name, root in checkouts.items():
             out = run_in_checkout(root, Path(__file__), ["--json", "--steps", str(args.steps)])

@@ -41,17 +41,22 @@ import ebvs_gym  # noqa: E402, F401  (sets MUJOCO_GL=egl when unset, before mujo
 CONFIGS = Path(__file__).parents[1] / "configs" / "train"
 
 
-def steps_per_s(cfg: TrainConfig, rollouts: int) -> float:
-    """Env steps per wall second over ``rollouts`` rollouts and updates, after one untimed."""
+def rates(cfg: TrainConfig, rollouts: int) -> dict[str, float]:
+    """Env steps per wall second and per CPU second of this process (all of the work with
+    ``vec_env=dummy``) over ``rollouts`` rollouts and updates, after one untimed."""
     algo = check_config(cfg)
     envs = make_envs(cfg, cfg.n_envs, cfg.seed, cfg.vec_env)
     try:
         model = build_model(cfg, algo, envs, resume=False)
         rollout = cfg.algo_kwargs["n_steps"] * cfg.n_envs
         model.learn(rollout)  # warm-up, not timed
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         model.learn(rollout * rollouts, reset_num_timesteps=False)
-        return rollout * rollouts / (time.perf_counter() - start)
+        steps = rollout * rollouts
+        return {
+            "steps_per_s": steps / (time.perf_counter() - wall),
+            "steps_per_cpu_s": steps / (time.process_time() - cpu),
+        }
     finally:
         envs.close()
 
@@ -77,32 +82,41 @@ def main(argv: list[str] | None = None) -> None:
         metavar="PATH",
         help="the package of this checkout measured in the same run (instead of --versus)",
     )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="overrides of every variant (vec_env=dummy: all the work in one process, timed "
+        "by its CPU too)",
+    )
     parser.add_argument("--rounds", type=int, default=1, help="alternations of the variants")
     parser.add_argument("--json", action="store_true", help="one measurement, as a JSON line")
     args = parser.parse_args(argv)  # fmt: skip
     if args.versus and args.versus_checkout:
         parser.error("--versus and --versus-checkout measure different things: give one")
     variants = {"as shipped": []} | ({"versus": args.versus} if args.versus else {})
-    rates: dict[str, list[float]] = {name: [] for name in variants}
+    measured: dict[str, list[dict[str, float]]] = {"as shipped": [], "versus": []}
     with tempfile.TemporaryDirectory() as runs:
         configs = {
-            name: load_train_config(CONFIGS / f"{args.config}.yaml", [f"runs_dir={runs}", *o])
+            name: load_train_config(
+                CONFIGS / f"{args.config}.yaml", [f"runs_dir={runs}", *args.set, *o]
+            )
             for name, o in variants.items()
         }
         if args.json:
-            print(json.dumps({"steps_per_s": steps_per_s(configs["as shipped"], args.rollouts)}))
+            print(json.dumps(rates(configs["as shipped"], args.rollouts)))
             return
         one = ["--json", "--config", args.config, "--rollouts", str(args.rollouts)]
+        one += [f"--set={o}" for o in args.set]
         for _ in range(args.rounds):
             if args.versus_checkout:
                 for name, root in (("as shipped", THIS_CHECKOUT), ("versus", args.versus_checkout)):
                     out = run_in_checkout(root.resolve(), Path(__file__), one)
-                    rates.setdefault(name, []).append(
-                        json.loads(out.splitlines()[-1])["steps_per_s"]
-                    )
+                    measured[name].append(json.loads(out.splitlines()[-1]))
             else:
                 for name, cfg in configs.items():
-                    rates[name].append(steps_per_s(cfg, args.rollouts))
+                    measured[name].append(rates(cfg, args.rollouts))
     print(machine_line())
     cfg = configs["as shipped"]
     dt = cfg.resolved_env_config().control_period_s
@@ -114,16 +128,28 @@ def main(argv: list[str] | None = None) -> None:
     )
     labels = {"as shipped": f"as shipped ({THIS_CHECKOUT})"} if args.versus_checkout else {}
     labels["versus"] = str(args.versus_checkout) if args.versus_checkout else " ".join(args.versus)
-    for name, values in rates.items():
-        rate = statistics.median(values)
-        runs_list = " ".join(f"{v:.1f}" for v in values)
-        print(
-            f"  {labels.get(name, name)}: {rate:.1f} env steps/s (rounds: {runs_list}), "
-            f"{rate * dt:.2f} simulated s per wall s"
+    one_process = cfg.vec_env == "dummy" or cfg.n_envs == 1
+    keys = ("steps_per_s", "steps_per_cpu_s") if one_process else ("steps_per_s",)
+    medians = {
+        name: {k: statistics.median(r[k] for r in runs) for k in keys}
+        for name, runs in measured.items()
+        if runs
+    }
+    for name, runs in measured.items():
+        if not runs:
+            continue
+        rate = medians[name]["steps_per_s"]
+        rounds = " ".join(f"{r['steps_per_s']:.1f}" for r in runs)
+        line = f"  {labels.get(name, name)}: {rate:.1f} env steps/s (rounds: {rounds})"
+        if one_process:
+            cpu = " ".join(f"{r['steps_per_cpu_s']:.1f}" for r in runs)
+            line += f", {medians[name]['steps_per_cpu_s']:.1f} per CPU s (rounds: {cpu})"
+        print(f"{line}, {rate * dt:.2f} simulated s per wall s")
+    if "versus" in medians:
+        ratios = ", ".join(
+            f"{medians['as shipped'][k] / medians['versus'][k]:.2f} ({k})" for k in keys
         )
-    if "versus" in rates:
-        ratio = statistics.median(rates["as shipped"]) / statistics.median(rates["versus"])
-        print(f"  ratio (as shipped / versus): {ratio:.2f}")
+        print(f"  ratio (as shipped / versus): {ratios}")
 
 
 if __name__ == "__main__":
