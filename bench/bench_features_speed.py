@@ -6,7 +6,8 @@ episodes (``EBVSPolicy``, which sees the object and makes the event camera rende
 learner's (uniform random actions: the object mostly out of view). Each run is one process:
 ``--steps`` steps from seed 0 (an ended episode resets with the next seed), the env's time
 only (not the actor's), after 20 untimed steps of each actor (GL context, numba dispatch);
-a first short run per checkout, not counted, fills numba's cache (a new checkout compiles).
+a first run per checkout, not counted, fills numba's cache (a new checkout compiles the
+kernels its episodes reach).
 Both clocks are printed: wall time, and the process's CPU time, which a machine shared with
 other jobs inflates far less (the figure per core is steps per CPU second).
 
@@ -149,7 +150,7 @@ def main(argv: list[str] | None = None) -> None:
         checkouts["versus"] = args.versus_checkout.resolve()
     runs: dict[str, list[dict]] = {name: [] for name in checkouts}
     for root in checkouts.values():  # numba's cache, compiled in a new checkout: not timed
-        run_in_checkout(root, Path(__file__), ["--json", "--steps", "20"])
+        run_in_checkout(root, Path(__file__), ["--json", "--steps", str(args.steps)])
     for _ in range(args.rounds):
         for name, root in checkouts.items():
             out = run_in_checkout(root, Path(__file__), ["--json", "--steps", str(args.steps)])
