@@ -21,10 +21,12 @@ residual: {base: ebvs, mode: speed, scale: 0.9}
 algo: ppo
 policy: MlpPolicy
 algo_kwargs:
-  n_steps: 256           # per env: 512 transitions per update with 2 envs
-  batch_size: 128
-  n_epochs: 5
-  learning_rate: 2.0e-4
+  # 4096 transitions (about 27 episodes) per update: with 512 (3.5 episodes) the gain drifted
+  # with the scenes' luck and every seed grew slower (12.5 -> 13.4-14.8 s, measured)
+  n_steps: 2048          # per env, 2 envs
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 3.0e-4
   target_kl: 0.02
   gamma: 0.99            # a pick takes about 150 decisions of 0.1 s
   gae_lambda: 0.95
@@ -35,6 +37,6 @@ n_envs: 2
 vec_env: dummy           # three seeds share the 2 cores: one process each
 normalize: {}
 total_steps: 400000
-budget_minutes: 58
+budget_minutes: 42
 checkpoint_freq_steps: 10240
 eval: {freq_steps: 10240, episodes: 10, seed: 10000}
