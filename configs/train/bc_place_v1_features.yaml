@@ -9,6 +9,12 @@
 #   ebvs-record ... (the same) --action-noise 0.1 --out place-v1-dart-features
 #   minari combine ebvs/place-v1-clean-features-v0 ebvs/place-v1-dart-features-v0
 #     --dataset-id ebvs/place-v1-mixed-features-v0
+# Measured (2026-12-24, the 60 seeded episodes of ebvs-eval, 3 seeds): short of the issue's
+# 80 %: the student carries and lowers onto the target, then lifts the object again with
+# suction on instead of releasing it, until out of time. The release is one transition per
+# demonstration (300 of 24,384 held ones; the episode ends a step later) in a state that looks
+# like the one after the grasp, whose label is to lift: cloning learns the lift, not the
+# suction off (docs/learning.md, "Learned agents on pick and place").
 env_id: ebvs_gym/EBVSPickAndPlace-v1
 obs_mode: features
 algo: ppo
@@ -25,4 +31,4 @@ pretrain:
 n_envs: 1
 vec_env: dummy
 total_steps: 0               # imitation only
-eval: {freq_steps: 10000, episodes: 30, seed: 10000}
+eval: {freq_steps: 10000, episodes: 10, seed: 10000}  # a check only: ebvs-eval's 60 seeded episodes measure it
