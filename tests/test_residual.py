@@ -168,11 +168,10 @@ def test_a_residual_config_that_cannot_work_is_named(change, says):
         TrainConfig.from_dict({**RESIDUAL, **change})
 
 
-def test_the_grasp_term_is_paid_once_at_the_attach_by_its_error(make_env):
+def test_the_grasp_term_is_paid_once_at_the_attach_by_its_error(make_env, state_pick_action):
     """-grasp_error_weight x e_grasp (mm) at the step the cups attach, on no other step; no
     term at all with the weight 0 (v1's published rewards)."""
     from ebvs_gym.envs.base import STATE_NAMES_GOAL
-    from tests.test_task import state_pick_action
 
     def terms(weight: float) -> list[dict]:
         config = {"task": {"grasp_error_weight": weight}}

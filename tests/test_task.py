@@ -99,26 +99,7 @@ def test_staged_terms_before_attaching_follow_their_formulas(staged, offset_xy):
     assert 0.0 < status.reward <= 0.7 and not status.success
 
 
-def state_pick_action(obs: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
-    """A scripted pick from the true state: centre, align, descend with suction, lift."""
-    from ebvs_gym.envs.estimate import goal_offset_m
-
-    e = dict(zip(names, obs, strict=True))
-    offset, angle = goal_offset_m(e), e["goal_angle"] * np.pi / 2
-    action = np.zeros(5, np.float32)
-    if e["attached"] > 0.5:
-        action[2], action[4] = -1.0, 1.0  # up, holding
-        return action
-    action[:2] = np.clip(offset / 0.015, -1, 1)
-    action[3] = np.clip(angle / 0.06, -1, 1)
-    if np.linalg.norm(offset) < 0.005 and abs(angle) < 0.05:
-        action[2], action[4] = (1.0 if e["goal_dz"] * 0.1 > 0.03 else 0.3), 1.0
-    else:
-        action[4] = -1.0
-    return action
-
-
-def test_staged_pick_pays_each_stage_more_and_success_most(make_env):
+def test_staged_pick_pays_each_stage_more_and_success_most(make_env, state_pick_action):
     from ebvs_gym.envs.base import STATE_NAMES_GOAL
 
     env = make_env("ebvs_gym/EBVSPick-v1", obs_mode="state", config="staged")
