@@ -46,7 +46,7 @@ class ResidualEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         base: the base policy (SB3's ``predict``), fed ``env``'s observations, reset with
             each episode.
         scale: the residual's bound: a share of each axis's range ("additive") or of the
-            base's action ("multiplicative"); 0: the base alone.
+            base's action ("multiplicative", "speed"); 0: the base alone.
         mode: "additive", "multiplicative" or "speed".
 
     Raises:
