@@ -81,14 +81,14 @@ class PretrainConfig(Config):
 @dataclass(frozen=True)
 class ResidualConfig(Config):
     """Residual RL (`ebvs_gym.policies.residual.ResidualEnv`): the agent learns a bounded
-    correction of a base policy's actions (added to them, or a gain per axis), and sees the
-    base's action beside the features. ``ebvs-eval`` builds the base from the run's
-    config.yaml.
+    correction of a base policy's actions (added to them, a gain per axis, or one gain: its
+    speed), and sees the base's action beside the features. ``ebvs-eval`` builds the base
+    from the run's config.yaml.
     """
 
     base: str = "ebvs"  # the scripted controller: "ebvs" (its defaults) or "ebvs:POLICY.yaml"
     mode: str = field(default="additive", metadata=choices(*RESIDUAL_MODES))
-    # The bound: a share of each axis's range (additive) or of the base's action (multiplicative)
+    # The bound: a share of each axis's range (additive) or of the base's action (the gains)
     scale: float = field(default=0.5, metadata=bounds(0.0, 2.0))
 
     def __post_init__(self) -> None:
