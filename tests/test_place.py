@@ -156,7 +156,13 @@ def test_batched_compute_reward_equals_the_step_rewards(controller_episode):
     assert rewards[0] == -1.0 and rewards[-1] == 0.0  # the place is reached at the end
     # The desired goal is the target, lift 0; the achieved lift rose with the carry.
     np.testing.assert_allclose(desired[0][:2], env.unwrapped.task.target_xy, atol=1e-5)
-    assert desired[0][2] == 0.0 and achieved[:, 2].max() >= 0.1
+    assert desired[0][2] == desired[0][3] == 0.0 and achieved[:, 2].max() >= 0.1
+    # Held on the table over the target, the object is not placed: the last held step is
+    # within the position tolerance, and still -1 (the release is what the goal asks for).
+    last_held = np.flatnonzero(achieved[:, 3] == 1.0)[-1]
+    close = np.linalg.norm(achieved[last_held, :3] - desired[last_held, :3])
+    assert close <= env.position_tolerance_m and rewards[last_held] == -1.0
+    assert achieved[-1, 3] == 0.0  # released at the end
 
 
 def test_the_goal_conditioned_state_view_is_the_true_object(make_env):
@@ -165,9 +171,11 @@ def test_the_goal_conditioned_state_view_is_the_true_object(make_env):
     env = GoalConditionedEnv(make_env(PLACE, obs_mode="state"))
     obs, _ = env.reset(seed=5)
     top = env.unwrapped.scene.object.top_center()
-    np.testing.assert_allclose(obs["achieved_goal"], [*top[:2], 0.0], atol=1e-5)
-    assert env.compute_reward(obs["desired_goal"] + [0.019, 0, 0], obs["desired_goal"], {}) == 0
-    assert env.compute_reward(obs["desired_goal"] + [0.015, 0, 0.015], obs["desired_goal"], {}) < 0
+    np.testing.assert_allclose(obs["achieved_goal"], [*top[:2], 0.0, 0.0], atol=1e-5)
+    goal = obs["desired_goal"]
+    assert env.compute_reward(goal + np.array([0.019, 0, 0, 0]), goal, {}) == 0
+    assert env.compute_reward(goal + np.array([0.015, 0, 0.015, 0]), goal, {}) < 0
+    assert env.compute_reward(goal + np.array([0, 0, 0, 1]), goal, {}) < 0  # held there: not placed
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         warnings.filterwarnings("ignore", message=".*different from the unwrapped")

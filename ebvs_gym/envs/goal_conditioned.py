@@ -19,9 +19,11 @@ the truth in "state"; the arm's own entries), never from the simulator:
 - Pick and place (Fetch's PickAndPlace form): the object's position in the world (m): x and
   y of its centre (the cups' position from the arm's kinematics plus the goal block's offset,
   turned by the camera's yaw; at the cups while held) and its lift (how far the cups rose
-  since they attached; 0 when not held). The desired goal is the target on the table (the
-  target block, read at reset), lift 0. Relabelled goals ask for the object anywhere it was
-  carried to or left, so carrying it is a skill HER credits before the first place.
+  since they attached; 0 when not held), then whether it is held (1) or not (0). The desired
+  goal is the target on the table (the target block, read at reset), lift 0, released: an
+  object held on the table over the target is not placed. Relabelled goals ask for the object
+  anywhere it was carried to or left, held or not, so carrying it is a skill HER credits
+  before the first place.
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
     the offset (Pick: with the height) within the position tolerance, the rotation within the
     angle's, and (Pick) the lift at least the desired one; pick and place: the object within
     the position tolerance (None: the task's place tolerance, 20 mm) of the target in 3-D, as
-    Fetch's. Episodes end as the wrapped env's do.
+    Fetch's, and held as desired. Episodes end as the wrapped env's do.
     """
 
     def __init__(
@@ -95,7 +97,7 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._working_height_m = base.scene.config.working_height_m
         self._nominal_top_m = float(np.mean(task.height_range_m))  # the robot's prior
         self._attach_height_m: float | None = None
-        self.desired_goal = np.zeros(5 if self.pick and not self.place else 3, np.float32)
+        self.desired_goal = np.zeros(4 if self.place else 5 if self.pick else 3, np.float32)
         if self.pick and not self.place:
             self.desired_goal[4] = task.lift_height_m
         goal = spaces.Box(-GOAL_BOUND, GOAL_BOUND, self.desired_goal.shape, np.float32)
@@ -115,13 +117,13 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     def target_goal(self, observation: np.ndarray) -> np.ndarray:
         """Pick and place's desired goal: the target (x, y) in the world (m) from the target
-        block, lift 0."""
+        block, lift 0, released."""
         i = self._index
         cups, axes = self._cups_and_axes(observation)
         offset = TARGET_SCALE_M * np.array(
             [observation[i["target_dx"]], observation[i["target_dy"]]]
         )
-        return np.array([*(cups + axes @ offset), 0.0], np.float32)
+        return np.array([*(cups + axes @ offset), 0.0, 0.0], np.float32)
 
     def _cups_height_m(self, observation: np.ndarray) -> float:
         return (observation[self._index["gripper_z"]] + 1.0) * self._working_height_m
@@ -142,16 +144,16 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         cups, axes = self._cups_and_axes(observation)
         lift = self._held_lift_m(observation)
         if lift is not None:
-            return np.array([*cups, lift], np.float32)
+            return np.array([*cups, lift, 1.0], np.float32)
         if observation[i["goal_known"]] < 0.5:
-            return np.array([*(cups + UNKNOWN_OFFSET_M), 0.0], np.float32)
+            return np.array([*(cups + UNKNOWN_OFFSET_M), 0.0, 0.0], np.float32)
         offset = 0.5 * np.array([observation[i["goal_dx"]], observation[i["goal_dy"]]])
-        return np.array([*(cups + axes @ offset), 0.0], np.float32)
+        return np.array([*(cups + axes @ offset), 0.0, 0.0], np.float32)
 
     def achieved_goal(self, observation: np.ndarray) -> np.ndarray:
         """Reach: (dx, dy) (m) and the rotation (rad) the observation's goal block holds;
         Pick: then the object's height relative to the cups and its lift (m); pick and place:
-        the object's (x, y) in the world and its lift (m)."""
+        the object's (x, y) in the world, its lift (m) and whether it is held (1, else 0)."""
         if self.place:
             return self._place_goal(observation)
         i = self._index
@@ -178,8 +180,10 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         batches (leading axes) as HER does."""
         achieved, desired = np.asarray(achieved_goal), np.asarray(desired_goal)
         if self.place:
-            distance = np.linalg.norm(achieved - desired, axis=-1)
-            reward = (distance <= self.position_tolerance_m).astype(np.float32) - 1.0
+            distance = np.linalg.norm(achieved[..., :3] - desired[..., :3], axis=-1)
+            held_as_desired = np.abs(achieved[..., 3] - desired[..., 3]) < 0.5
+            inside = (distance <= self.position_tolerance_m) & held_as_desired
+            reward = inside.astype(np.float32) - 1.0
             return float(reward) if reward.ndim == 0 else reward
         position = [0, 1, 3] if self.pick else [0, 1]
         offset = np.linalg.norm(achieved[..., position] - desired[..., position], axis=-1)
