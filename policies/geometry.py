@@ -62,7 +62,7 @@ class ServoGeometry:
                 np.array([region.x_max, region.y_max]),
             ),
             working_height_m=config.scene.working_height_m,
-            nominal_object_height_m=float(np.mean(config.task.height_range_m)),
+            nominal_object_height_m=config.task.nominal_height_m,
             free_axes=config.action.free_axes,
             action_scales=np.array(config.action.scales),
             reference=config.action.reference,

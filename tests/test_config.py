@@ -79,3 +79,11 @@ def test_a_section_named_by_its_preset_is_that_preset():
         load_env_config({"dvs": "loud"})
     with pytest.raises(ConfigError, match=r"Outer.inner must be a mapping"):
         Outer.from_dict({"inner": "fast"})  # a section without presets
+
+
+def test_the_nominal_object_height_is_the_middle_of_the_drawn_range():
+    """The robot's prior, read by the env's depth, the controller's geometry and the goal view."""
+    from ebvs_gym.envs.config import TaskConfig
+
+    assert TaskConfig(height_range_m=(0.03, 0.07)).nominal_height_m == pytest.approx(0.05)
+    assert TaskConfig(height_range_m=(0.02, 0.02)).nominal_height_m == 0.02

@@ -192,7 +192,7 @@ class EBVSEnv(gym.Env, EzPickle):
         self._goal = GoalEstimate(False, False, 0.0, np.zeros(2), 0.0)
         self._waypoint = np.zeros(2)
         self._last_twist = np.zeros(6)
-        self._nominal_height_m = float(np.mean(cfg.task.height_range_m))  # see _depth_m
+        self._nominal_height_m = cfg.task.nominal_height_m  # read every step (_depth_m)
         self._free = np.array([AXES.index(a) for a in cfg.action.free_axes])
         self._scales = np.array(cfg.action.scales)
         self._scene_view = None  # renderer of the overview camera, made on the first render()

@@ -155,6 +155,13 @@ class TaskConfig(Config):
     place_min_distance_m: float = field(default=0.25, metadata=bounds(0.0, 0.6))
     place_drop_height_m: float = field(default=0.02, metadata=bounds(0.001, 0.2))
 
+    @property
+    def nominal_height_m(self) -> float:
+        """The object height a robot assumes (the middle of the drawn range): its prior, where
+        the true height is privileged."""
+        low, high = self.height_range_m
+        return (low + high) / 2.0
+
 
 @dataclass(frozen=True)
 class EnvConfig(Config):

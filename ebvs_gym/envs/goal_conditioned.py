@@ -95,7 +95,7 @@ class GoalConditionedEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self.angle_tolerance_rad = np.radians(angle_tolerance_deg or task.reach_angle_tolerance_deg)
         self.pick = isinstance(base.task, PickTask)
         self._working_height_m = base.scene.config.working_height_m
-        self._nominal_top_m = float(np.mean(task.height_range_m))  # the robot's prior
+        self._nominal_top_m = task.nominal_height_m
         self._attach_height_m: float | None = None
         self.desired_goal = np.zeros(4 if self.place else 5 if self.pick else 3, np.float32)
         if self.pick and not self.place:
