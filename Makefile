@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: setup eval-setup eval test docs clean
+.PHONY: setup eval-setup eval test mutants docs clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -27,9 +27,15 @@ test: setup
 	$(BIN)/ruff check .
 	$(BIN)/pytest -n 2 --dist loadgroup
 
+# Mutation testing of the core modules (pyproject's [tool.mutmut]; not in CI, under an hour on
+# 2 cores), then the score against the reviewed equivalent mutants of bench/mutants/.
+mutants: setup
+	$(BIN)/python bench/mutmut_layout.py run --max-children 2
+	$(BIN)/python bench/mutation_score.py
+
 # The documentation site (mkdocs.yml): the guide, a page per env id, the API reference.
 docs: setup
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .ruff_cache
+	rm -rf $(VENV) out mutants .pytest_cache .ruff_cache
