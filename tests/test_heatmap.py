@@ -173,3 +173,88 @@ def test_least_reaching_value_when_the_quotient_overshoots():
         g = _least_reaching(threshold, scale)
         assert g * scale >= threshold > np.nextafter(g, np.float32(0)) * scale
     assert overshoots > 5
+
+
+def parabola_vertex(lo, c, hi):
+    """The offset of the vertex of the parabola through (-1, lo), (0, c), (1, hi)."""
+    return 0.5 * (lo - hi) / (lo + hi - 2.0 * c)
+
+
+def test_subpixel_refinement_inside_the_frame_is_the_parabola_vertex():
+    hm = CornerHeatMap(HeatMapConfig(), W, H)
+    hm.add([30.25] * 6, [20.375] * 6, [0] * 6)
+    ref = 6 * splat(30, 20, 30.25, 20.375)
+    pts, _ = hm.peaks(0)
+    expected_x = 30 + parabola_vertex(ref[20, 29], ref[20, 30], ref[20, 31])
+    expected_y = 20 + parabola_vertex(ref[19, 30], ref[20, 30], ref[21, 30])
+    np.testing.assert_allclose(pts, [[expected_x, expected_y]], atol=1e-4)
+    assert 30.1 < expected_x < 30.5 and 20.1 < expected_y < 20.5  # it did move
+
+
+@pytest.mark.parametrize(
+    ("x", "y", "peak"),
+    [
+        (0.25, 20.0, (0.0, 20.0)),  # left
+        (W - 1.25, 20.0, (W - 1.0, 20.0)),  # right
+        (30.0, 0.25, (30.0, 0.0)),  # top
+        (30.0, H - 1.25, (30.0, H - 1.0)),  # bottom
+    ],
+)
+def test_a_peak_on_a_border_is_not_refined(x, y, peak):
+    """No 3 x 3 neighbourhood on the frame's border: the peak is its pixel, on each of the four
+    edges (the splat's centre a quarter pixel inside), and its splat is clipped there."""
+    hm = CornerHeatMap(HeatMapConfig(), W, H)
+    hm.add([x] * 6, [y] * 6, [0] * 6)
+    cx, cy = int(np.floor(x + 0.5)), int(np.floor(y + 0.5))
+    np.testing.assert_allclose(hm.image(0), 6 * splat(cx, cy, x, y), rtol=1e-5, atol=1e-9)
+    pts, _ = hm.peaks(0)
+    np.testing.assert_array_equal(pts, [peak])
+
+
+def test_peaks_within_half_a_window_count_once_the_stronger():
+    """Two sharp peaks (sigma 1 px) 5 px apart are one (window 10: reach 5), the stronger
+    (6 splats against 5), first or second in raster order; 6 px apart they are two, strongest
+    first, along x and along y."""
+    cfg = HeatMapConfig(sigma_sq_px2=1.0, subpixel=False)
+    for dx, dy in ((5, 0), (6, 0), (0, 5), (0, 6)):
+        for first, second in ((6, 5), (5, 6)):
+            hm = CornerHeatMap(cfg, W, H)
+            xs = [20.0] * first + [20.0 + dx] * second
+            ys = [15.0] * first + [15.0 + dy] * second
+            hm.add(xs, ys, [0] * (first + second))
+            pts, vals = hm.peaks(0)
+            a, b = [20.0, 15.0], [20.0 + dx, 15.0 + dy]
+            strong, weak = (a, b) if first > second else (b, a)
+            expected = [strong] if max(dx, dy) <= 5 else [strong, weak]
+            np.testing.assert_array_equal(pts, expected, err_msg=f"{dx, dy, first, second}")
+            assert vals[0] == pytest.approx(0.9, rel=1e-4)
+
+
+def test_decay_is_exact_however_often_the_map_is_read_or_shifted():
+    """k reads or k identity shifts in 0.5 s, then a refresh: the centre is 0.15 e^(-0.3) +
+    0.15, as with no read between: reading changes nothing, a shift folds the decay in once."""
+    maps = [CornerHeatMap(HeatMapConfig(), W, H) for _ in range(3)]
+    for hm in maps:
+        hm.add([30.0], [20.0], [0])
+    for t in range(10_000, 500_000, 10_000):
+        maps[1].image(t)
+        maps[1].peaks(t)
+        maps[2].shift(t, translation(0.0, 0.0))
+    for hm in maps:
+        hm.add([30.0], [20.0], [500_000])
+        assert hm.image(500_000)[20, 30] == pytest.approx(0.15 * np.exp(-0.3) + 0.15, rel=1e-6)
+        assert hm.max_value(500_000) == pytest.approx(0.15 * np.exp(-0.3) + 0.15, rel=1e-6)
+
+
+def test_decay_then_refresh_across_a_renormalisation():
+    """After 0.3 s at 100/s the old splat is e^-30 < 1e-12 of itself: the refresh renormalises
+    the stored map, and both splats still read exactly."""
+    hm = CornerHeatMap(HeatMapConfig(decay_rate_per_s=100.0), W, H)
+    hm.add([15.0] * 4, [20.0] * 4, [0] * 4)
+    hm.add([45.0] * 4, [24.0] * 4, [300_000] * 4)
+    img = hm.image(300_000)
+    assert img[20, 15] == pytest.approx(0.6 * np.exp(-30.0), rel=1e-5)
+    assert img[24, 45] == pytest.approx(0.6, rel=1e-6)
+    later = hm.image(310_000)
+    assert later[20, 15] == pytest.approx(0.6 * np.exp(-31.0), rel=1e-5)
+    assert later[24, 45] == pytest.approx(0.6 * np.exp(-1.0), rel=1e-6)
