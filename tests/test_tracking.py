@@ -96,6 +96,27 @@ def test_each_event_moves_only_its_nearest_corner():
     np.testing.assert_array_equal(tr.update_counts, [0, 0, 2, 0])
 
 
+def test_an_event_moves_the_nearest_corner_in_the_gate_ties_to_the_first():
+    """Corners at x = 10 and 14, gate 5: an event at 13 moves the second (nearer, not first),
+    one at 12 (equidistant) the first, one exactly 5 px from a corner moves it, 5.01 px none."""
+    for x, y, moved in ((13.0, 10.0, 1), (12.0, 10.0, 0), (19.0, 10.0, 1), (10.0, 15.0, 0)):
+        tr = tracker([[10.0, 10.0], [14.0, 10.0]], gate_px=5.0)
+        assert tr.update(np.array([x]), np.array([y])) == 1, (x, y)
+        np.testing.assert_array_equal(tr.update_counts, np.eye(2, dtype=int)[moved])
+    for x, y in ((19.01, 10.0), (10.0, 15.01), (14.0, 15.01)):
+        tr = tracker([[10.0, 10.0], [14.0, 10.0]], gate_px=5.0)
+        assert tr.update(np.array([x]), np.array([y])) == 0, (x, y)
+        np.testing.assert_array_equal(tr.corners, [[10.0, 10.0], [14.0, 10.0]])
+
+
+def test_events_of_one_update_meet_the_corner_as_moved_by_the_previous_ones():
+    """Gate 1 px: the second event is 1.05 px from the corner's start but 0.95 px from where
+    the first event moved it (10.1), so it is used: events are taken in order, not as a batch."""
+    tr = tracker([[10.0, 10.0]], gate_px=1.0)
+    assert tr.update(np.array([11.0, 11.05]), np.array([10.0, 10.0])) == 2
+    np.testing.assert_allclose(tr.corners, [[10.1 + 0.1 * (11.05 - 10.1), 10.0]])
+
+
 # -- sequences of checks -------------------------------------------------------------------------
 def test_failures_count_in_a_row_not_in_all():
     """fail, pass, fail, fail is two in a row (max 3: still tracking); one more is three."""
