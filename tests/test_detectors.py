@@ -1,5 +1,6 @@
 """Corner detectors plug in: one written here runs in the pipeline and in an env by name."""
 
+from types import SimpleNamespace
 from typing import ClassVar
 
 import gymnasium as gym
@@ -7,9 +8,17 @@ import numpy as np
 import pytest
 
 from ebvs_gym.config import ConfigError
-from ebvs_gym.perception import EventPipeline, PerceptionConfig, register_detector
-from ebvs_gym.perception.detectors import detector_names
+from ebvs_gym.perception import (
+    EHarrisConfig,
+    EventPipeline,
+    LuvHarrisConfig,
+    PerceptionConfig,
+    register_detector,
+)
+from ebvs_gym.perception.config import DetectorConfig
+from ebvs_gym.perception.detectors import detector_names, make_detector
 from ebvs_gym.perception.eharris import EHarrisDetector
+from ebvs_gym.perception.luvharris import LuvHarrisDetector
 from ebvs_gym.testing import polygon_case, polygon_events
 
 
@@ -88,3 +97,45 @@ def test_detector_names_are_checked_with_clear_errors():
         pipeline("not_a_detector")
     with pytest.raises(ConfigError, match="register_detector"):
         gym.make("ebvs_gym/EBVSPick-v0", config={"perception": {"detector": {"name": "x"}}})
+
+
+def test_register_detector_refuses_names_that_are_not_non_empty_strings():
+    for bad in ("", 3, None):
+        with pytest.raises(ValueError, match=r"a detector's name is a non-empty string, got"):
+            register_detector(bad, Blind)
+    assert "" not in detector_names() and 3 not in detector_names()
+
+
+def test_a_shipped_detector_cannot_be_replaced_and_the_error_says_so_plainly():
+    """No hint to pass replace=True for a shipped one (it would not help); a user's name has it."""
+    for shipped in ("eharris", "luvharris"):
+        with pytest.raises(ValueError, match=rf"^a detector '{shipped}' is registered already$"):
+            register_detector(shipped, Blind)
+    with pytest.raises(
+        ValueError, match=r"^a detector 'blind' is registered already; pass replace=True to "
+    ):
+        register_detector("blind", Blind)
+
+
+def test_make_detector_names_what_is_registered_for_an_unknown_name():
+    config = SimpleNamespace(name="nope")  # past DetectorConfig's own check, as a stale name is
+    with pytest.raises(ValueError, match=r"no corner detector 'nope'; registered: eharris, "):
+        make_detector(config, 40, 30)
+
+
+@pytest.mark.parametrize("name", ["eharris", "luvharris"])
+def test_make_detector_builds_the_named_detector_with_its_own_settings(name):
+    """Each shipped name gets its own settings (not the other's) and the sensor's width and
+    height in that order."""
+    config = DetectorConfig(
+        name=name,
+        eharris=EHarrisConfig(queue_size=17),
+        luvharris=LuvHarrisConfig(tos_kernel_size=9),
+    )
+    detector = make_detector(config, 40, 30)
+    kind, settings = {
+        "eharris": (EHarrisDetector, config.eharris),
+        "luvharris": (LuvHarrisDetector, config.luvharris),
+    }[name]
+    assert type(detector) is kind and detector.config is settings
+    assert (detector.width, detector.height) == (40, 30)
