@@ -232,3 +232,38 @@ def test_the_meeting_point_is_clipped_to_the_patch_and_zero_for_parallel_lines()
         np.testing.assert_allclose(binary_patch_score(patch)[1], side, atol=1e-12)
     edge = xx >= 1
     np.testing.assert_array_equal(binary_patch_score(edge)[1], [0.0, 0.0])
+
+
+def test_newest_is_by_arrival_at_equal_timestamps_and_a_refired_pixel_counts_once():
+    """All events at one instant: the pixels outside the quadrant came first, so the newest 25
+    distinct pixels are the quadrant's, however often one of its pixels fired; and a pixel that
+    fired long ago and again is as new as its latest event."""
+    quadrant = place((20, 15))
+    outside = [(20 + dx, 15 + dy, 1) for dx in range(-4, 0) for dy in range(-4, 5)]
+    refired = [tuple(quadrant[3][["x", "y", "p"]])] * 4  # one pixel of the quadrant, 4 times
+    stream = np.concatenate([events(outside), quadrant[:5], events(refired), quadrant[5:]])
+    stream["t"] = 1_000
+    det = EHarrisDetector(EHarrisConfig(queue_size=len(QUADRANT), threshold=10.0), W, H)
+    assert det.detect(stream)[0][-1]
+    # Counting events, not pixels, the newest 25 would miss 3 of the quadrant's oldest pixels
+    # and take 3 of the band's: below the threshold then.
+    assert score(quadrant_patch()) > 10.0
+    patch = quadrant_patch()
+    for e in quadrant[:3]:
+        patch[e["y"] - 11, e["x"] - 16] = False
+    for x, y, _ in outside[-3:]:
+        patch[y - 11, x - 16] = True
+    assert score(patch) < 10.0
+    # A pixel beside the vertex fires first, the band, the rest of the quadrant, then it again:
+    # by its first event it would be older than the band, the newest 25 missing it.
+    beside = quadrant[-2]
+    assert (beside["x"], beside["y"]) == (21, 15)
+    rest = quadrant[:-2]
+    stream = np.concatenate([quadrant[-2:-1], events(outside), rest, quadrant[-2:]])
+    stream["t"] = 2_000
+    det.reset()
+    assert det.detect(stream)[0][-1]
+    patch = quadrant_patch()
+    patch[4, 5] = False
+    patch[outside[-1][1] - 11, outside[-1][0] - 16] = True
+    assert score(patch) < 10.0
