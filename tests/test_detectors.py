@@ -139,3 +139,10 @@ def test_make_detector_builds_the_named_detector_with_its_own_settings(name):
     }[name]
     assert type(detector) is kind and detector.config is settings
     assert (detector.width, detector.height) == (40, 30)
+
+
+def test_replace_true_makes_the_new_factory_the_one_that_is_built():
+    register_detector("swapped_in", Blind, replace=True)
+    register_detector("swapped_in", CountingEHarris, replace=True)
+    config = DetectorConfig(name="swapped_in")
+    assert isinstance(make_detector(config, 40, 30), CountingEHarris)

@@ -46,12 +46,18 @@ def burst(rng, t0, centre, n=40, spread=3):
 PLACES = [(32, 24), (1, 20), (30, 1), (62, 25), (30, 46), (0, 0), (63, 0), (0, 47), (63, 47)]
 
 
-@pytest.mark.parametrize(("block", "aperture", "support"), [(5, 5, 4), (4, 7, 5), (7, 3, 4)])
-def test_each_refresh_leaves_the_score_map_of_the_whole_tos(block, aperture, support):
+@pytest.mark.parametrize(
+    ("block", "aperture", "k", "support"), [(5, 5, 0.04, 4), (4, 7, 0.1, 5), (7, 3, 0.0, 4)]
+)
+def test_each_refresh_leaves_the_score_map_of_the_whole_tos(block, aperture, k, support):
     """A refresh recomputes only around what changed, yet the map equals cornerHarris of the
     whole TOS everywhere, changes in the middle, at each border and at each corner."""
     cfg = LuvHarrisConfig(
-        tos_kernel_size=5, block_size=block, aperture_size=aperture, refresh_period_us=1_000
+        tos_kernel_size=5,
+        block_size=block,
+        aperture_size=aperture,
+        harris_k=k,
+        refresh_period_us=1_000,
     )
     det = LuvHarrisDetector(cfg, W, H)
     assert det.support == support  # block // 2 + aperture // 2, by hand
@@ -67,7 +73,7 @@ def test_each_refresh_leaves_the_score_map_of_the_whole_tos(block, aperture, sup
         for e in ev:
             tos_update(ref, int(e["x"]), int(e["y"]), 5, cfg.tos_depth)
         np.testing.assert_array_equal(det.tos, ref)
-        expected = harris(before, block, aperture)
+        expected = harris(before, block, aperture, k)
         np.testing.assert_allclose(det.score, expected, rtol=0, atol=1e-6 * np.abs(expected).max())
     assert det.n_refreshes == len(PLACES)
 
