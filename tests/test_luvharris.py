@@ -47,13 +47,15 @@ PLACES = [(32, 24), (1, 20), (30, 1), (62, 25), (30, 46), (0, 0), (63, 0), (0, 4
 
 
 @pytest.mark.parametrize(
-    ("block", "aperture", "k", "support"), [(5, 5, 0.04, 4), (4, 7, 0.1, 5), (7, 3, 0.0, 4)]
+    ("size", "block", "aperture", "k", "support"),
+    [(5, 5, 5, 0.04, 4), (9, 4, 7, 0.1, 5), (15, 7, 3, 0.0, 4)],
 )
-def test_each_refresh_leaves_the_score_map_of_the_whole_tos(block, aperture, k, support):
+def test_each_refresh_leaves_the_score_map_of_the_whole_tos(size, block, aperture, k, support):
     """A refresh recomputes only around what changed, yet the map equals cornerHarris of the
-    whole TOS everywhere, changes in the middle, at each border and at each corner."""
+    whole TOS everywhere, changes in the middle, at each border and at each corner; TOS windows
+    up to 8 and beyond 8 wide (the kernel's two row widths)."""
     cfg = LuvHarrisConfig(
-        tos_kernel_size=5,
+        tos_kernel_size=size,
         block_size=block,
         aperture_size=aperture,
         harris_k=k,
@@ -71,7 +73,7 @@ def test_each_refresh_leaves_the_score_map_of_the_whole_tos(block, aperture, k, 
         ev = field if place is None else burst(rng, period * 1_000, place)
         det.detect(ev)
         for e in ev:
-            tos_update(ref, int(e["x"]), int(e["y"]), 5, cfg.tos_depth)
+            tos_update(ref, int(e["x"]), int(e["y"]), size, cfg.tos_depth)
         np.testing.assert_array_equal(det.tos, ref)
         expected = harris(before, block, aperture, k)
         np.testing.assert_allclose(det.score, expected, rtol=0, atol=1e-6 * np.abs(expected).max())
