@@ -267,3 +267,43 @@ def test_newest_is_by_arrival_at_equal_timestamps_and_a_refired_pixel_counts_onc
     patch[4, 5] = False
     patch[outside[-1][1] - 11, outside[-1][0] - 16] = True
     assert score(patch) < 10.0
+
+
+def reference_eharris(ev, n, threshold, k):
+    """eHarris from its definition: per polarity the latest arrival of each pixel; an event
+    away from the border whose patch holds n pixels scores its newest n (numpy)."""
+    seq = np.zeros((2, H, W), np.int64)
+    is_corner, points = np.zeros(ev.size, bool), []
+    for i, e in enumerate(ev):
+        x, y, p = int(e["x"]), int(e["y"]), int(e["p"])
+        seq[p, y, x] = i + 1
+        if not (4 <= x < W - 4 and 4 <= y < H - 4):
+            continue
+        patch = seq[p, y - 4 : y + 5, x - 4 : x + 5]
+        if np.count_nonzero(patch) < n:
+            continue
+        binary = patch >= np.sort(patch, axis=None)[-n]
+        if score(binary, k) > threshold:
+            is_corner[i] = True
+            points.append(np.array([x, y]) + meeting_point(binary))
+    return is_corner, np.array(points).reshape(-1, 2)
+
+
+@pytest.mark.parametrize(("n", "threshold", "k"), [(3, 0.2, 0.06), (12, 1.0, 0.02)])
+def test_every_event_of_a_stream_against_the_definition(n, threshold, k):
+    """Both polarities in a corner of the frame (two borders), over several calls: every
+    event's decision and position as the definition gives them, whatever the selection's
+    cached bounds carried from the earlier events."""
+    rng = np.random.default_rng(n)
+    m = 700
+    ev = np.zeros(m, dtype=EVENT_DTYPE)
+    ev["t"] = np.arange(m)
+    ev["x"] = W - 1 - rng.integers(0, 14, m)
+    ev["y"] = rng.integers(0, 12, m)
+    ev["p"] = rng.random(m) < 0.6
+    expected, points = reference_eharris(ev, n, threshold, k)
+    assert 0.05 < expected.mean() < 0.95
+    det = EHarrisDetector(EHarrisConfig(queue_size=n, threshold=threshold, harris_k=k), W, H)
+    got = [det.detect(ev[a:b]) for a, b in ((0, 250), (250, 251), (251, m))]
+    np.testing.assert_array_equal(np.concatenate([g[0] for g in got]), expected)
+    np.testing.assert_allclose(np.concatenate([g[1] for g in got]), points, atol=1e-9)
