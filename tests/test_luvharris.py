@@ -21,6 +21,14 @@ def events(t, x, y):
     return out
 
 
+def detector(cfg):
+    """A luvHarris detector of the W x H sensor, its surface checked before any event (a wrong
+    buffer would be written out of bounds by the compiled kernel: a crash, not a failure)."""
+    det = LuvHarrisDetector(cfg, W, H)
+    assert det.tos.shape == det.score.shape == (H, W)
+    return det
+
+
 def tos_update(tos, x, y, size, depth):
     """luvHarris's TOS update for one event at (x, y), in place (a direct transcription)."""
     half, floor = size // 2, 255 - size * depth
@@ -42,6 +50,12 @@ def burst(rng, t0, centre, n=40, spread=3):
     return events(t0 + np.arange(n), x, y)
 
 
+def test_a_new_detector_holds_an_empty_surface_and_map_of_the_sensor_size():
+    for size in (3, 9, 15):
+        det = detector(LuvHarrisConfig(tos_kernel_size=size))
+        assert not det.tos.any() and not det.score.any() and det.n_refreshes == 0
+
+
 # Clusters in the middle, at each border and at each corner of the frame.
 PLACES = [(32, 24), (1, 20), (30, 1), (62, 25), (30, 46), (0, 0), (63, 0), (0, 47), (63, 47)]
 
@@ -61,7 +75,7 @@ def test_each_refresh_leaves_the_score_map_of_the_whole_tos(size, block, apertur
         harris_k=k,
         refresh_period_us=1_000,
     )
-    det = LuvHarrisDetector(cfg, W, H)
+    det = detector(cfg)
     assert det.support == support  # block // 2 + aperture // 2, by hand
     rng = np.random.default_rng(7)
     ref = np.zeros((H, W), np.int64)
@@ -81,7 +95,7 @@ def test_each_refresh_leaves_the_score_map_of_the_whole_tos(size, block, apertur
 
 
 def test_refresh_all_scores_a_loaded_tos_to_its_edges():
-    det = LuvHarrisDetector(LuvHarrisConfig(), W, H)
+    det = detector(LuvHarrisConfig())
     rng = np.random.default_rng(2)
     loaded = (rng.random((H // 4, W // 4)) < 0.5).repeat(4, 0).repeat(4, 1) * 255
     loaded = np.roll(loaded, (-2, -2), axis=(0, 1)).astype(np.uint8)  # block corners at row 1
@@ -100,7 +114,7 @@ def test_an_event_is_a_corner_where_the_map_exceeds_the_threshold_away_from_ever
     """Events on the last rows and columns inside and outside the support of each border, and at
     the frame's four corners, looked up in a given map (no refresh: one period)."""
     cfg = LuvHarrisConfig(block_size=block, aperture_size=aperture, threshold=0.5)
-    det = LuvHarrisDetector(cfg, W, H)
+    det = detector(cfg)
     det.score[:] = 1.0
     det.score[20, 30] = 0.5  # at the threshold: not above it
     det.score[21, 30] = 0.51
@@ -153,7 +167,7 @@ def test_results_do_not_depend_on_how_the_stream_is_chunked():
     at_refresh = int(np.searchsorted(t, 4_000))  # a chunk starts on a refresh time
     cuts = [0, 1, 1, 2, 250, at_refresh, at_refresh + 1, 700, n]
     for bounds in (cuts, [0, n]):
-        det = LuvHarrisDetector(cfg, W, H)
+        det = detector(cfg)
         got = np.concatenate([det.detect(ev[a:b])[0] for a, b in itertools.pairwise(bounds)])
         np.testing.assert_array_equal(got, expected)
         assert det.n_refreshes == refreshes
@@ -164,13 +178,13 @@ def test_results_do_not_depend_on_how_the_stream_is_chunked():
     [((999, 1000), 1), ((1000, 1999), 0), ((1000, 2000), 1), ((0, 999, 5000), 1)],
 )
 def test_the_first_refresh_is_at_the_first_period_multiple_after_the_first_event(times, refreshes):
-    det = LuvHarrisDetector(LuvHarrisConfig(refresh_period_us=1_000), W, H)
+    det = detector(LuvHarrisConfig(refresh_period_us=1_000))
     det.detect(events(times, [20] * len(times), [20] * len(times)))
     assert det.n_refreshes == refreshes
 
 
 def test_every_event_updates_the_surface_even_alone():
-    det = LuvHarrisDetector(LuvHarrisConfig(), W, H)
+    det = detector(LuvHarrisConfig())
     is_corner, positions = det.detect(events([], [], []))
     assert is_corner.shape == (0,) and positions.shape == (0, 2)
     det.detect(events([5], [3], [40]))
@@ -181,7 +195,7 @@ def test_every_event_updates_the_surface_even_alone():
 
 
 def test_reset_forgets_the_surface_the_map_and_the_schedule():
-    det = LuvHarrisDetector(LuvHarrisConfig(refresh_period_us=1_000), W, H)
+    det = detector(LuvHarrisConfig(refresh_period_us=1_000))
     det.detect(events([100, 1_500, 2_500], [20, 21, 22], [20, 20, 20]))
     assert det.n_refreshes == 2 and det.score.any()
     det.reset()
