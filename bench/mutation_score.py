@@ -2,9 +2,10 @@
 
 Reads mutmut's results (``mutants/**/*.py.meta``) and the reviewed equivalent mutants
 (``bench/mutants/*.txt``: one mutant name a line, then ``#`` and why it cannot change
-behaviour). A mutant counts as killed when a test failed or timed out on it; one that no test
-covers counts as surviving. Prints a table per module, the surviving mutants that are not
-written down as equivalent (to kill or review), and the equivalents that no longer exist.
+behaviour). A mutant counts as killed when a test failed, timed out or crashed on it; one
+that no test covers counts as surviving. Prints a table per module, the surviving mutants that
+are not written down as equivalent (to kill or review), and the equivalents that no longer
+exist.
 
     python bench/mutation_score.py [--mutants mutants] [--target 0.9]
 
@@ -20,7 +21,7 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 # mutmut's exit codes (mutmut.stats.status_by_exit_code), as they count here.
-KILLED_CODES = {1, 3, 24, -24, 36, 152, 255, -9, -11}
+KILLED_CODES = {1, 3, 24, -24, 36, 152, 255, -6, -9, -11}  # a crash (abort, segfault) is caught too
 SKIPPED_CODES = {34, 37}
 EQUIVALENTS = Path(__file__).parent / "mutants"
 
