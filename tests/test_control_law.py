@@ -116,3 +116,80 @@ def test_saturate_and_wrap():
     np.testing.assert_allclose(saturate(np.array([0.3, 0.4]), 1.0), [0.3, 0.4])
     assert wrap_to_period(3.0, np.pi) == pytest.approx(3.0 - np.pi)
     assert wrap_to_period(-0.5, np.pi) == pytest.approx(-0.5)
+
+
+def _chaumette(x: float, y: float, z: float) -> np.ndarray:
+    """The point's interaction matrix written out from Chaumette & Hutchinson (2006), eq. 11."""
+    return np.array([
+        [-1 / z, 0, x / z, x * y, -(1 + x**2), y],
+        [0, -1 / z, y / z, 1 + y**2, -x * y, -x],
+    ])  # fmt: skip
+
+
+def test_interaction_matrix_entries_by_hand():
+    """x = 0.3, y = -0.2, Z = 0.5, every entry apart (x != y, so a swapped one shows)."""
+    expected = [
+        [-2.0, 0.0, 0.6, -0.06, -1.09, -0.2],
+        [0.0, -2.0, -0.4, 1.04, 0.06, -0.3],
+    ]
+    np.testing.assert_allclose(interaction_matrix(0.3, -0.2, 0.5), expected, atol=1e-15)
+
+
+@pytest.mark.parametrize("column", range(6))
+def test_interaction_matrix_column_is_the_motion_of_that_axis_alone(column):
+    """One twist axis at a time: the feature velocity it causes (finite differences of the
+    moved point) is that column of L, and only that column."""
+    point = np.array([0.09, -0.04, 0.6])
+    twist = np.zeros(6)
+    twist[column] = 0.3
+    dt = 1e-7
+    moved = _point_in_camera_after(point, twist, dt)
+    x, y = point[:2] / point[2]
+    numeric = (moved[:2] / moved[2] - np.array([x, y])) / dt
+    np.testing.assert_allclose(
+        interaction_matrix(x, y, point[2])[:, column] * 0.3, numeric, rtol=1e-5, atol=1e-7
+    )
+
+
+@pytest.mark.parametrize("axes", [(0, 1), (0, 1, 5), (0, 1, 2, 5), (2, 5), tuple(range(6))])
+def test_ibvs_twist_is_the_least_norm_solution_on_its_axes(axes):
+    """V = -λ L⁺ e on the chosen axes: the feature velocity it causes is exactly -λ e, it is the
+    least-norm such twist (lstsq's answer), and the other axes are zero. The point is off an
+    asymmetric principal point so that x, y and every column of L count."""
+    f, c = 250.0, np.array([119.5, 89.5])
+    point, desired = np.array([170.0, 60.0]), np.array([140.0, 75.0])
+    depth, gain = 0.4, 1.5
+    x, y = (point - c) / f  # 0.202, -0.118
+    error = (point - desired) / f
+    jac = _chaumette(x, y, depth)[:, list(axes)]
+    twist = ibvs_twist(point, desired, depth, f, c, gain, axes=axes)
+    expected = np.zeros(6)
+    expected[list(axes)] = np.linalg.lstsq(jac, -gain * error, rcond=None)[0]
+    np.testing.assert_allclose(twist, expected, rtol=1e-10, atol=1e-14)
+    np.testing.assert_allclose(_chaumette(x, y, depth) @ twist, -gain * error, atol=1e-12)
+
+
+def test_ibvs_twist_reads_the_point_about_the_principal_point():
+    """Moving the principal point moves x, y: with vz and wz free the twist changes even though
+    the error (a pixel difference) does not."""
+    point, desired = np.array([170.0, 60.0]), np.array([140.0, 75.0])
+    a = ibvs_twist(point, desired, 0.4, 250.0, np.array([119.5, 89.5]), 1.0, axes=(0, 1, 2, 5))
+    b = ibvs_twist(point, desired, 0.4, 250.0, np.array([160.0, 50.0]), 1.0, axes=(0, 1, 2, 5))
+    assert np.abs(a - b).max() > 1e-3
+
+
+def test_saturate_keeps_vectors_at_or_under_the_limit_as_they_are():
+    at_limit = np.array([3.0, 4.0])
+    assert saturate(at_limit, 5.0) is at_limit  # not scaled, not copied
+    unit = np.array([0.6, 0.8])
+    np.testing.assert_allclose(saturate(unit, 0.5), [0.3, 0.4])  # a unit vector is still cut
+    np.testing.assert_allclose(saturate(np.array([0.0, -2.0]), 0.5), [0.0, -0.5])
+    zero = np.zeros(3)
+    assert saturate(zero, 0.0) is zero
+
+
+def test_wrap_to_period_is_half_open():
+    assert wrap_to_period(np.pi / 2, np.pi) == pytest.approx(-np.pi / 2)
+    assert wrap_to_period(-np.pi / 2, np.pi) == pytest.approx(-np.pi / 2)
+    assert wrap_to_period(7.0, 2 * np.pi) == pytest.approx(7.0 - 2 * np.pi)
+    np.testing.assert_allclose(wrap_to_period(np.array([4.0, -4.0]), np.pi), [4 - np.pi, np.pi - 4])
