@@ -21,7 +21,7 @@ from ebvs_gym.policies.control_law import (
     saturate,
     wrap_to_period,
 )
-from ebvs_gym.policies.geometry import ServoGeometry
+from ebvs_gym.policies.geometry import PIXEL_ORIGINS, ServoGeometry
 from gymnasium import spaces
 
 from ebvs_gym.config import Config, bounds, choices
@@ -64,9 +64,7 @@ class EBVSPolicyConfig(Config):
     # anywhere is found within 15 s, slowing once the heat-map shows a peak.
     # How the features' pixel entries are read: "sensor_centre" is how the env writes them;
     # "principal_point" (half a pixel off) is how the published tables were made, the default.
-    pixel_origin: str = field(
-        default="principal_point", metadata=choices("principal_point", "sensor_centre")
-    )
+    pixel_origin: str = field(default="principal_point", metadata=choices(*PIXEL_ORIGINS))
     explore_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))

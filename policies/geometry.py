@@ -14,7 +14,10 @@ from ebvs_gym.policies.control_law import wrap_to_period
 from ebvs_gym.envs.config import AXES, MIN_DEPTH_M, EnvConfig
 from ebvs_gym.envs.features import entries_to_pixels
 
-__all__ = ["ServoGeometry"]
+__all__ = ["PIXEL_ORIGINS", "ServoGeometry"]
+
+# How the features' pixel entries are read (ServoGeometry.pixels).
+PIXEL_ORIGINS = ("principal_point", "sensor_centre")
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,8 @@ class ServoGeometry:
         sensor's centre the env writes them about, half a pixel off: the controller's reading
         until 2026-12-17, kept as its default so that its published tables hold.
         """
+        if origin not in PIXEL_ORIGINS:
+            raise ValueError(f"origin must be one of {PIXEL_ORIGINS}, not {origin!r}")
         if origin == "principal_point":
             w, h = self.sensor_size
             return np.asarray(normalised) * np.array([w / 2.0, h / 2.0]) + self.center_px

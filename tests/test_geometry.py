@@ -219,6 +219,11 @@ def test_entries_of_plus_minus_one_are_the_sensor_corners(entry, corner):
     )
 
 
+def test_an_unknown_pixel_origin_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"origin must be one of .*, not 'centre'"):
+        GEOMETRY.pixels(np.zeros(2), "centre")
+
+
 def test_a_scene_with_another_camera_mount_gives_its_offset_and_nominal_keeps_the_datasheet():
     """from_env_config reads the env's scene: a camera mounted 4 cm x 3 cm off the cups' axis and
     12 cm behind the lips puts the cups 0.05 m off the optical axis (in the image plane) and
