@@ -7,6 +7,17 @@ The repository's ``policies/`` and ``train/`` install as ``ebvs_gym.policies`` a
 imported under the package's name if ``mutants/ebvs_gym`` holds them. So this runs mutmut's
 own command line with two changes: links ``mutants/ebvs_gym/{policies,train}`` to the mutated
 copies, and names those folders' mutants by their import name.
+
+``--njit`` (first argument, before mutmut's own): also mutate the numba kernels. mutmut
+leaves every decorated function alone, so by default the ``@njit`` kernels (the DVS's
+per-pixel loops) are never mutated. With ``--njit`` a function whose one decorator is
+``njit``/``njit(...)`` without ``inline=`` is mutated like an undecorated one: its mutated
+copies and its original stay compiled (each mutant compiles on its first call, JIT on), and
+only its trampoline, which Python calls, is left uncompiled. Inline kernels (``inline=...``)
+are only called from compiled code, which cannot call a Python trampoline, so they stay
+unmutated. The option changes which mutants exist: remove ``mutants/`` when switching it on
+or off, and run it on the kernels' mutants alone, e.g.
+``python bench/mutmut_layout.py --njit run "ebvs_gym.camera.dvs.x__*" --max-children 1``.
 """
 
 from __future__ import annotations
@@ -14,6 +25,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import libcst as cst
 import mutmut.__main__
 import mutmut.mutation.file_mutation
 import mutmut.utils.format_utils
@@ -44,6 +56,52 @@ def link_installed_packages(mutants: Path = Path("mutants")) -> None:
 for module in (mutmut.__main__, mutmut.mutation.file_mutation, mutmut.utils.format_utils):
     module.get_mutant_name = get_mutant_name
 
+
+def _is_njit(decorator: cst.Decorator) -> bool:
+    """``@njit`` or ``@njit(...)`` without ``inline=``."""
+    node = decorator.decorator
+    if isinstance(node, cst.Call):
+        if any(arg.keyword is not None and arg.keyword.value == "inline" for arg in node.args):
+            return False
+        node = node.func
+    return isinstance(node, cst.Name) and node.value == "njit"
+
+
+def _kernel(node: cst.CSTNode) -> bool:
+    """A function compiled by ``@njit`` alone and called from Python."""
+    return (
+        isinstance(node, cst.FunctionDef)
+        and len(node.decorators) == 1
+        and _is_njit(node.decorators[0])
+    )
+
+
+def mutate_njit_kernels() -> None:
+    """Let mutmut mutate the ``@njit`` kernels, their trampolines left uncompiled."""
+    file_mutation = mutmut.mutation.file_mutation
+    visitor = file_mutation.MutationVisitor
+    skip = visitor._skip_node_and_children
+    arrange = file_mutation.function_trampoline_arrangement
+
+    def skip_node_and_children(self, node):
+        # mutmut skips a decorated function: judge a kernel as if it had no decorator.
+        return skip(self, node.with_changes(decorators=[]) if _kernel(node) else node)
+
+    def function_trampoline_arrangement(function, mutants, class_name):
+        declarations, methods, assignments, names = arrange(function, mutants, class_name)
+        if _kernel(function):
+            trampoline = methods[0]
+            kept = [d for d in trampoline.decorators if not _is_njit(d)]
+            methods = [trampoline.with_changes(decorators=kept), *methods[1:]]
+        return declarations, methods, assignments, names
+
+    visitor._skip_node_and_children = skip_node_and_children
+    file_mutation.function_trampoline_arrangement = function_trampoline_arrangement
+
+
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["--njit"]:
+        del sys.argv[1]
+        mutate_njit_kernels()
     link_installed_packages()
     sys.exit(mutmut.__main__.cli())

@@ -329,3 +329,81 @@ def test_off_events_fire_after_a_late_reset_with_leak() -> None:
     counts = np.bincount(raster(events, W), minlength=W * H)
     assert np.all(events["p"] == 0)
     assert counts.min() >= 2 and counts.max() <= 4
+
+
+def test_crossing_bound_covers_every_crossing_of_either_polarity() -> None:
+    """The output buffers are sized by this bound: numba does not check their bounds."""
+    from ebvs_gym.camera.dvs import _crossing_bound
+
+    # Pixel 0: D = 0.5 - (-0.5) = 1.0, 10 ON crossings of 0.1 (its C_off is 0.3);
+    # pixel 1: D = 0.2 - 1.7 + 1e-6 * 500 000 = -1.0, 10 OFF crossings of 0.1 (C_on 0.3).
+    lp = np.array([0.5, 0.2], np.float32)
+    ref = np.array([-0.5, 1.7], np.float32)
+    thr_on = np.array([0.1, 0.3], np.float32)
+    thr_off = np.array([0.3, 0.1], np.float32)
+    drift = np.array([0.0, 1e-6], np.float32)
+    active = np.array([0, 1], np.int64)
+    for pixel in (0, 1):
+        bound = _crossing_bound(active[pixel : pixel + 1], lp, ref, thr_on, thr_off, drift, 500_000)
+        assert bound >= 10
+    # Half of the change from the drift: D = 0.5 - 0 + 1e-6 * 500 000 = 1.0, 10 ON crossings.
+    bound = _crossing_bound(
+        active[:1], lp[:1], np.zeros(1, np.float32), thr_on[:1], thr_off[:1], drift[1:], 500_000
+    )
+    assert bound >= 10
+
+
+def test_leak_events_of_a_still_pixel_are_exactly_one_period_apart() -> None:
+    """The interpolation counts the drift from the reset's time at both ends of a step."""
+    config = CLEAN.replace(leak_rate_hz=2.0, leak_rate_jitter_fraction=0.0)
+    sim = EventSimulator(config, 4, 3, seed=15)
+    frame = np.full((3, 4), 0.5, np.float32)
+    t_reset = 300_000
+    sim.reset(frame, t_reset)
+    events = np.concatenate(
+        [sim.step(frame, t) for t in range(t_reset + 70_000, t_reset + 2_000_001, 70_000)]
+    )
+    index = raster(events, 4)
+    assert np.all(events["p"] == 1)
+    for pixel in range(12):
+        times = events["t"][index == pixel]
+        assert times.size >= 3 and t_reset < times[0] <= t_reset + 500_000
+        np.testing.assert_allclose(np.diff(times), 500_000, rtol=0, atol=3)
+
+
+def test_noise_at_the_end_of_the_refractory_period_fires() -> None:
+    """Hot pixels at a 1 ms period: a 1 ms refractory period keeps every event (it ends
+    exactly on the next one), 1.5 ms keeps every other one (later ones in a frame too)."""
+    frame = np.full((2, 3), 0.5, np.float32)
+    for refractory, spacing in ((1_000, 1_000), (1_500, 2_000)):
+        config = CLEAN.replace(
+            hot_pixel_fraction=1.0, hot_pixel_rate_hz=1_000.0, refractory_us=refractory
+        )
+        sim = EventSimulator(config, 3, 2, seed=16)
+        sim.reset(frame, 0)
+        events = np.concatenate([sim.step(frame, t) for t in range(10_000, 100_001, 10_000)])
+        index = raster(events, 3)
+        for pixel in range(6):
+            times = events["t"][index == pixel]
+            assert np.all(np.diff(times) == spacing)
+            assert times.size >= 100_000 // spacing - 1
+
+
+def test_a_crossing_in_a_steps_first_half_microsecond_is_stamped_inside_the_step() -> None:
+    sim = EventSimulator(ASYM, 1, 1, seed=0)
+    log0 = np.log(0.2)
+    sim.reset(frame_for_log(np.full((1, 1), log0)), 0)
+    # Just below the first level, then up by one threshold over 1 ms: the first crossing is
+    # 0.2 µs into the step (rounds to the step's start), the second 1 ms later.
+    assert sim.step(frame_for_log(np.full((1, 1), log0 + 0.9998 * C_ON)), 1_000).size == 0
+    events = sim.step(frame_for_log(np.full((1, 1), log0 + 1.9998 * C_ON)), 2_000)
+    assert events["t"].tolist() == [1_001] and events["p"].tolist() == [1]
+
+
+def test_a_crossing_delayed_to_exactly_the_frame_time_fires_in_that_frame() -> None:
+    sim = EventSimulator(ASYM.replace(refractory_us=600), 1, 1, seed=0)
+    log0 = np.log(0.2)
+    sim.reset(frame_for_log(np.full((1, 1), log0)), 0)
+    # Crossings at 400 and 800 µs; the second is delayed to 400 + 600 = 1000, the frame's time.
+    events = sim.step(frame_for_log(np.full((1, 1), log0 + 2.5 * C_ON)), 1_000)
+    assert events["t"].tolist() == [400, 1_000]
