@@ -407,3 +407,21 @@ def test_a_crossing_delayed_to_exactly_the_frame_time_fires_in_that_frame() -> N
     # Crossings at 400 and 800 µs; the second is delayed to 400 + 600 = 1000, the frame's time.
     events = sim.step(frame_for_log(np.full((1, 1), log0 + 2.5 * C_ON)), 1_000)
     assert events["t"].tolist() == [400, 1_000]
+
+
+@pytest.mark.parametrize("end", [2.1, 2.4])
+@pytest.mark.parametrize(("sign", "threshold"), [(1, C_ON), (-1, C_OFF)])
+def test_a_pending_crossing_fires_when_the_refractory_period_ends_as_the_signal_turns(
+    end, sign, threshold
+):
+    """A crossing held back by the refractory period is due when the period ends, also when D
+    moves back toward its level in the next frame (but is still past it at the frame)."""
+    sim = EventSimulator(ASYM.replace(refractory_us=800), 1, 1, seed=0)
+    log0 = np.log(0.4)
+    sim.reset(frame_for_log(np.full((1, 1), log0)), 0)
+    # 2.5 thresholds: crossings at 400 and 800 µs; the second is held to 400 + 800 = 1200.
+    first = sim.step(frame_for_log(np.full((1, 1), log0 + sign * 2.5 * threshold)), 1_000)
+    assert first["t"].tolist() == [400]
+    # Back to `end` thresholds: D is past the second level all through (1000, 2000].
+    second = sim.step(frame_for_log(np.full((1, 1), log0 + sign * end * threshold)), 2_000)
+    assert second["t"].tolist() == [1_200] and second["p"].tolist() == [int(sign > 0)]

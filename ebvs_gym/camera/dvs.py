@@ -468,8 +468,10 @@ def _fire(
                 level = offset - c_off
             if have_signal:
                 # D0 past the level already means a crossing left pending by the refractory
-                # period: it is due at once.
-                s = (level - d0) / slope if slope != 0.0 else 0.0
+                # period: it is due at once, whichever way D moves now (interpolating would
+                # time it where D comes back to the level, or at the frame's end).
+                pending = d0 >= level if pol == 1 else d0 <= level
+                s = 0.0 if pending or slope == 0.0 else (level - d0) / slope
                 s = min(max(s, 0.0), 1.0)
                 ts = max(t_prev + s * dt, float(tl + refractory_us))
                 have_signal = ts <= t_cur
