@@ -274,3 +274,17 @@ def test_aedat4_without_events_or_with_odd_packets_is_named(fake_aedat: Path, mo
     monkeypatch.setattr(_FakeDecoder, "packets", [aedat_packet(0, [(1, 0, 0)], ("t", "x", "y"))])
     with pytest.raises(EventFileError, match=r"rec\.aedat4: AEDAT4 event packet misses .*'on'"):
         load_events(fake_aedat)
+
+
+def test_event_image_paints_each_corner_of_an_asymmetric_sensor_alone() -> None:
+    from ebvs_gym.events import OFF_COLOUR, ON_COLOUR, event_image
+
+    corners = [(0, 0, 1), (W - 1, 0, 0), (0, H - 1, 0), (W - 1, H - 1, 1)]
+    for x, y, p in corners:
+        image = event_image(events_of((1, x, y, p)), (W, H), background=(0, 0, 0))
+        assert image.shape == (H, W, 3)
+        expected = np.zeros((H, W, 3), np.uint8)
+        expected[y, x] = ON_COLOUR if p else OFF_COLOUR
+        np.testing.assert_array_equal(image, expected)
+    empty = event_image(np.empty(0, EVENT_DTYPE), (W, H), (1, 2, 3))
+    assert (empty == np.array([1, 2, 3], np.uint8)).all()
