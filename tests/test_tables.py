@@ -3,6 +3,7 @@ records: mixed outcomes whose failed episodes carry values that must not leak in
 over successes, NaNs where nothing defines a value, every column at its place."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -215,3 +216,21 @@ def test_the_place_table_puts_each_value_in_its_column():
 def test_a_table_shows_no_nan(with_paper):
     rows = summarise([result("triangle", False, np.nan), result("blob", False, 5.0)])
     assert "nan" not in format_table(rows, with_paper=with_paper)
+
+
+def test_an_evaluation_without_a_success_summarises_without_a_warning():
+    """No mean over an empty list (numpy's "Mean of empty slice"): NaN written directly."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pick = summarise([result("triangle", False, 30.0)])
+        place = summarise([result("triangle", False, 30.0, place_mm=np.nan)])
+    assert math.isnan(pick["all"]["mean_time_to_grasp_s"])
+    assert math.isnan(place["all"]["mean_time_to_place_s"])
+
+
+def test_a_record_without_a_place_error_among_places_counts_as_not_placed():
+    """Records of Pick (no place error) summarised with pick and place's: not placed."""
+    episodes = [result("triangle", True, 2.0, place_mm=4.0), result("triangle", True, 3.0)]
+    row = summarise(episodes)["triangle"]
+    assert row["placed"] == 1 and row["mean_place_error_mm"] == 4.0
+    assert row["max_place_error_mm"] == 4.0

@@ -897,3 +897,23 @@ def test_a_deep_press_costs_at_most_the_whole_lift_weight():
     task = make_task(reward_scheme="staged", stage_weight=10.0, lift_height_m=0.1)
     assert task._staged_lift(-0.2, 1.2) == pytest.approx(-1.2)
     assert task._staged_lift(-0.05, 1.2) == pytest.approx(-0.6)
+
+
+def test_reach_tolerances_are_inclusive_and_success_takes_no_failure():
+    """At exactly the position and the angle tolerance the cups are inside; a success reports
+    no failure, even with the object toppled at that step."""
+    offset, top = np.array([0.003, 0.004]), np.array([0.1, 0.2])  # FakeRegion's first point
+    distance = float(np.linalg.norm((top + offset) - top))  # the bound, to the last bit
+    task = make_task(ReachTask, reach_hold_s=0.1, reach_position_tolerance_m=distance)
+    put(task, (*offset, 0.02))
+    assert task.evaluate(0.1).success  # one step of 0.1 s inside holds long enough
+    put(task, (*(offset * 1.001), 0.02))
+    assert not task.evaluate(0.1).success  # just outside
+    put(task, (0.0, 0.0, 0.02), yaw_rad=0.0625)
+    angle = float(np.degrees(task.alignment_error_rad()))  # the bound: this very angle
+    on_the_bound = make_task(ReachTask, reach_hold_s=0.1, reach_angle_tolerance_deg=angle)
+    put(on_the_bound, (0.0, 0.0, 0.02), yaw_rad=0.0625)
+    assert on_the_bound.evaluate(0.1).success
+    on_the_bound.scene.object.fallen = True
+    status = on_the_bound.evaluate(0.1)
+    assert status.success and status.failure is None and "reward_failure" not in status.terms
