@@ -20,7 +20,6 @@ PICK, REACH, PICK_V1, REACH_V1 = ebvs_gym.ENV_IDS[:4]
 SHORT = ["--env", REACH_V1, "--shape", "triangle", "--episodes", "1", "--max-episode-steps", "3"]
 
 
-@pytest.mark.episode
 def test_smoke_evaluation_grasps_every_shape(tmp_path, capsys):
     """One seeded episode per shape: success, and the grasp error within the target's max."""
     out = tmp_path / "eval"
@@ -40,7 +39,6 @@ def test_smoke_evaluation_grasps_every_shape(tmp_path, capsys):
     assert (out / "episodes.csv").read_text().count("\n") == 4
 
 
-@pytest.mark.episode
 def test_evaluate_policy_runs_the_script_on_a_vector_env():
     def make():
         return Monitor(gym.make(PICK, obs_mode="features", shape="rectangle"))
@@ -210,7 +208,6 @@ def test_a_policy_yaml_configures_the_scripted_controller(make_env):
     assert load_policy("ebvs", env).config.pixel_origin == "principal_point"
 
 
-@pytest.mark.episode
 def test_the_fast_presets_pick_in_under_half_the_time():
     """configs/policy/fast.yaml with configs/env/fast.yaml (0.5 m/s): the same seeded pick,
     grasped within 4 mm, in under half the default's simulated time."""
