@@ -1,10 +1,22 @@
 """The features vector: what the env encodes, the layout and the controller's geometry decode
 back to pixels, counts and metres (a round trip through the observation)."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from ebvs_gym.policies import ServoGeometry
 
+from ebvs_gym.envs.features import (
+    GOAL,
+    MOTION,
+    PROPRIOCEPTION,
+    SEARCH,
+    TARGET,
+    FeatureLayout,
+    entries_to_pixels,
+    pixels_to_entries,
+)
 from ebvs_gym.perception.pipeline import PerceptionFeatures
 
 
@@ -65,18 +77,7 @@ def test_the_controllers_published_reading_is_half_a_pixel_off_the_codec():
 
 
 # -- the layout and its codecs, directly --------------------------------------------------------
-from types import SimpleNamespace  # noqa: E402
 
-from ebvs_gym.envs.features import (  # noqa: E402
-    GOAL,
-    MOTION,
-    PROPRIOCEPTION,
-    SEARCH,
-    TARGET,
-    FeatureLayout,
-    entries_to_pixels,
-    pixels_to_entries,
-)
 
 HEAD = ("centroid_x", "centroid_y", "centroid_valid", "corner_age", "desired_x", "desired_y")
 TAIL = ("tracking", "contiguity", "n_switch")

@@ -4,6 +4,22 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from ebvs_gym.envs.config import TaskConfig
+from ebvs_gym.envs.task import (
+    ON_TABLE_M,
+    REST_SPEED_M_S,
+    REST_SPIN_RAD_S,
+    PickAndPlaceTask,
+    PickTask,
+    ReachTask,
+    Task,
+    alignment_error_rad,
+    shape_choices,
+    signed_alignment_rad,
+    staged_nearness,
+)
+from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names
+
 
 @pytest.fixture
 def pick(make_env):
@@ -173,21 +189,6 @@ def test_staged_lift_is_signed_and_never_below_a_step_before_attaching(staged):
 # -- the tasks' rules on a stand-in scene ---------------------------------------------------
 # A scene whose every reading a test sets: each rule and term alone, sequences of steps, exact
 # metrics from the poses set (no physics: a millisecond a test).
-from ebvs_gym.envs.config import TaskConfig  # noqa: E402
-from ebvs_gym.envs.task import (  # noqa: E402
-    ON_TABLE_M,
-    REST_SPEED_M_S,
-    REST_SPIN_RAD_S,
-    PickAndPlaceTask,
-    PickTask,
-    ReachTask,
-    Task,
-    alignment_error_rad,
-    shape_choices,
-    signed_alignment_rad,
-    staged_nearness,
-)
-from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names  # noqa: E402
 
 
 class FakeGripper:
