@@ -119,8 +119,18 @@ def test_a_shipped_detector_cannot_be_replaced_and_the_error_says_so_plainly():
 
 def test_make_detector_names_what_is_registered_for_an_unknown_name():
     config = SimpleNamespace(name="nope")  # past DetectorConfig's own check, as a stale name is
-    with pytest.raises(ValueError, match=r"no corner detector 'nope'; registered: eharris, "):
+    with pytest.raises(ValueError, match=r"no corner detector 'nope'; registered: eharris, ") as e:
         make_detector(config, 40, 30)
+    assert str(e.value).endswith("(ebvs_gym.perception.detectors.register_detector adds one)")
+
+
+def test_make_detector_names_the_class_a_factory_made_that_is_no_detector():
+    class Stub:
+        pass
+
+    register_detector("stub_factory", lambda config, w, h: Stub(), replace=True)
+    with pytest.raises(ValueError, match=r"^detector 'stub_factory' made a Stub, which lacks "):
+        make_detector(SimpleNamespace(name="stub_factory"), 40, 30)
 
 
 @pytest.mark.parametrize("name", ["eharris", "luvharris"])

@@ -160,6 +160,15 @@ def test_each_corner_packs_at_its_index_and_sets_only_its_mask():
     np.testing.assert_array_equal(layout.unpack(flat)["corners"][:3], corners)
 
 
+def test_unpack_reads_a_float32_observation_into_float64_corners():
+    """The env's observations are float32; unpack hands its users float64, as pack takes."""
+    layout = FeatureLayout(2)
+    vector = layout.pack({}, np.array([[0.1, -0.2]])).astype(np.float32)
+    named = layout.unpack(vector)
+    assert named["corners"].dtype == np.float64
+    np.testing.assert_array_equal(named["corners"][0], np.float32([0.1, -0.2]).astype(np.float64))
+
+
 def test_pack_refuses_corner_entries_by_name_but_not_the_corner_age():
     layout = FeatureLayout(2)
     for name in ("corner0_x", "corner1_y", "corner0_valid"):

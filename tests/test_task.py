@@ -18,7 +18,7 @@ from ebvs_gym.envs.task import (
     signed_alignment_rad,
     staged_nearness,
 )
-from ebvs_gym.sim.shapes import PAPER_SHAPES, shape_names
+from ebvs_gym.sim.shapes import PAPER_SHAPES, Shape, register_shape, shape_names, unregister_shape
 
 
 @pytest.fixture
@@ -335,7 +335,7 @@ def test_shape_choices_are_every_registered_shape_and_random():
 
 
 def test_an_unknown_shape_is_refused_with_the_choices():
-    with pytest.raises(ValueError, match=r"shape='blob' is not one of triangle, rectangle, penta"):
+    with pytest.raises(ValueError, match=r"^shape='blob' is not one of triangle, .*, random$"):
         make_task(shape="blob")
     assert make_task(shape="random").shape == "random"
 
@@ -352,10 +352,33 @@ def test_reset_places_the_shape_asked_within_the_configured_ranges():
         assert np.isnan(task.grasp_error_mm)
     radii = [p[1] for p in task.scene.object.placements]
     heights = [p[2] for p in task.scene.object.placements]
+    yaws = [p[4] for p in task.scene.object.placements]
     assert np.ptp(radii) > 0.005 and np.ptp(heights) > 0.005  # drawn, not fixed
+    assert min(yaws) < -2.0 and max(yaws) > 2.0  # both ends of (-pi, pi)
     narrow = make_task(circumradius_range_m=(0.1, 0.1001), height_range_m=(0.02, 0.0201))
     _, radius, height, _, _ = narrow.scene.object.placements[-1]
     assert 0.1 <= radius <= 0.1001 and 0.02 <= height <= 0.0201
+
+
+def test_a_shape_with_its_own_size_range_is_drawn_in_it_not_in_the_tasks(monkeypatch):
+    quad = ((1, 0), (0, 0.7), (-1, 0), (0, -0.7))
+    register_shape(Shape("tiny_quad", quad, circumradius_range_m=(0.03, 0.031)))
+    try:
+        monkeypatch.setattr(FakeObject, "shapes", (*FakeObject.shapes, "tiny_quad"))
+        task = make_task(shape="tiny_quad")  # the task's own range: 0.05-0.07 m
+        for _ in range(5):
+            task.reset()
+        assert all(0.03 <= p[1] <= 0.031 for p in task.scene.object.placements)
+    finally:
+        unregister_shape("tiny_quad")
+
+
+def test_a_task_before_its_first_reset_has_the_first_paper_shape_no_grasp_and_a_stream():
+    task = PickTask(TaskConfig(**WEIGHTS), FakeScene(None), "random", "dense")
+    assert task.current_shape == PAPER_SHAPES[0] == "triangle"
+    assert isinstance(task.grasp_error_mm, float) and np.isnan(task.grasp_error_mm)
+    task.reset()  # with its own unseeded stream when no env hands it one
+    assert task.current_shape in PAPER_SHAPES
 
 
 def test_random_draws_the_papers_three_shapes_from_the_stream():

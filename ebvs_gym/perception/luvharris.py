@@ -58,6 +58,7 @@ class LuvHarrisConfig(Config):
             cadence so results do not depend on the machine (ours).
     """
 
+    # The bounds keep tos_kernel_size * tos_depth <= 240, below the uint8 TOS's 255.
     tos_kernel_size: int = field(default=7, metadata=bounds(3, 15))
     tos_depth: int = field(default=2, metadata=bounds(1, 16))
     block_size: int = field(default=5, metadata=bounds(2, 9))
@@ -70,11 +71,6 @@ class LuvHarrisConfig(Config):
         super().__post_init__()
         if self.tos_kernel_size % 2 == 0:
             raise ConfigError(f"LuvHarrisConfig.tos_kernel_size={self.tos_kernel_size} must be odd")
-        if self.tos_kernel_size * self.tos_depth >= 255:
-            raise ConfigError(
-                "LuvHarrisConfig.tos_kernel_size * tos_depth must be below 255, got "
-                f"{self.tos_kernel_size * self.tos_depth}"
-            )
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
