@@ -104,12 +104,16 @@ def main(argv: list[str] | None = None) -> int:
         if classify(code, name in equivalents) == "survived"
     )
     stale = sorted(set(equivalents) - set(results))
+    killed = sorted(n for n in equivalents if n in results and results[n][1] in KILLED_CODES)
     if survivors:
         print(f"\n{len(survivors)} surviving mutants (`mutmut show NAME`):")
         print("\n".join(f"  {name}" for name in survivors))
     if stale:
         print(f"\n{len(stale)} equivalents in bench/mutants/ that mutmut no longer makes:")
         print("\n".join(f"  {name}" for name in stale))
+    if killed:
+        print(f"\n{len(killed)} equivalents in bench/mutants/ that a test kills (not equivalent):")
+        print("\n".join(f"  {name}" for name in killed))
     return 0 if ratio(counts["all"]) >= args.target else 1
 
 
