@@ -84,6 +84,7 @@ nav:
       - Hand-eye alignment: alignment.md
       - Speed: speed.md
       - Scale-out: scale-out.md
+      - Tests and mutation testing: testing.md
       - Trusting model files: trust.md
       - Architecture: design.md
   - API reference:
