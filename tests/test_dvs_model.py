@@ -425,3 +425,20 @@ def test_a_pending_crossing_fires_when_the_refractory_period_ends_as_the_signal_
     # Back to `end` thresholds: D is past the second level all through (1000, 2000].
     second = sim.step(frame_for_log(np.full((1, 1), log0 + sign * end * threshold)), 2_000)
     assert second["t"].tolist() == [1_200] and second["p"].tolist() == [int(sign > 0)]
+
+
+def test_shot_noise_across_its_drawn_ahead_blocks_stays_in_each_step() -> None:
+    """About one arrival a microsecond (10 x 10 pixels at 10 kHz) over 12,000 steps of 1 us:
+    three blocks of 4,096 arrivals drawn ahead, each picked up where the last one ended. Every
+    event lies in its own step (t_prev, t_cur], and their count is the Poisson mean's."""
+    sim = EventSimulator(CLEAN.replace(shot_noise_rate_hz=10_000.0), 10, 10, seed=0)
+    frame = np.full((10, 10), 0.5, np.float32)
+    sim.reset(frame, 0)
+    times, steps = [], []
+    for t in range(1, 12_001):
+        events = sim.step(frame, t)
+        times.append(events["t"])
+        steps.append(np.full(events.size, t))
+    times, steps = np.concatenate(times), np.concatenate(steps)
+    assert np.all(times == steps)  # a 1-us step (t - 1, t] holds the microsecond t alone
+    assert abs(times.size - 12_000) < 4 * math.sqrt(12_000)
