@@ -63,13 +63,20 @@ def classify(code: int | None, equivalent: bool) -> str:
     return "equivalent" if equivalent else "survived"
 
 
-def score(
+def outcomes(
     results: dict[str, tuple[str, int | None]], equivalents: dict[str, str]
-) -> dict[str, Counter]:
+) -> dict[str, tuple[str, str]]:
+    """Every mutant's source file and outcome, by its name."""
+    return {
+        name: (module, classify(code, name in equivalents))
+        for name, (module, code) in results.items()
+    }
+
+
+def score(outcome_by_name: dict[str, tuple[str, str]]) -> dict[str, Counter]:
     """Counts of each outcome per source file (and "all")."""
     counts: dict[str, Counter] = defaultdict(Counter)
-    for name, (module, code) in results.items():
-        outcome = classify(code, name in equivalents)
+    for module, outcome in outcome_by_name.values():
         counts[module][outcome] += 1
         counts["all"][outcome] += 1
     return counts
@@ -87,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     results = read_results(args.mutants)
     equivalents = read_equivalents()
-    counts = score(results, equivalents)
+    outcome_by_name = outcomes(results, equivalents)
+    counts = score(outcome_by_name)
 
     print("| module | mutants | killed | equivalent | survived | not run | score |")
     print("|---|---|---|---|---|---|---|")
@@ -98,13 +106,9 @@ def main(argv: list[str] | None = None) -> int:
             f"| {module} | {total} | {c['killed']} | {c['equivalent']} | {c['survived']} "
             f"| {c['not run']} | {ratio(c):.1%} |"
         )
-    survivors = sorted(
-        name
-        for name, (_, code) in results.items()
-        if classify(code, name in equivalents) == "survived"
-    )
+    survivors = sorted(n for n, (_, outcome) in outcome_by_name.items() if outcome == "survived")
     stale = sorted(set(equivalents) - set(results))
-    killed = sorted(n for n in equivalents if n in results and results[n][1] in KILLED_CODES)
+    killed = sorted(n for n in equivalents if outcome_by_name.get(n, ("", ""))[1] == "killed")
     if survivors:
         print(f"\n{len(survivors)} surviving mutants (`mutmut show NAME`):")
         print("\n".join(f"  {name}" for name in survivors))
