@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ebvs_gym.camera.config import DVSConfig
 from ebvs_gym.events import EVENT_DTYPE
 from ebvs_gym.geometry import regular_polygon
 from ebvs_gym.perception import ImageMotion
@@ -29,7 +30,9 @@ __all__ = [
     "SHAPES",
     "Trajectory",
     "add_noise",
+    "assert_events_in_step",
     "chunks",
+    "frame_for_log",
     "image_motion",
     "polygon_case",
     "polygon_events",
@@ -353,3 +356,21 @@ def chunks(events: np.ndarray, chunk_us: int, end_us: int):
     for t in range(chunk_us, end_us + 1, chunk_us):
         lo, hi = np.searchsorted(events["t"], [t - chunk_us, t], side="right")
         yield events[lo:hi], t
+
+
+def frame_for_log(log_intensity: np.ndarray, config: DVSConfig | None = None) -> np.ndarray:
+    """The float32 frame whose (logarithmic, above the knee) response is ``log_intensity``:
+    ``ebvs_gym.camera.log_response``'s inverse there, for frames of known log changes."""
+    config = config or DVSConfig()
+    intensity = np.exp(np.asarray(log_intensity, np.float64)) - config.log_eps
+    if intensity.min() < config.linlog_intensity or intensity.max() > 1.0:
+        raise ValueError("log_intensity reaches below the lin-log knee or above full scale")
+    return intensity.astype(np.float32)
+
+
+def assert_events_in_step(events: np.ndarray, t_prev: int, t_cur: int) -> None:
+    """Assert the events of one step: the event dtype, in time order, all in (t_prev, t_cur]."""
+    assert events.dtype == EVENT_DTYPE
+    assert np.all(np.diff(events["t"]) >= 0)
+    if events.size:
+        assert events["t"].min() > t_prev and events["t"].max() <= t_cur

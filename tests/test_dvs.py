@@ -7,18 +7,11 @@ import pytest
 
 from ebvs_gym.camera import DVSConfig, EventSimulator, log_response
 from ebvs_gym.config import ConfigError
-from ebvs_gym.events import EVENT_DTYPE
+from ebvs_gym.testing import assert_events_in_step, frame_for_log
 
 W, H = 240, 180
 CLEAN = DVSConfig.preset("clean")
 C = CLEAN.contrast_threshold_on
-
-
-def intensity_for_log(log_intensity: np.ndarray, config: DVSConfig = CLEAN) -> np.ndarray:
-    """The float32 frame whose (logarithmic, above the knee) response is ``log_intensity``."""
-    intensity = np.exp(np.asarray(log_intensity, np.float64)) - config.log_eps
-    assert intensity.min() >= config.linlog_intensity and intensity.max() <= 1.0
-    return intensity.astype(np.float32)
 
 
 def per_pixel(events: np.ndarray, width: int) -> dict[int, np.ndarray]:
@@ -27,13 +20,6 @@ def per_pixel(events: np.ndarray, width: int) -> dict[int, np.ndarray]:
     order = np.lexsort((events["t"], index))
     groups = np.split(events[order], np.flatnonzero(np.diff(index[order])) + 1)
     return {int(g["y"][0]) * width + int(g["x"][0]): g for g in groups if g.size}
-
-
-def check_stream(events: np.ndarray, t_prev: int, t_cur: int) -> None:
-    assert events.dtype == EVENT_DTYPE
-    assert np.all(np.diff(events["t"]) >= 0)
-    if events.size:
-        assert events["t"].min() > t_prev and events["t"].max() <= t_cur
 
 
 @pytest.mark.parametrize("direction", [1, -1])
@@ -45,10 +31,10 @@ def test_clean_model_fires_k_events_at_the_interpolated_crossing_times(direction
     log0 = np.full((H, W), np.log(0.25)) - np.minimum(change, 0)  # keeps every frame in range
     sim = EventSimulator(CLEAN, W, H, seed=0)
     t0, t1 = 5_000, 6_000
-    sim.reset(intensity_for_log(log0), t_us=t0)
-    events = sim.step(intensity_for_log(log0 + change), t_us=t1)
+    sim.reset(frame_for_log(log0), t_us=t0)
+    events = sim.step(frame_for_log(log0 + change), t_us=t1)
 
-    check_stream(events, t0, t1)
+    assert_events_in_step(events, t0, t1)
     assert events.size == k.sum()
     assert np.all(events["p"] == (1 if direction > 0 else 0))
     # The j-th event of a pixel whose log rises by |change| crosses at j C / |change|.
@@ -73,9 +59,9 @@ def test_constant_frames_fire_nothing_when_clean() -> None:
 def test_a_fall_after_a_rise_counts_from_the_moved_reference() -> None:
     sim = EventSimulator(CLEAN, 1, 1, seed=0)
     log0 = np.log(0.2)
-    sim.reset(intensity_for_log(np.full((1, 1), log0)), 0)
-    up = sim.step(intensity_for_log(np.full((1, 1), log0 + 3.5 * C)), 1_000)
-    down = sim.step(intensity_for_log(np.full((1, 1), log0 - 0.5 * C)), 2_000)
+    sim.reset(frame_for_log(np.full((1, 1), log0)), 0)
+    up = sim.step(frame_for_log(np.full((1, 1), log0 + 3.5 * C)), 1_000)
+    down = sim.step(frame_for_log(np.full((1, 1), log0 - 0.5 * C)), 2_000)
     assert up["p"].tolist() == [1, 1, 1]
     # The reference stands at log0 + 3C: the fall of 4C crosses log0 + 2C, + C and + 0.
     assert down["p"].tolist() == [0, 0, 0]
@@ -86,8 +72,8 @@ def test_refractory_period_spaces_events_and_delays_rather_than_drops_them() -> 
     config = CLEAN.replace(refractory_us=500)
     sim = EventSimulator(config, 1, 1, seed=0)
     log0 = np.log(0.1)
-    sim.reset(intensity_for_log(np.full((1, 1), log0)), 0)
-    bright = intensity_for_log(np.full((1, 1), log0 + 5.5 * C))
+    sim.reset(frame_for_log(np.full((1, 1), log0)), 0)
+    bright = frame_for_log(np.full((1, 1), log0 + 5.5 * C))
     events = [sim.step(bright, 1_000)]  # five crossings within 1 ms
     events += [sim.step(bright, t) for t in range(2_000, 6_001, 1_000)]
     events = np.concatenate(events)
@@ -128,7 +114,7 @@ def test_shot_noise_count_and_polarity_match_poisson(
     events = []
     for t in steps:
         events.append(sim.step(frame, t))
-        check_stream(events[-1], t - step_us, t)
+        assert_events_in_step(events[-1], t - step_us, t)
     events = np.concatenate(events)
     expected = rate_hz * width * height * seconds
     assert abs(events.size - expected) < 4 * np.sqrt(expected)
@@ -149,7 +135,7 @@ def test_leak_fires_on_events_at_the_leak_rate() -> None:
     events = []
     for t in range(100_000, seconds * 1_000_000 + 1, 100_000):
         events.append(sim.step(frame, t))
-        check_stream(events[-1], t - 100_000, t)
+        assert_events_in_step(events[-1], t - 100_000, t)
     events = np.concatenate(events)
     assert np.all(events["p"] == 1)
     assert events.size == pytest.approx(rate_hz * seconds * 60 * 40, rel=0.02)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from ebvs_gym.camera import DVSConfig, EventSimulator, log_response
+from ebvs_gym.testing import assert_events_in_step, frame_for_log
 
 CLEAN = DVSConfig.preset("clean")
 # ON and OFF thresholds apart, so that a path that reads the wrong one is told apart.
@@ -17,21 +18,8 @@ ASYM = CLEAN.replace(contrast_threshold_on=C_ON, contrast_threshold_off=C_OFF)
 W, H = 7, 5  # width != height
 
 
-def frame_for_log(log_intensity, config: DVSConfig = CLEAN) -> np.ndarray:
-    """The float32 frame whose (logarithmic, above the knee) response is ``log_intensity``."""
-    intensity = np.exp(np.asarray(log_intensity, np.float64)) - config.log_eps
-    assert intensity.min() >= config.linlog_intensity and intensity.max() <= 1.0
-    return intensity.astype(np.float32)
-
-
 def raster(events: np.ndarray, width: int) -> np.ndarray:
     return events["y"].astype(np.int64) * width + events["x"]
-
-
-def in_step(events: np.ndarray, t_prev: int, t_cur: int) -> None:
-    assert np.all(np.diff(events["t"]) >= 0)
-    if events.size:
-        assert events["t"].min() > t_prev and events["t"].max() <= t_cur
 
 
 def test_on_and_off_crossings_each_use_their_own_threshold() -> None:
@@ -251,7 +239,7 @@ def test_hot_pixels_fire_exactly_every_period_from_a_random_phase() -> None:
     events = []
     for t in range(t_reset + 10_000, t_reset + 600_001, 10_000):  # 20 firings a step
         events.append(sim.step(frame, t))
-        in_step(events[-1], t - 10_000, t)
+        assert_events_in_step(events[-1], t - 10_000, t)
     events = np.concatenate(events)
     index = raster(events, 40)
     assert set(index.tolist()) == set(np.flatnonzero(mask.ravel()).tolist())
