@@ -38,6 +38,9 @@ __all__ = [
     "polygon_events",
     "regular_polygon",
     "render_polygons",
+    "scene_events",
+    "stroke_polygon",
+    "texture_strokes",
 ]
 
 SHAPES = {"triangle": 3, "square": 4, "pentagon": 5}
@@ -264,6 +267,85 @@ def polygon_events(
     return np.concatenate(out)
 
 
+def scene_events(
+    polygons: list[np.ndarray],
+    velocity_px_per_s: tuple[float, float],
+    duration_s: float,
+    **kwargs,
+) -> np.ndarray:
+    """Exact events of a still scene under a translating camera: the ``polygons`` (absolute
+    vertices (n, 2) px, where they are at mid-stream) all move with one image velocity.
+
+    Keyword arguments go to `polygon_events`.
+    """
+    v = np.asarray(velocity_px_per_s, dtype=np.float64)
+    centres = [np.asarray(p, dtype=np.float64).mean(axis=0) for p in polygons]
+    return polygon_events(
+        [np.asarray(p, dtype=np.float64) - c for p, c in zip(polygons, centres, strict=True)],
+        [Trajectory(tuple(c - 0.5 * duration_s * v), tuple(v)) for c in centres],
+        duration_s,
+        **kwargs,
+    )
+
+
+def stroke_polygon(polyline: np.ndarray, width_px: float) -> np.ndarray:
+    """The outline (2m, 2) of an open polyline (m, 2) drawn ``width_px`` wide (mitred joints):
+    a texture's line, whose bends and ends fire corners but whose corners close no outline."""
+    points = np.asarray(polyline, dtype=np.float64)
+    step = np.diff(points, axis=0)
+    normal = np.column_stack([-step[:, 1], step[:, 0]]) / np.hypot(*step.T)[:, None]
+    # The joints' mitre: the mean of the two segments' normals, lengthened to keep the width.
+    at = np.vstack([normal[:1], normal[:-1] + normal[1:], normal[-1:]])
+    at /= (at * np.vstack([normal[:1], normal])).sum(axis=1)[:, None]
+    side = 0.5 * width_px * at
+    return np.vstack([points + side, (points - side)[::-1]])
+
+
+def texture_strokes(
+    rng: np.random.Generator,
+    count: int,
+    *,
+    width: int = 240,
+    height: int = 180,
+    segment_px: tuple[float, float] = (12.0, 24.0),
+    turn_deg: tuple[float, float] = (50.0, 80.0),
+    segments: int = 3,
+    width_px: float = 3.0,
+    avoid: list[np.ndarray] = (),
+    clearance_px: float = 15.0,
+) -> list[np.ndarray]:
+    """``count`` random zigzag strokes (`stroke_polygon`) inside the image: a textured table's
+    scattered marks, none within ``clearance_px`` of the polygons in ``avoid`` or of another.
+
+    Each stroke has ``segments`` segments of lengths drawn in ``segment_px``, turning by an
+    angle drawn in ``turn_deg`` alternately left and right.
+    """
+    strokes: list[np.ndarray] = []
+    avoid = list(avoid)
+    for _ in range(1000 * count):
+        if len(strokes) == count:
+            break
+        heading = rng.uniform(-np.pi, np.pi)
+        points = [rng.uniform((0.0, 0.0), (width, height))]
+        for k in range(segments):
+            if k:
+                heading += (-1) ** k * np.deg2rad(rng.uniform(*turn_deg))
+            step = rng.uniform(*segment_px) * np.array([np.cos(heading), np.sin(heading)])
+            points.append(points[-1] + step)
+        stroke = stroke_polygon(np.array(points), width_px)
+        inside = np.all((stroke >= width_px) & (stroke <= (width - width_px, height - width_px)))
+        if inside and all(
+            cv2.pointPolygonTest(p.astype(np.float32), tuple(map(float, q)), True) < -clearance_px
+            for p in avoid
+            for q in stroke
+        ):
+            strokes.append(stroke)
+            avoid.append(stroke)
+    else:
+        raise ValueError(f"no room for {count} strokes {clearance_px} px apart")
+    return strokes
+
+
 def add_noise(
     events: np.ndarray,
     rng: np.random.Generator,
@@ -312,13 +394,18 @@ def add_noise(
 
 
 def polygon_case(
-    shape: str, motion: str, speed_px_per_s: float = 50.0, radius_px: float = 30.0
+    shape: str,
+    motion: str,
+    speed_px_per_s: float = 50.0,
+    radius_px: float = 30.0,
+    center_px: tuple[float, float] = (120.0, 90.0),
 ) -> tuple[np.ndarray, Trajectory, float]:
     """A test case: the template, its trajectory and the stream's length (s).
 
-    ``motion`` is ``"translation"`` (across the image centre at ``speed_px_per_s`` along the
-    shape's balanced direction, 1.5 s) or ``"rotation"`` (reach, then align: 0.5 s of
-    translation at 40 px/s, then turning in place with vertex speed ``speed_px_per_s``, 2 s).
+    ``motion`` is ``"translation"`` (across ``center_px``, by default the image centre, at
+    ``speed_px_per_s`` along the shape's balanced direction, 1.5 s) or ``"rotation"`` (reach,
+    then align: 0.5 s of translation at 40 px/s ending at ``center_px``, then turning in place
+    with vertex speed ``speed_px_per_s``, 2 s).
     """
     template = regular_polygon(SHAPES[shape], radius_px, 0.3)
     a = np.deg2rad(BALANCED_DIRECTIONS_DEG[shape])
@@ -327,7 +414,7 @@ def polygon_case(
         duration, v = 1.5, speed_px_per_s * direction
         return (
             template,
-            Trajectory(tuple(np.array([120.0, 90.0]) - 0.5 * duration * v), tuple(v)),
+            Trajectory(tuple(np.array(center_px) - 0.5 * duration * v), tuple(v)),
             duration,
         )
     if motion == "rotation":
@@ -336,7 +423,7 @@ def polygon_case(
         return (
             template,
             Trajectory(
-                tuple(np.array([120.0, 90.0]) - 0.5 * v),
+                tuple(np.array(center_px) - 0.5 * v),
                 tuple(v),
                 phases=((0.5, (0.0, 0.0), omega),),
             ),

@@ -46,8 +46,9 @@ from ebvs_gym.envs.sensor import EventSensor
 from ebvs_gym.envs.task import PickAndPlaceTask, Task, shape_choices, signed_alignment_rad
 from ebvs_gym.events import empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion
+from ebvs_gym.perception.grouping import TargetPrior
 from ebvs_gym.sim import Scene
-from ebvs_gym.sim.shapes import PAPER_SHAPES
+from ebvs_gym.sim.shapes import PAPER_SHAPES, get_shape, unit_polygon
 
 __all__ = [
     "OBS_MODES",
@@ -236,6 +237,7 @@ class EBVSEnv(gym.Env, EzPickle):
         self.task.reset()
         self.scene.step(round(SETTLE_S / self.scene.model.opt.timestep))
         self.perception.reset()
+        self._name_target()
         self.goal_estimator.reset()
         self.search.reset()
         self._last_twist = np.zeros(6)
@@ -352,6 +354,7 @@ class EBVSEnv(gym.Env, EzPickle):
             twist, depth_m=self._depth_m(), focal_px=f, center_px=(cx, cy)
         )
         self.perception.set_desired_point(self._desired_point())
+        self._name_target()
         # Events are known up to the sensor's last frame (at most a pixel of motion ago).
         self.perception.process(events, until_us=self.sensor.time_us, motion=motion)
         self._update_memory()
@@ -502,6 +505,18 @@ class EBVSEnv(gym.Env, EzPickle):
             rotation, centre = self.scene.camera_pose()
             offset = rotation.T @ (self.scene.gripper.center() - centre)
         return desired_point_px(np.asarray(offset), self._depth_m(), f, np.array([cx, cy]))
+
+    def _name_target(self) -> None:
+        """With ``perception.grouping``, name the task's shape to perception: its corner count
+        and its size range (the task's, not the drawn size) in pixels at the current depth."""
+        if not self.config.perception.grouping.enabled:
+            return
+        shape = self.task.current_shape
+        low, high = get_shape(shape).circumradius_range_m or self.config.task.circumradius_range_m
+        scale = self.scene.intrinsics[0] / self._depth_m()
+        self.perception.set_target(
+            TargetPrior(len(unit_polygon(shape)), (low * scale, high * scale))
+        )
 
     def _time_us(self) -> int:
         return round(self.scene.time_s * 1e6)

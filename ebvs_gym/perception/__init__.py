@@ -6,6 +6,7 @@
                                                                       detectors.py)
     SACE           corner heat-map, peaks, corner tracking           (heatmap.py, tracking.py)
     outline        corners of the newest events' outline (an option) (outline.py)
+    grouping       corners grouped into objects, one chosen (an option) (grouping.py)
     SAVE           centroid virtual events, contiguity count         (save.py)
     pipeline       all of it, incremental and chunk-invariant        (pipeline.py)
 
@@ -23,6 +24,7 @@ from ebvs_gym.perception.config import (
     DetectorConfig,
     EHarrisConfig,
     FilterConfig,
+    GroupingConfig,
     HeatMapConfig,
     LuvHarrisConfig,
     OutlineConfig,
@@ -41,6 +43,7 @@ __all__ = [
     "EHarrisConfig",
     "EventPipeline",
     "FilterConfig",
+    "GroupingConfig",
     "HeatMapConfig",
     "ImageMotion",
     "LuvHarrisConfig",

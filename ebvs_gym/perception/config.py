@@ -21,6 +21,7 @@ __all__ = [
     "DetectorConfig",
     "EHarrisConfig",
     "FilterConfig",
+    "GroupingConfig",
     "HeatMapConfig",
     "LuvHarrisConfig",
     "OutlineConfig",
@@ -229,6 +230,45 @@ class OutlineConfig(Config):
 
 
 @dataclass(frozen=True)
+class GroupingConfig(Config):
+    """Corners grouped into objects and one chosen (`ebvs_gym.perception.grouping`; ours,
+    beyond the paper, which sees one object: off by default, the paper's behaviour).
+
+    Attributes:
+        enabled: group the heat-map's peaks and keep the chosen object's only.
+        edge_window_us: the edges are the pixels that fired within this long before the
+            pipeline time (ours: 50 ms, a band of a few pixels at the servo's image speeds).
+        link_radius_px: edge pixels this near each other join one outline (the dilation that
+            closes the gaps a sparse edge leaves; ours).
+        cluster_radius_px: corners of one outline farther than this from every other corner
+            of it form objects apart (single linkage; corners on no outline group by this
+            distance alone; ours: above the longest side of a prism at the working height).
+        coverage_radius_px: a point of the corners' hull is covered when an edge pixel lies
+            this near it (ours: the heat-map's peaks lag their corner by about 2 px).
+        min_coverage: a group is closed when at least this share of its hull's perimeter is
+            covered (ours: an edge along the image motion fires few events, a third of a
+            triangle's perimeter).
+        interior_scale: the inside of a group's hull is the hull shrunk by this about its
+            corners' mean, clear of the band its sides fire (ours).
+        max_interior: a closed group's inside has at most this share of edge pixels: a prism's
+            top face is plain, a texture's marks lie inside the hull of their corners (ours).
+        reject_open: the choice ignores groups that are not closed (texture corners).
+        size_tolerance: a named target's size range is widened by this share each way (ours).
+    """
+
+    enabled: bool = False
+    edge_window_us: int = field(default=50_000, metadata=bounds(100, 10_000_000))
+    link_radius_px: int = field(default=2, metadata=bounds(0, 32))
+    cluster_radius_px: float = field(default=90.0, metadata=bounds(1.0, 10_000.0))
+    coverage_radius_px: int = field(default=3, metadata=bounds(0, 32))
+    min_coverage: float = field(default=0.6, metadata=bounds(0.0, 1.0))
+    interior_scale: float = field(default=0.6, metadata=bounds(0.05, 1.0))
+    max_interior: float = field(default=0.1, metadata=bounds(0.0, 1.0))
+    reject_open: bool = True
+    size_tolerance: float = field(default=0.15, metadata=bounds(0.0, 10.0))
+
+
+@dataclass(frozen=True)
 class SaveConfig(Config):
     """SAVE: virtual events of the centroid and the desired point; the contiguity count.
 
@@ -259,3 +299,4 @@ class PerceptionConfig(Config):
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     outline: OutlineConfig = field(default_factory=OutlineConfig)
     save: SaveConfig = field(default_factory=SaveConfig)
+    grouping: GroupingConfig = field(default_factory=GroupingConfig)

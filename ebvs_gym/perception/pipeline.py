@@ -29,6 +29,7 @@ from ebvs_gym.events import EVENT_DTYPE, empty_events
 from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.perception.detectors import CornerDetector, make_detector
 from ebvs_gym.perception.filters import NoiseFilter
+from ebvs_gym.perception.grouping import TargetPrior, edge_image, group_corners, select_group
 from ebvs_gym.perception.heatmap import CornerHeatMap
 from ebvs_gym.perception.motion import ImageMotion, compose_affine
 from ebvs_gym.perception.outline import outline_corners
@@ -134,6 +135,7 @@ class EventPipeline:
             self.width, self.height, cfg.save.trail_us, cfg.save.update_period_us
         )
         self._desired: np.ndarray | None = None
+        self._target: TargetPrior | None = None
         self._surfaces = np.zeros((3, self.height, self.width), dtype=np.uint8)
         self.reset()
 
@@ -141,7 +143,7 @@ class EventPipeline:
     def reset(self, start_us: int | None = None) -> None:
         """Forget everything; the clock starts at ``start_us`` or at the first input.
 
-        The desired point is kept (the env sets it every step).
+        The desired point and the target are kept (the env sets them).
         """
         for part in (
             self.noise_filter,
@@ -192,6 +194,23 @@ class EventPipeline:
             raise ValueError(f"desired point must be two finite numbers, got {point!r}")
         self._desired = p
 
+    def set_target(self, target: TargetPrior | None) -> None:
+        """The object to keep with ``grouping.enabled``: the named shape's prior, or None for
+        the group nearest the view's centre.
+
+        Raises:
+            TypeError: when ``target`` is not a TargetPrior or None.
+        """
+        if target is not None and not isinstance(target, TargetPrior):
+            raise TypeError(f"target must be a TargetPrior or None, got {type(target).__name__}")
+        self._target = target
+        self._cache.clear()
+
+    @property
+    def target(self) -> TargetPrior | None:
+        """The named target (`set_target`), None when none is named."""
+        return self._target
+
     @property
     def time_us(self) -> int | None:
         """Current pipeline time (µs), None before any input."""
@@ -223,7 +242,7 @@ class EventPipeline:
                 if pending is not None:
                     corners = corners @ pending[:, :2].T + pending[:, 2]
             else:
-                corners = self.heatmap.peaks(self._time_us, self._pending_affine(self._time_us))[0]
+                corners = self._peaks(self._time_us, self._pending_affine(self._time_us))[0]
             self._cache["corners"] = self._outlined(corners, self._time_us)
         return self._cache["corners"].copy()
 
@@ -454,6 +473,25 @@ class EventPipeline:
             self._flows[dt_us] = affine
         return self._flows[dt_us]
 
+    def _peaks(self, t_us: int, affine: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The heat-map's peaks at ``t_us`` and their values; with ``grouping.enabled`` only
+        the chosen object's (`ebvs_gym.perception.grouping`), none when none is chosen."""
+        peaks, values = self.heatmap.peaks(t_us, affine)
+        cfg = self.config.grouping
+        if not cfg.enabled or len(peaks) == 0:
+            return peaks, values
+        edges = edge_image(self.sae.latest, t_us, cfg.edge_window_us)
+        chosen = select_group(
+            group_corners(peaks, edges, cfg),
+            ((self.width - 1) / 2, (self.height - 1) / 2),
+            self._target,
+            reject_open=cfg.reject_open,
+            size_tolerance=cfg.size_tolerance,
+        )
+        if chosen is None:
+            return peaks[:0], values[:0]
+        return chosen.corners, values[chosen.index]
+
     def _outlined(self, corners: np.ndarray, t_us: int) -> np.ndarray:
         """The corners of the newest events' outline around ``corners`` at ``t_us`` where it
         has three or more, silent corners included (``outline.enabled`` with a motion hint);
@@ -495,7 +533,7 @@ class EventPipeline:
         tracker = self.tracker
         if tracker.active and t_us >= tracker.next_check_us:
             tracker.next_check_us += cfg.tracking.recheck_period_us
-            peaks, values = self.heatmap.peaks(t_us)
+            peaks, values = self._peaks(t_us)
             unreliable = self._unreliable(tracker.corners)
             outcome = tracker.check(peaks, values, self._hint_speed(tracker.corners), unreliable)
             self.recheck_log.append((t_us, outcome))
@@ -507,7 +545,7 @@ class EventPipeline:
         if tracker.active:
             corners = tracker.corners
         else:
-            peaks = self.heatmap.peaks(t_us)[0]
+            peaks = self._peaks(t_us)[0]
             corners = peaks
         centroid = corners.mean(axis=0) if len(corners) else None
         count = self.contiguity_counter.update(centroid, affine)

@@ -1,0 +1,244 @@
+"""Corners grouped into objects, and one chosen (ours, beyond the paper; an option).
+
+The paper sees one prism on a plain table, so every heat-map peak is one of its corners and
+their mean is its centroid. With other objects in view, or a textured table, the peaks are the
+corners of several outlines and of none. :func:`group_corners` groups them by the events'
+connected edges: the pixels that fired recently, dilated so that a sparse edge stays one
+piece, fall into connected components, and the corners on one component, within single
+linkage of each other, are one object (corners on no edge group by distance alone). A group is
+*closed* when the edges cover most of its corners' hull: a prism's sides fire along their whole
+length around a plain top face, while a texture's corners span a hull that no edge follows, or
+one with marks inside it. :func:`select_group`
+then picks the named target by its corner count and size, else the group nearest the view's
+centre.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ebvs_gym.perception.config import GroupingConfig
+
+__all__ = ["CornerGroup", "TargetPrior", "edge_image", "group_corners", "select_group"]
+
+
+@dataclass(frozen=True)
+class CornerGroup:
+    """One object's corners.
+
+    Attributes:
+        corners: (k, 2) float64 (x, y) px: the corners of their convex hull by increasing
+            angle about their mean in image coordinates (clockwise as seen, from the left),
+            then those inside it.
+        centre: (2,) px, their mean (the paper's centroid of this object).
+        size_px: the largest centre-to-corner distance.
+        closed: its outline is closed: edges cover the hull's perimeter.
+        index: (k,) the rows of these corners in the array grouped.
+    """
+
+    corners: np.ndarray
+    centre: np.ndarray
+    size_px: float
+    closed: bool
+    index: np.ndarray
+
+
+@dataclass(frozen=True)
+class TargetPrior:
+    """What the robot knows of the object to pick: its corner count and its size in the image.
+
+    Attributes:
+        n_corners: the polygon's vertices.
+        size_px_range: (low, high) circumradius in pixels.
+
+    Raises:
+        ValueError: on fewer than one corner or a range that is not 0 < low <= high.
+    """
+
+    n_corners: int
+    size_px_range: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        if int(self.n_corners) != self.n_corners or self.n_corners < 1:
+            raise ValueError(
+                f"TargetPrior.n_corners must be a positive integer, got {self.n_corners!r}"
+            )
+        low, high = self.size_px_range
+        if not (np.isfinite(low) and np.isfinite(high) and 0 < low <= high):
+            raise ValueError(
+                f"TargetPrior.size_px_range must be 0 < low <= high, got {self.size_px_range!r}"
+            )
+
+
+def edge_image(latest_us: np.ndarray, t_us: int, window_us: int) -> np.ndarray:
+    """(H, W) uint8, 1 where the SAE's latest event is within ``window_us`` before ``t_us``."""
+    return (latest_us >= t_us - window_us).view(np.uint8)
+
+
+def _disk(radius: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+
+
+def group_corners(
+    corners: np.ndarray, edges: np.ndarray, config: GroupingConfig
+) -> list[CornerGroup]:
+    """The corners grouped into objects, largest group first.
+
+    Args:
+        corners: (K, 2) corners (x, y) px, e.g. the heat-map's peaks.
+        edges: (H, W) uint8 or bool, nonzero where events fell recently (`edge_image`).
+        config: the grouping settings.
+
+    Returns:
+        The groups; every corner in exactly one.
+
+    Raises:
+        ValueError: on corners that are not (K, 2) finite numbers, or edges that are not 2-D.
+    """
+    corners = np.asarray(corners, dtype=np.float64)
+    if corners.ndim != 2 or corners.shape[1] != 2 or not np.all(np.isfinite(corners)):
+        raise ValueError(f"corners must be (K, 2) finite (x, y) px, got shape {corners.shape}")
+    edges = np.asarray(edges)
+    if edges.ndim != 2:
+        raise ValueError(f"edges must be an (H, W) image, got shape {edges.shape}")
+    if len(corners) == 0:
+        return []
+    mask = (edges != 0).view(np.uint8)
+    linked = cv2.dilate(mask, _disk(config.link_radius_px)) if config.link_radius_px else mask
+    _, labels = cv2.connectedComponents(linked, connectivity=8)
+    height, width = mask.shape
+    xs = np.clip(np.rint(corners[:, 0]).astype(np.int64), 0, width - 1)
+    ys = np.clip(np.rint(corners[:, 1]).astype(np.int64), 0, height - 1)
+    # The heat-map's peak may lag its corner by a pixel or two: the outline near it counts.
+    near = cv2.dilate(labels.astype(np.float32), _disk(config.coverage_radius_px))
+    outline = np.where(labels[ys, xs] > 0, labels[ys, xs], near[ys, xs].astype(np.int64))
+    # Single linkage: one outline's corners within the radius of each other (corners on no
+    # outline, label 0, by distance alone).
+    distance = np.hypot(*(corners[:, None] - corners[None]).transpose(2, 0, 1))
+    linked_pairs = (distance <= config.cluster_radius_px) & (outline[:, None] == outline[None])
+    n_groups, member = _components(linked_pairs)
+    covered = (
+        cv2.dilate(mask, _disk(config.coverage_radius_px)) if config.coverage_radius_px else mask
+    )
+    groups = [
+        _group(corners, np.flatnonzero(member == g), mask, covered, config) for g in range(n_groups)
+    ]
+    return sorted(groups, key=lambda grp: -len(grp.index))
+
+
+def _components(adjacent: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of a symmetric boolean adjacency matrix: (count, label of each)."""
+    labels = np.arange(len(adjacent))
+    while True:  # each node takes its neighbours' least label until none changes
+        spread = np.where(adjacent, labels[None, :], len(labels)).min(axis=1)
+        if np.array_equal(spread, labels):
+            break
+        labels = spread
+    _, labels = np.unique(labels, return_inverse=True)
+    return int(labels.max()) + 1, labels
+
+
+def _group(
+    corners: np.ndarray,
+    index: np.ndarray,
+    mask: np.ndarray,
+    covered: np.ndarray,
+    config: GroupingConfig,
+) -> CornerGroup:
+    """The group of ``corners[index]``, its hull's corners first, by their angle about the
+    mean; closed when ``covered`` (the dilated edges) covers enough of the hull's perimeter
+    and ``mask`` (the edges) little of its inside."""
+    points = corners[index]
+    centre = points.mean(axis=0)
+    closed = False
+    if len(points) >= 3:
+        hull = cv2.convexHull(points.astype(np.float32), returnPoints=False).ravel()
+        hull = hull[np.argsort(np.arctan2(*(points[hull] - centre).T[::-1]))]
+        order = np.concatenate([hull, np.setdiff1d(np.arange(len(points)), hull)])
+        points, index = points[order], index[order]
+        polygon = points[: len(hull)]
+        closed = (
+            _coverage(polygon, covered) >= config.min_coverage
+            and _inside(polygon, centre, mask, config.interior_scale) <= config.max_interior
+        )
+    size = float(np.hypot(*(points - centre).T).max())
+    return CornerGroup(points, centre, size, bool(closed), index)
+
+
+def _inside(polygon: np.ndarray, centre: np.ndarray, mask: np.ndarray, scale: float) -> float:
+    """Share of the pixels of ``polygon`` shrunk by ``scale`` about ``centre`` that are set in
+    ``mask`` (0 when it covers no pixel)."""
+    inner = np.rint((polygon - centre) * scale + centre).astype(np.int32)
+    x0, y0 = np.maximum(inner.min(axis=0), 0)
+    x1, y1 = np.minimum(inner.max(axis=0) + 1, mask.shape[::-1])
+    if x1 <= x0 or y1 <= y0:
+        return 0.0
+    area = np.zeros((y1 - y0, x1 - x0), dtype=np.uint8)
+    cv2.fillPoly(area, [inner - (x0, y0)], 1)
+    n = int(area.sum())
+    return float((mask[y0:y1, x0:x1] & area).sum()) / n if n else 0.0
+
+
+def _coverage(polygon: np.ndarray, covered: np.ndarray) -> float:
+    """Share of the closed polygon's perimeter, sampled every pixel, on nonzero ``covered``."""
+    ends = np.roll(polygon, -1, axis=0)
+    lengths = np.hypot(*(ends - polygon).T)
+    perimeter = float(lengths.sum())
+    if perimeter <= 0:
+        return 0.0
+    samples = []
+    for a, b, length in zip(polygon, ends, lengths, strict=True):
+        s = (np.arange(max(int(np.ceil(length)), 1)) + 0.5) / max(np.ceil(length), 1.0)
+        samples.append(a + s[:, None] * (b - a))
+    points = np.rint(np.concatenate(samples)).astype(np.int64)
+    height, width = covered.shape
+    inside = (
+        (points[:, 0] >= 0) & (points[:, 0] < width) & (points[:, 1] >= 0) & (points[:, 1] < height)
+    )
+    hits = covered[points[inside, 1], points[inside, 0]] != 0
+    return float(hits.sum()) / len(points)
+
+
+def select_group(
+    groups: Sequence[CornerGroup],
+    centre_px: tuple[float, float],
+    target: TargetPrior | None = None,
+    *,
+    reject_open: bool = False,
+    size_tolerance: float = 0.0,
+) -> CornerGroup | None:
+    """The object to servo on: the named target, else the group nearest ``centre_px``.
+
+    With a target, the groups are ranked by how far their corner count is from its count,
+    then by how far their size lies outside its range (widened by ``size_tolerance`` of it
+    each way), then by their distance from ``centre_px``.
+
+    Args:
+        groups: the candidates (`group_corners`).
+        centre_px: the view's centre (x, y) px.
+        target: the named shape's prior, or None.
+        reject_open: ignore the groups that are not closed.
+        size_tolerance: share by which the target's size range is widened each way.
+
+    Returns:
+        The chosen group, or None when no candidate is left.
+    """
+    centre = np.asarray(centre_px, dtype=np.float64)
+    candidates = [g for g in groups if g.closed or not reject_open]
+    if not candidates:
+        return None
+
+    def rank(group: CornerGroup) -> tuple[float, ...]:
+        distance = float(np.hypot(*(group.centre - centre)))
+        if target is None:
+            return (distance,)
+        low, high = target.size_px_range
+        low, high = low * (1 - size_tolerance), high * (1 + size_tolerance)
+        outside = max(low - group.size_px, group.size_px - high, 0.0)
+        return (abs(len(group.corners) - target.n_corners), outside, distance)
+
+    return min(candidates, key=rank)

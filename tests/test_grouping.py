@@ -1,0 +1,286 @@
+"""Corners grouped into objects and one chosen (ebvs_gym.perception.grouping), alone and in the
+pipeline."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from ebvs_gym.config import ConfigError
+from ebvs_gym.perception import EventPipeline, PerceptionConfig
+from ebvs_gym.perception.config import GroupingConfig
+from ebvs_gym.perception.grouping import (
+    CornerGroup,
+    TargetPrior,
+    edge_image,
+    group_corners,
+    select_group,
+)
+from ebvs_gym.testing import (
+    polygon_case,
+    polygon_events,
+    regular_polygon,
+    scene_events,
+    texture_strokes,
+)
+
+CONFIG = GroupingConfig()
+TRIANGLE = regular_polygon(3, 25.0, 0.3) + np.array([70.0, 90.0])
+SQUARE = regular_polygon(4, 32.0, 0.1) + np.array([165.0, 95.0])
+VELOCITY = tuple(50.0 * np.array([np.cos(np.deg2rad(66.0)), np.sin(np.deg2rad(66.0))]))
+DURATION_S = 1.0
+
+
+def outlines(*polygons: np.ndarray, shape: tuple[int, int] = (180, 240)) -> np.ndarray:
+    """The edge image of polygons' outlines, 2 px wide."""
+    edges = np.zeros(shape, dtype=np.uint8)
+    for p in polygons:
+        cv2.polylines(edges, [np.rint(p).astype(np.int32)], True, 1, thickness=2)
+    return edges
+
+
+def group(centre: tuple[float, float], n: int, size: float, closed: bool = True) -> CornerGroup:
+    corners = regular_polygon(n, size) + centre
+    return CornerGroup(corners, np.array(centre), size, closed, np.arange(n))
+
+
+# -- grouping ---------------------------------------------------------------------------------
+def test_two_polygons_are_separated_each_corner_into_its_own_group():
+    rng = np.random.default_rng(3)
+    corners = np.vstack([TRIANGLE, SQUARE]) + rng.uniform(-1.0, 1.0, (7, 2))
+    order = rng.permutation(7)  # shuffled: the grouping must not rely on the order
+    groups = group_corners(corners[order], outlines(TRIANGLE, SQUARE), CONFIG)
+    assert len(groups) == 2
+    square, triangle = groups  # the larger first
+    assert sorted(order[square.index]) == [3, 4, 5, 6]
+    assert sorted(order[triangle.index]) == [0, 1, 2]
+    for g in groups:
+        np.testing.assert_array_equal(g.corners, corners[order][g.index])
+        np.testing.assert_allclose(g.centre, g.corners.mean(axis=0))
+        assert g.size_px == pytest.approx(np.hypot(*(g.corners - g.centre).T).max())
+        assert g.closed
+        angles = np.arctan2(*(g.corners - g.centre).T[::-1])
+        assert np.all(np.diff(angles) > 0)  # clockwise as seen, from the left
+
+
+def test_corners_of_one_outline_farther_apart_than_the_cluster_radius_part():
+    corners = SQUARE.copy()
+    side = float(np.hypot(*(SQUARE[1] - SQUARE[0])))  # 45.3 px
+    edges = outlines(SQUARE)
+    assert len(group_corners(corners, edges, GroupingConfig(cluster_radius_px=side + 0.5))) == 1
+    # Below the side, each corner is alone (the diagonal is longer still).
+    parted = group_corners(corners, edges, GroupingConfig(cluster_radius_px=side - 0.5))
+    assert sorted(len(g.index) for g in parted) == [1, 1, 1, 1]
+
+
+def test_corners_on_no_edge_group_by_distance_alone():
+    corners = np.array([[20.0, 20.0], [50.0, 20.0], [200.0, 150.0]])
+    groups = group_corners(corners, np.zeros((180, 240), np.uint8), CONFIG)
+    assert [sorted(g.index) for g in groups] == [[0, 1], [2]]
+    assert not any(g.closed for g in groups)
+
+
+def test_closed_needs_the_share_of_the_perimeter_covered():
+    square = regular_polygon(4, 30.0, np.pi / 4) + np.array([120.0, 90.0])  # sides 42.4 px
+    edges = outlines(square)
+    edges[108:115, 103:138] = 0  # 35 px of the lower side (y = 111.2, x 98.8 to 141.2)
+    # About 35 / 170 of the perimeter missing: 0.79 covered.
+    for min_coverage, closed in ((0.75, True), (0.85, False)):
+        cfg = GroupingConfig(coverage_radius_px=0, min_coverage=min_coverage)
+        (found,) = group_corners(square, edges, cfg)
+        assert found.closed is closed
+
+
+def test_marks_inside_the_hull_open_it():
+    square = regular_polygon(4, 30.0, np.pi / 4) + np.array([120.0, 90.0])
+    edges = outlines(square)
+    edges[85:90, 110:120] = 1  # a mark inside: 50 px of the 26 x 26 px inner square (0.6)
+    assert not group_corners(square, edges, GroupingConfig(max_interior=0.05))[0].closed
+    assert group_corners(square, edges, GroupingConfig(max_interior=0.1))[0].closed
+
+
+def test_no_one_or_two_corners():
+    edges = outlines(SQUARE)
+    assert group_corners(np.empty((0, 2)), edges, CONFIG) == []
+    (one,) = group_corners(SQUARE[:1], edges, CONFIG)
+    np.testing.assert_array_equal(one.corners, SQUARE[:1])
+    assert (one.size_px, one.closed) == (0.0, False)
+    (two,) = group_corners(SQUARE[:2], edges, CONFIG)  # on one outline, a side between them
+    assert two.size_px == pytest.approx(0.5 * np.hypot(*(SQUARE[1] - SQUARE[0])))
+    assert not two.closed
+
+
+@pytest.mark.parametrize(
+    ("corners", "edges", "message"),
+    [
+        (
+            np.zeros(3),
+            np.zeros((9, 9)),
+            r"corners must be \(K, 2\) finite \(x, y\) px, got shape \(3,\)",
+        ),
+        (np.array([[1.0, np.nan]]), np.zeros((9, 9)), "corners must be"),
+        (np.zeros((1, 2)), np.zeros(9), r"edges must be an \(H, W\) image, got shape \(9,\)"),
+    ],
+)
+def test_bad_input_is_named(corners, edges, message):
+    with pytest.raises(ValueError, match=message):
+        group_corners(corners, edges, CONFIG)
+
+
+def test_bad_prior_and_config_are_named():
+    with pytest.raises(ValueError, match="n_corners must be a positive integer, got 0"):
+        TargetPrior(0, (10.0, 20.0))
+    with pytest.raises(
+        ValueError, match=r"size_px_range must be 0 < low <= high, got \(30.0, 20.0\)"
+    ):
+        TargetPrior(3, (30.0, 20.0))
+    with pytest.raises(ConfigError, match="min_coverage"):
+        GroupingConfig(min_coverage=1.5)
+    with pytest.raises(TypeError, match="target must be a TargetPrior or None, got str"):
+        EventPipeline().set_target("triangle")
+
+
+# -- the choice ---------------------------------------------------------------------------------
+CENTRE = (120.0, 90.0)
+
+
+def test_the_named_shape_is_chosen_by_its_corner_count():
+    near_square, far_triangle = group((110.0, 90.0), 4, 30.0), group((30.0, 30.0), 3, 30.0)
+    groups = [near_square, far_triangle]
+    assert select_group(groups, CENTRE, TargetPrior(3, (25.0, 35.0))) is far_triangle
+    assert select_group(groups, CENTRE, TargetPrior(4, (25.0, 35.0))) is near_square
+    # A count that none has: the nearest count (5 is one from 4).
+    assert select_group(groups, CENTRE, TargetPrior(5, (25.0, 35.0))) is near_square
+
+
+def test_the_named_shape_is_chosen_by_its_size_among_equal_counts():
+    small_near, large_far = group((125.0, 95.0), 3, 20.0), group((200.0, 40.0), 3, 36.0)
+    groups = [small_near, large_far]
+    assert select_group(groups, CENTRE, TargetPrior(3, (30.0, 40.0))) is large_far
+    assert select_group(groups, CENTRE, TargetPrior(3, (15.0, 25.0))) is small_near
+    assert select_group(groups, CENTRE) is small_near
+
+
+def test_the_size_tolerance_widens_the_range():
+    near, far = group((120.0, 80.0), 3, 34.0), group((30.0, 150.0), 3, 29.0)
+    prior = TargetPrior(3, (20.0, 30.0))
+    assert select_group([near, far], CENTRE, prior, size_tolerance=0.0) is far  # 34 > 30
+    assert select_group([near, far], CENTRE, prior, size_tolerance=0.1) is far  # 34 > 33
+    assert select_group([near, far], CENTRE, prior, size_tolerance=0.2) is near  # both in
+
+
+def test_without_a_name_the_nearest_the_centre():
+    groups = [
+        group((30.0, 30.0), 3, 20.0),
+        group((150.0, 100.0), 4, 20.0),
+        group((90.0, 60.0), 5, 20.0),
+    ]
+    assert select_group(groups, CENTRE) is groups[1]  # 31.6 px from it, the others 42.4, 108
+    assert select_group(groups, (40.0, 40.0)) is groups[0]
+
+
+def test_open_groups_are_rejected_when_asked():
+    texture, polygon = group((120.0, 90.0), 3, 20.0, closed=False), group((60.0, 40.0), 3, 20.0)
+    assert select_group([texture, polygon], CENTRE) is texture
+    assert select_group([texture, polygon], CENTRE, reject_open=True) is polygon
+    assert select_group([texture], CENTRE, reject_open=True) is None
+    assert select_group([], CENTRE) is None
+
+
+# -- on events -----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def scene() -> np.ndarray:
+    """A triangle, a square and six zigzag strokes of texture under a translating camera."""
+    strokes = texture_strokes(np.random.default_rng(0), 6, avoid=[TRIANGLE, SQUARE])
+    return scene_events([TRIANGLE, SQUARE, *strokes], VELOCITY, DURATION_S)
+
+
+def at_end(polygon: np.ndarray) -> np.ndarray:
+    return polygon + 0.5 * DURATION_S * np.asarray(VELOCITY)
+
+
+def assert_corners_of(corners: np.ndarray, polygon: np.ndarray, bound_px: float) -> None:
+    """One corner near each vertex of the polygon, none elsewhere."""
+    distance = np.hypot(*(corners[:, None] - polygon[None]).transpose(2, 0, 1))
+    assert len(corners) == len(polygon)
+    assert sorted(distance.argmin(axis=1)) == list(range(len(polygon)))
+    assert distance.min(axis=1).max() <= bound_px
+
+
+def test_the_peaks_of_a_scene_group_into_its_objects_and_open_texture(scene):
+    pipe = EventPipeline()
+    pipe.process(scene, until_us=round(DURATION_S * 1e6))
+    peaks = pipe.heatmap.peaks(pipe.time_us)[0]
+    edges = edge_image(pipe.sae.latest, pipe.time_us, CONFIG.edge_window_us)
+    groups = group_corners(peaks, edges, CONFIG)
+    closed = [g for g in groups if g.closed]
+    assert len(closed) == 2 and len(groups) > 2  # the texture's are open
+    square, triangle = sorted(closed, key=lambda g: -len(g.index))
+    assert_corners_of(square.corners, at_end(SQUARE), 3.0)
+    assert_corners_of(triangle.corners, at_end(TRIANGLE), 3.0)
+
+
+@pytest.mark.parametrize(
+    ("prior", "polygon"),
+    [(TargetPrior(4, (28.0, 36.0)), SQUARE), (TargetPrior(3, (21.0, 29.0)), TRIANGLE)],
+)
+def test_the_pipeline_reports_the_named_objects_corners_only(scene, prior, polygon):
+    pipe = EventPipeline(PerceptionConfig(grouping=GroupingConfig(enabled=True)))
+    pipe.set_target(prior)
+    pipe.reset()  # the target is kept
+    pipe.process(scene, until_us=round(DURATION_S * 1e6))
+    assert pipe.tracking
+    assert_corners_of(pipe.corners, at_end(polygon), 3.0)
+    np.testing.assert_allclose(pipe.centroid, at_end(polygon).mean(axis=0), atol=1.5)
+
+
+def test_without_grouping_the_scene_mixes_every_corner(scene):
+    pipe = EventPipeline()
+    pipe.process(scene, until_us=round(DURATION_S * 1e6))
+    assert len(pipe.corners) > 7  # both objects and the texture
+
+
+def test_grouping_keeps_a_lone_polygons_corners_and_off_changes_nothing():
+    template, trajectory, duration = polygon_case("pentagon", "translation")
+    events = polygon_events(template, trajectory, duration)
+    end = round(duration * 1e6)
+    off = EventPipeline()
+    # Off, the grouping's settings are not read.
+    other = EventPipeline(
+        PerceptionConfig(grouping=GroupingConfig(min_coverage=1.0, max_interior=0.0))
+    )
+    on = EventPipeline(PerceptionConfig(grouping=GroupingConfig(enabled=True)))
+    for pipe in (off, other, on):
+        pipe.process(events, until_us=end)
+    for name, value in vars(off.features()).items():
+        np.testing.assert_array_equal(getattr(other.features(), name), value, err_msg=name)
+    assert off.n_switch == other.n_switch and off.recheck_log == other.recheck_log
+    # On, a lone pentagon keeps all its corners, in the hull's order.
+    np.testing.assert_array_equal(np.sort(on.corners, axis=0), np.sort(off.corners, axis=0))
+    np.testing.assert_allclose(on.centroid, off.centroid)
+
+
+# -- the env names its target ---------------------------------------------------------------------
+@pytest.mark.parametrize("shape", ["triangle", "pentagon"])
+def test_the_env_names_the_tasks_shape_at_its_nominal_size(make_env, shape):
+    config = {
+        "perception": {"grouping": {"enabled": True}},
+        "task": {"circumradius_range_m": [0.05, 0.06]},
+    }
+    env = make_env(
+        "ebvs_gym/EBVSReach-v0", shape=shape, obs_mode="features", config=config
+    ).unwrapped
+    env.reset(seed=1)
+    f = env.scene.intrinsics[0]
+    depth = env.scene.camera_height_m() - env.config.task.nominal_height_m
+    prior = env.perception.target
+    assert prior.n_corners == {"triangle": 3, "pentagon": 5}[shape]
+    np.testing.assert_allclose(prior.size_px_range, (f * 0.05 / depth, f * 0.06 / depth))
+    assert depth == pytest.approx(0.45, abs=0.02)  # the working height less the nominal top
+
+
+def test_the_env_names_no_target_without_grouping(make_env):
+    env = make_env("ebvs_gym/EBVSReach-v0", shape="triangle", obs_mode="features").unwrapped
+    env.reset(seed=1)
+    assert env.perception.target is None
