@@ -7,7 +7,8 @@ Run on one core::
 Prints medians of several repeats: eHarris and luvHarris alone (events per second), luvHarris at
 the sensor's bandwidth, the whole pipeline (filter, detector, heat-map, tracking, SAVE) on a
 realistic stream in env-step chunks (20 ms), ``surfaces()``, the outline's corners
-(``outline.enabled``) against none on one stream, and the accuracy of both detectors
+(``outline.enabled``) against none on one stream, the object grouping (``grouping.enabled``)
+against none on a scene of two polygons and texture, and the accuracy of both detectors
 on the same streams. Times are CPU time of this process (``time.process_time``): on a shared
 machine wall time also counts other processes' turns on the core.
 
@@ -27,6 +28,7 @@ import numpy as np
 
 from ebvs_gym.perception import EventPipeline, PerceptionConfig
 from ebvs_gym.perception.eharris import EHarrisDetector
+from ebvs_gym.perception.grouping import TargetPrior, edge_image, group_corners, select_group
 from ebvs_gym.perception.luvharris import LuvHarrisDetector
 from ebvs_gym.testing import (
     SHAPES,
@@ -37,6 +39,8 @@ from ebvs_gym.testing import (
     polygon_case,
     polygon_events,
     regular_polygon,
+    scene_events,
+    texture_strokes,
 )
 
 CHUNK_US = 20_000  # one env step
@@ -195,6 +199,46 @@ def bench_outline(repeats: int) -> None:
     )
 
 
+def bench_grouping(repeats: int) -> None:
+    """The grouping's cost: a triangle, a square and six texture strokes under a camera moving
+    at 50 px/s, in 20 ms chunks, the corners read after every chunk (as the env does), with and
+    without ``grouping.enabled`` (the square named); and one grouping and choice alone on the
+    final heat-map's peaks (what each centroid update pays, every 10 ms)."""
+    triangle = regular_polygon(3, 25.0, 0.3) + np.array([70.0, 90.0])
+    square = regular_polygon(4, 32.0, 0.1) + np.array([165.0, 95.0])
+    strokes = texture_strokes(np.random.default_rng(0), 6, avoid=[triangle, square])
+    events = scene_events([triangle, square, *strokes], (20.3, 45.7), 1.0)
+    times, reported = {}, {}
+    for enabled in (False, True):
+        pipe = EventPipeline(PerceptionConfig().merged({"grouping": {"enabled": enabled}}))
+        pipe.set_target(TargetPrior(4, (28.0, 36.0)))
+
+        def run(pipe=pipe, enabled=enabled):
+            pipe.reset()
+            reported[enabled] = []
+            for chunk, t in chunks(events, CHUNK_US, 1_000_000):
+                pipe.process(chunk, until_us=t)
+                reported[enabled].append(len(pipe.corners))
+
+        times[enabled] = median_time(run, repeats) / (1_000_000 // CHUNK_US)
+    config = pipe.config.grouping
+    peaks = pipe.heatmap.peaks(pipe.time_us)[0]
+
+    def choose():
+        for _ in range(100):
+            edges = edge_image(pipe.sae.latest, pipe.time_us, config.edge_window_us)
+            groups = group_corners(peaks, edges, config)
+            select_group(groups, (119.5, 89.5), pipe.target, reject_open=True)
+
+    alone = median_time(choose, repeats) / 100
+    print(
+        f"pipeline + corners per 20 ms chunk, two polygons and texture: {times[False] * 1e3:.2f} "
+        f"ms, with the grouping {times[True] * 1e3:.2f} ms ({times[True] / times[False]:.2f}x); "
+        f"corners at the end {reported[False][-1]} / {reported[True][-1]} (the square's 4); "
+        f"one grouping and choice of {len(peaks)} peaks {alone * 1e3:.3f} ms"
+    )
+
+
 def accuracy() -> None:
     print("\naccuracy on the test streams (50 px/s, with the motion hint; errors in px):")
     print(
@@ -260,6 +304,7 @@ def main() -> None:
     bench_sensor_bandwidth(noisy, args.repeats)
     bench_pipeline(noisy, args.repeats)
     bench_outline(args.repeats)
+    bench_grouping(args.repeats)
     if not args.no_accuracy:
         accuracy()
 

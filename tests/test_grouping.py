@@ -180,10 +180,11 @@ def test_without_a_name_the_nearest_the_centre():
     assert select_group(groups, (40.0, 40.0)) is groups[0]
 
 
-def test_open_groups_are_rejected_when_asked():
+def test_closed_groups_come_first_and_open_ones_are_rejected_when_asked():
     texture, polygon = group((120.0, 90.0), 3, 20.0, closed=False), group((60.0, 40.0), 3, 20.0)
-    assert select_group([texture, polygon], CENTRE) is texture
-    assert select_group([texture, polygon], CENTRE, reject_open=True) is polygon
+    assert select_group([texture, polygon], CENTRE) is polygon  # though farther
+    assert select_group([texture, polygon], CENTRE, TargetPrior(3, (15.0, 25.0))) is polygon
+    assert select_group([texture], CENTRE) is texture  # none closed: the best open one
     assert select_group([texture], CENTRE, reject_open=True) is None
     assert select_group([], CENTRE) is None
 

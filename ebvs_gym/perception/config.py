@@ -236,8 +236,12 @@ class GroupingConfig(Config):
 
     Attributes:
         enabled: group the heat-map's peaks and keep the chosen object's only.
-        edge_window_us: the edges are the pixels that fired within this long before the
-            pipeline time (ours: 50 ms, a band of a few pixels at the servo's image speeds).
+        edge_window_px: the edges are the pixels that fired within this much image motion at
+            the peaks (with a motion hint) before the latest corner event: while the camera
+            moves that event is now, a still camera keeps the outline it saw last (ours: the
+            outline's band, `OutlineConfig.window_px`, a little wider).
+        edge_window_us: the window without a hint (ours: 3 px at 60 px/s).
+        max_edge_window_us: the window never reaches further back than this (a slow camera).
         link_radius_px: edge pixels this near each other join one outline (the dilation that
             closes the gaps a sparse edge leaves; ours).
         cluster_radius_px: corners of one outline farther than this from every other corner
@@ -252,19 +256,23 @@ class GroupingConfig(Config):
             corners' mean, clear of the band its sides fire (ours).
         max_interior: a closed group's inside has at most this share of edge pixels: a prism's
             top face is plain, a texture's marks lie inside the hull of their corners (ours).
-        reject_open: the choice ignores groups that are not closed (texture corners).
+        reject_open: never choose a group that is not closed (texture corners); else an open
+            group is chosen when no group is closed (ours: off, a moving object's outline
+            opens where a side runs along the motion or leaves the view).
         size_tolerance: a named target's size range is widened by this share each way (ours).
     """
 
     enabled: bool = False
+    edge_window_px: float = field(default=3.0, metadata=bounds(0.1, 100.0))
     edge_window_us: int = field(default=50_000, metadata=bounds(100, 10_000_000))
+    max_edge_window_us: int = field(default=300_000, metadata=bounds(100, 10_000_000))
     link_radius_px: int = field(default=2, metadata=bounds(0, 32))
     cluster_radius_px: float = field(default=90.0, metadata=bounds(1.0, 10_000.0))
     coverage_radius_px: int = field(default=3, metadata=bounds(0, 32))
     min_coverage: float = field(default=0.6, metadata=bounds(0.0, 1.0))
     interior_scale: float = field(default=0.6, metadata=bounds(0.05, 1.0))
     max_interior: float = field(default=0.1, metadata=bounds(0.0, 1.0))
-    reject_open: bool = True
+    reject_open: bool = False
     size_tolerance: float = field(default=0.15, metadata=bounds(0.0, 10.0))
 
 

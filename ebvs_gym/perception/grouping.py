@@ -9,8 +9,8 @@ linkage of each other, are one object (corners on no edge group by distance alon
 *closed* when the edges cover most of its corners' hull: a prism's sides fire along their whole
 length around a plain top face, while a texture's corners span a hull that no edge follows, or
 one with marks inside it. :func:`select_group`
-then picks the named target by its corner count and size, else the group nearest the view's
-centre.
+then picks a closed group before an open one, the named target by its corner count and size,
+else the group nearest the view's centre.
 """
 
 from __future__ import annotations
@@ -74,8 +74,8 @@ class TargetPrior:
             )
 
 
-def edge_image(latest_us: np.ndarray, t_us: int, window_us: int) -> np.ndarray:
-    """(H, W) uint8, 1 where the SAE's latest event is within ``window_us`` before ``t_us``."""
+def edge_image(latest_us: np.ndarray, t_us: int, window_us: float) -> np.ndarray:
+    """(H, W) uint8, 1 where the SAE's latest event is at or after ``t_us - window_us``."""
     return (latest_us >= t_us - window_us).view(np.uint8)
 
 
@@ -211,17 +211,18 @@ def select_group(
     reject_open: bool = False,
     size_tolerance: float = 0.0,
 ) -> CornerGroup | None:
-    """The object to servo on: the named target, else the group nearest ``centre_px``.
+    """The object to servo on: the named target, else the group nearest ``centre_px``; closed
+    groups before open ones.
 
-    With a target, the groups are ranked by how far their corner count is from its count,
-    then by how far their size lies outside its range (widened by ``size_tolerance`` of it
-    each way), then by their distance from ``centre_px``.
+    The groups are ranked by being open, then, with a target, by how far their corner count
+    is from its count and how far their size lies outside its range (widened by
+    ``size_tolerance`` of it each way), then by their distance from ``centre_px``.
 
     Args:
         groups: the candidates (`group_corners`).
         centre_px: the view's centre (x, y) px.
         target: the named shape's prior, or None.
-        reject_open: ignore the groups that are not closed.
+        reject_open: never choose a group that is not closed.
         size_tolerance: share by which the target's size range is widened each way.
 
     Returns:
@@ -235,10 +236,10 @@ def select_group(
     def rank(group: CornerGroup) -> tuple[float, ...]:
         distance = float(np.hypot(*(group.centre - centre)))
         if target is None:
-            return (distance,)
+            return (not group.closed, distance)
         low, high = target.size_px_range
         low, high = low * (1 - size_tolerance), high * (1 + size_tolerance)
         outside = max(low - group.size_px, group.size_px - high, 0.0)
-        return (abs(len(group.corners) - target.n_corners), outside, distance)
+        return (not group.closed, abs(len(group.corners) - target.n_corners), outside, distance)
 
     return min(candidates, key=rank)

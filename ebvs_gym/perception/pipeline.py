@@ -480,7 +480,7 @@ class EventPipeline:
         cfg = self.config.grouping
         if not cfg.enabled or len(peaks) == 0:
             return peaks, values
-        edges = edge_image(self.sae.latest, t_us, cfg.edge_window_us)
+        edges = edge_image(self.sae.latest, self._last_corner_us, self._edge_window_us(peaks))
         chosen = select_group(
             group_corners(peaks, edges, cfg),
             ((self.width - 1) / 2, (self.height - 1) / 2),
@@ -491,6 +491,15 @@ class EventPipeline:
         if chosen is None:
             return peaks[:0], values[:0]
         return chosen.corners, values[chosen.index]
+
+    def _edge_window_us(self, peaks: np.ndarray) -> float:
+        """How far back from the latest corner event the grouping's edges reach: a few pixels
+        of the latest hint's motion at ``peaks``, the fixed window without a hint."""
+        cfg, motion = self.config.grouping, self._latest_motion
+        if motion is None:
+            return cfg.edge_window_us
+        speed = float(np.hypot(*motion.velocity(peaks).T).max())
+        return min(cfg.max_edge_window_us, 1e6 * cfg.edge_window_px / max(speed, 1e-9))
 
     def _outlined(self, corners: np.ndarray, t_us: int) -> np.ndarray:
         """The corners of the newest events' outline around ``corners`` at ``t_us`` where it
