@@ -1,5 +1,7 @@
 """The v1 tasks' reward terms for known poses, each from its formula (TaskConfig's weights)."""
 
+from types import SimpleNamespace
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -198,6 +200,10 @@ class FakeGripper:
         self.holding = False
         self.touching = (False, False)
         self.suction = False
+        self.on_other = False  # a cup on a distractor
+
+    def on_distractor(self):
+        return self.on_other
 
     def center(self):
         return self.cups.copy()
@@ -274,6 +280,7 @@ class FakeRegion:
 class FakeScene:
     def __init__(self, region=None):
         self.gripper, self.object = FakeGripper(), FakeObject()
+        self.distractors = SimpleNamespace(slots=0)  # a plain scene (tests/test_clutter.py)
         self.sampling_region = region or FakeRegion()
         self.on_table = False
         self.cups_included = []

@@ -200,8 +200,9 @@ class EBVSPickV1Env(EBVSPickEnv):
     ## Episode End
 
     Terminates on success (the object held by both cups and lifted at least 10 cm) or failure
-    (`info["failure"]`: `object_left_workspace`, `object_toppled`, `arm_hit_table`; a cup
-    touching the table is no failure). Truncates after 300 steps (30 s at 0.1 s).
+    (`info["failure"]`: `object_left_workspace`, `object_toppled`, `arm_hit_table`, and with
+    `scene.clutter` `wrong_object`: suction on and a cup on a distractor; a cup touching the
+    table is no failure). Truncates after 300 steps (30 s at 0.1 s).
 
     ## Info
 

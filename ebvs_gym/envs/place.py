@@ -102,8 +102,9 @@ class EBVSPickAndPlaceV1Env(EBVSPickEnv):
     grasp, at rest, upright on the table, not dropped, its top-face centre within 20 mm of
     the target in the table plane (`task.place_tolerance_m`; Fetch's is 50 mm). Terminates
     on failure (`info["failure"]`): `object_left_workspace`, `object_toppled`,
-    `arm_hit_table`, or `object_dropped` (released with its lowest point higher than 2 cm
-    over the table, `task.place_drop_height_m`: its height at the last step it was held).
+    `arm_hit_table`, `wrong_object` (with `scene.clutter`: suction on and a cup on a
+    distractor) or `object_dropped` (released with its lowest point higher than 2 cm over the
+    table, `task.place_drop_height_m`: its height at the last step it was held).
     A release off the target is no failure: the object may be picked again. Truncates after
     500 steps (50 s at 0.1 s).
 

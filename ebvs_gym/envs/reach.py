@@ -144,9 +144,9 @@ class EBVSReachV1Env(EBVSReachEnv):
     axis within 30 deg of a grasp direction, held for 0.2 s (the region where a straight
     descent with suction grasps and lifts every shape, 100 % of 864 trials in
     `bench/bench_grasp_tolerance.py`); or on failure (`info["failure"]`:
-    `object_left_workspace`, `object_toppled`, `arm_hit_table`; a cup touching the table is
-    none). Truncates after 200 steps (20 s: a sweep of the whole region from home takes up
-    to 15 s, `bench/bench_explore.py`).
+    `object_left_workspace`, `object_toppled`, `arm_hit_table`, `wrong_object` with
+    `scene.clutter`; a cup touching the table is none). Truncates after 200 steps (20 s: a
+    sweep of the whole region from home takes up to 15 s, `bench/bench_explore.py`).
 
     ## Info
 

@@ -98,7 +98,7 @@ class EventSensor:
         object_velocity = scene.object.velocity()[:3]
         if not np.any(np.abs(object_velocity) > RESTING_SPEED_M_S):
             object_velocity = None
-        top_depth = scene.camera_height_m() - scene.object.top_center()[2]
+        top_depth = scene.camera_height_m() - self._highest_top_m()
         speed = self._motion_bound(twist, top_depth, object_velocity)
         limit = self.sampling.max_pixel_motion_per_frame
         if self.sampling.skip_empty_views:
@@ -201,37 +201,56 @@ class EventSensor:
         """The image speed bound (px/s) of the edges that may be in view within the step.
 
         The matte, evenly lit table changes nothing where it fills the view: only the
-        object's edges and the table top's border fire events. The object's count over the
-        box of its projected corners widened by ``margin_px`` (the step's motion), over the
-        range of its corners' depths in the step, under the camera's motion relative to it
-        (an attached object is still in the image); a border in view counts over the sensor
-        at the table's depth. 0 when neither can show. ``twists`` (2, 6): the commanded and
-        the current camera twist, which the step's runs between.
+        object's and the distractors' edges and the table top's border fire events. Each body
+        counts over the box of its projected corners widened by ``margin_px`` (the step's
+        motion), over the range of its corners' depths in the step, under the camera's motion
+        relative to it (an attached object is still in the image); a border in view counts
+        over the sensor at the table's depth. 0 when none can show. ``twists`` (2, 6): the
+        commanded and the current camera twist, which the step's runs between.
         """
         scene = self.scene
         twist = np.abs(twists).max(axis=0)
-        rotation, centre = scene.sensor_pose()
-        corners = scene.object.corners()
-        pixels = scene.project(corners)
-        bounds = []
-        if np.isnan(pixels).any():  # a corner behind the camera: the object anywhere
-            bounds.append(self._motion_bound(twist, 0.0, object_velocity))
-        elif points_near_image(pixels, self.width, self.height, margin_px):
-            relative = twist.copy()
-            if object_velocity is not None:
-                relative[:3] = np.abs(twists[:, :3] - rotation.T @ object_velocity).max(axis=0)
-            depths = (corners - centre) @ rotation[:, 2]
-            change = relative[2] * duration_s
-            low, high = pixels.min(axis=0) - margin_px, pixels.max(axis=0) + margin_px
-            region = (low[0], high[0], low[1], high[1])
-            bounds.append(
-                self._motion_bound(
-                    relative, depths.min() - change, None, depths.max() + change, region
-                )
-            )
+        bodies = [(scene.object.corners(), object_velocity)]
+        distractors = scene.distractors
+        for i in range(len(distractors)):
+            velocity = distractors.velocity(i)
+            moving = np.any(np.abs(velocity) > RESTING_SPEED_M_S)
+            bodies.append((distractors.corners(i), velocity if moving else None))
+        bounds = [
+            self._body_motion_bound(corners, velocity, twists, margin_px, duration_s)
+            for corners, velocity in bodies
+        ]
         if not self._table_fills_view(margin_px):
             bounds.append(self._motion_bound(twist, scene.camera_height_m(), None))
         return max(bounds, default=0.0)
+
+    def _body_motion_bound(
+        self,
+        corners: np.ndarray,
+        velocity: np.ndarray | None,
+        twists: np.ndarray,
+        margin_px: float,
+        duration_s: float,
+    ) -> float:
+        """The image speed bound (px/s) of a body with these ``corners`` (world) moving at
+        ``velocity`` (None: resting), 0 if it cannot show within the step."""
+        twist = np.abs(twists).max(axis=0)
+        rotation, centre = self.scene.sensor_pose()
+        pixels = self.scene.project(corners)
+        if np.isnan(pixels).any():  # a corner behind the camera: the body anywhere
+            return self._motion_bound(twist, 0.0, velocity)
+        if not points_near_image(pixels, self.width, self.height, margin_px):
+            return 0.0
+        relative = twist.copy()
+        if velocity is not None:
+            relative[:3] = np.abs(twists[:, :3] - rotation.T @ velocity).max(axis=0)
+        depths = (corners - centre) @ rotation[:, 2]
+        change = relative[2] * duration_s
+        low, high = pixels.min(axis=0) - margin_px, pixels.max(axis=0) + margin_px
+        region = (low[0], high[0], low[1], high[1])
+        return self._motion_bound(
+            relative, depths.min() - change, None, depths.max() + change, region
+        )
 
     def _table_fills_view(self, margin_px: float) -> bool:
         """The table top covers the view widened by ``margin_px``: no border of it shows."""
@@ -270,10 +289,28 @@ class EventSensor:
             self.renderer.render(self._frame, tuple(region))
         self._table_outside = now
 
+    def _highest_top_m(self) -> float:
+        """The height of the highest point of the object and the distractors (m)."""
+        distractors = self.scene.distractors
+        tops = [distractors.corners(i)[:, 2].max() for i in range(len(distractors))]
+        return max([self.scene.object.top_center()[2], *tops])
+
     def _object_box(self) -> np.ndarray | None:
-        """The object's pixel box ``(x0, y0, x1, y1)`` now, widened by the region margin and
-        clipped to the sensor (empty out of view); None with a corner behind the camera."""
-        pixels = self.scene.project(self.scene.object.corners())
+        """The pixel box ``(x0, y0, x1, y1)`` of the object and the distractors now, each
+        widened by the region margin and clipped to the sensor (empty out of view); None with
+        a corner behind the camera."""
+        distractors = self.scene.distractors
+        box = self._box(self.scene.object.corners())
+        for i in range(len(distractors)):
+            if box is None:
+                break
+            other = self._box(distractors.corners(i))
+            box = None if other is None else _union(box, other)
+        return box
+
+    def _box(self, corners: np.ndarray) -> np.ndarray | None:
+        """The pixel box of these world points, as `_object_box` makes it."""
+        pixels = self.scene.project(corners)
         if np.isnan(pixels).any():
             return None
         low = np.floor(pixels.min(axis=0) - REGION_MARGIN_PX).clip(0)

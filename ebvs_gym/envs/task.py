@@ -12,6 +12,7 @@ import numpy as np
 
 from ebvs_gym.envs.config import TaskConfig
 from ebvs_gym.sim import Scene
+from ebvs_gym.sim.distractors import draw_distractors
 from ebvs_gym.sim.shapes import PAPER_SHAPES, get_shape, shape_names
 
 __all__ = [
@@ -90,7 +91,29 @@ class Task:
         self.grasp_error_mm = float("nan")
 
     def reset(self) -> None:
-        """Place a new object: shape, size, position anywhere reachable, yaw.
+        """Place a new object (:meth:`_draw`), then, with ``scene.clutter`` on, the
+        distractors: drawn last from the same stream, so that a seed's object (and place
+        target) are those of the plain scene."""
+        self._draw()
+        if self.scene.distractors.slots:
+            others = [s for s in self.scene.object.shapes if s != self.current_shape]
+            layout = draw_distractors(
+                self.np_random,
+                self.scene.config.clutter,
+                self.scene.sampling_region,
+                self._keep_out(),
+                others,
+            )
+            self.scene.distractors.place(layout)
+
+    @property
+    def target_shape(self) -> str:
+        """The shape the task names as the one to pick (the drawn object's): what a
+        controller may be told to tell it from the distractors, which are of other shapes."""
+        return self.current_shape
+
+    def _draw(self) -> None:
+        """The object: shape, size, position anywhere reachable, yaw.
 
         ``"random"`` draws one of the paper's three shapes (PAPER_SHAPES, with the stream and
         order published: seeded episodes stay the same); a shape's size range is its
@@ -111,6 +134,11 @@ class Task:
         self.grasp_error_mm = float("nan")
         self._initial_height = float(self.scene.object.pose()[0][2])
 
+    def _keep_out(self) -> list[tuple[np.ndarray, float]]:
+        """Circles (centre xy, radius) the distractors keep clear of: the object's footprint."""
+        obj = self.scene.object
+        return [(obj.pose()[0][:2], obj.circumradius_m)]
+
     # -- geometry shared by both tasks ----------------------------------------------------
     def cups_to_top_xy_m(self) -> float:
         """Distance in the table plane from the cups' centre to the top-face centre."""
@@ -130,6 +158,8 @@ class Task:
 
     def failure(self) -> str | None:
         """Why the episode failed, or None."""
+        if self.scene.gripper.suction and self.scene.gripper.on_distractor():
+            return "wrong_object"
         if not self.scene.object.in_workspace():
             return "object_left_workspace"
         if self.scene.object.toppled():
@@ -318,8 +348,8 @@ class PickAndPlaceTask(PickTask):
     rest after each release, and at success.
     """
 
-    def reset(self) -> None:
-        super().reset()
+    def _draw(self) -> None:
+        super()._draw()
         cfg, rng = self.config, self.np_random
         start = np.asarray(self.scene.object.pose()[0][:2])
         for _ in range(TARGET_DRAWS):
@@ -338,6 +368,10 @@ class PickAndPlaceTask(PickTask):
         self._ever_attached = False
         self._was_attached = False
         self._awaiting_rest = False
+
+    def _keep_out(self) -> list[tuple[np.ndarray, float]]:
+        """The object's footprint and the place target's (where the object will lie)."""
+        return [*super()._keep_out(), (self.target_xy, self.scene.object.circumradius_m)]
 
     # -- geometry -------------------------------------------------------------------------
     def object_to_target_xy_m(self) -> float:

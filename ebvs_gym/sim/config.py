@@ -33,6 +33,7 @@ __all__ = [
     "TWIST_AXES",
     "ArmConfig",
     "CameraMountConfig",
+    "ClutterConfig",
     "GripperConfig",
     "InnerLoopConfig",
     "ObjectConfig",
@@ -43,6 +44,8 @@ __all__ = [
 ]
 
 TWIST_AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
+DISTRACTOR_KINDS = ("prism", "cylinder", "sheet")
+"""What a distractor can be: a prism of another registered shape, a can, a sheet of paper."""
 """Names of the camera-twist components, in the order of the twist vector."""
 
 _RGBA = bounds(0.0, 1.0)
@@ -352,6 +355,74 @@ class InnerLoopConfig(Config):
 
 
 @dataclass(frozen=True)
+class ClutterConfig(Config):
+    """Distractors beside the object (issue 26's ``clutter``; ours throughout): a fixed number
+    of slots in the model, of which each reset fills a drawn count, the rest parked hidden.
+
+    A distractor is a prism of a registered shape other than the target's (its mesh compiled
+    at ``prism_circumradius_m`` x ``prism_height_m``), a can (a cylinder) or a sheet of paper
+    (a thin box); its footprint's circumscribed circle keeps ``min_gap_m`` from the object's
+    and every other distractor's, its centre in the sampling region.
+    """
+
+    slots: int = field(default=0, metadata=bounds(0, 8))
+    """Distractor bodies in the model; 0: none (the model of a plain scene)."""
+    count_range: tuple[int, int] = field(default=(2, 4), metadata=bounds(0, 8))
+    """How many a reset places, drawn uniformly (both ends included; at most ``slots``)."""
+    kinds: tuple[str, ...] = field(default=DISTRACTOR_KINDS, metadata=choices(*DISTRACTOR_KINDS))
+    """The kinds drawn from, uniformly."""
+    min_gap_m: float = field(default=0.04, metadata=bounds(0.0, 0.5))
+    """Least distance between two footprints' circumscribed circles (the cups' 2 cm lips
+    descend beside the target without touching a neighbour)."""
+    prism_circumradius_m: float = field(default=0.06, metadata=bounds(*CIRCUMRADIUS_BOUNDS_M))
+    prism_height_m: float = field(default=0.04, metadata=bounds(*HEIGHT_BOUNDS_M))
+    cylinder_radius_range_m: tuple[float, float] = field(
+        default=(0.03, 0.045), metadata=bounds(0.01, 0.15)
+    )
+    """A can's radius: a tuna can to a food can."""
+    cylinder_height_range_m: tuple[float, float] = field(
+        default=(0.04, 0.08), metadata=bounds(0.01, 0.15)
+    )
+    """Not much taller than the objects: the camera passes over them at the working height."""
+    sheet_size_range_m: tuple[float, float] = field(
+        default=(0.06, 0.12), metadata=bounds(0.02, 0.3)
+    )
+    """Each side of a sheet, drawn apart (a note to a half A5 page)."""
+    sheet_thickness_m: float = field(default=0.002, metadata=bounds(0.0005, 0.01))
+    mass_kg: float = field(default=0.2, metadata=bounds(*MASS_BOUNDS_KG))
+    """Every distractor's mass (a sheet's too: it only has to rest)."""
+    rgba: tuple[float, float, float, float] = field(default=(0.12, 0.12, 0.12, 1.0), metadata=_RGBA)
+    """Prisms and cans: as dark as the objects, so their edges fire as strongly."""
+    sheet_rgba: tuple[float, float, float, float] = field(
+        default=(0.97, 0.97, 0.97, 1.0), metadata=_RGBA
+    )
+    """White paper on the light table: weaker edges of the other polarity."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        low, high = self.count_range
+        if self.slots and not 1 <= low <= high <= self.slots:
+            raise ConfigError(
+                f"ClutterConfig.count_range={list(self.count_range)} must satisfy "
+                f"1 <= low <= high <= slots ({self.slots})"
+            )
+        if not self.kinds or len(set(self.kinds)) != len(self.kinds):
+            raise ConfigError(
+                f"ClutterConfig.kinds={list(self.kinds)} must be distinct names from "
+                f"{', '.join(DISTRACTOR_KINDS)}"
+            )
+        for name in ("cylinder_radius_range_m", "cylinder_height_range_m", "sheet_size_range_m"):
+            low_v, high_v = getattr(self, name)
+            if low_v > high_v:
+                raise ConfigError(f"ClutterConfig.{name}: the low end exceeds the high end")
+
+    @property
+    def enabled(self) -> bool:
+        """The model holds distractors."""
+        return self.slots > 0
+
+
+@dataclass(frozen=True)
 class SceneConfig(Config):
     """Everything the MuJoCo scene is built from."""
 
@@ -365,3 +436,5 @@ class SceneConfig(Config):
     physics_timestep_s: float = field(default=0.002, metadata=bounds(1e-4, 0.002))  # 2 ms at most
     working_height_m: float = field(default=0.5, metadata=bounds(0.1, 1.5))
     """Optical centre above the table top at the home keyframe (ours, design: ~0.5 m)."""
+    clutter: ClutterConfig = ClutterConfig()
+    """Distractors beside the object (off: no slots)."""

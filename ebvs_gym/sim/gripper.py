@@ -3,7 +3,8 @@
 Suction acts only while both cups touch the object (design): each cup carries a MuJoCo
 adhesion actuator; before every physics substep :meth:`SuctionGripper.adhere` sets both
 adhesion controls to 1 if suction is on and both cup geoms are in contact with the object (the
-contacts of the current state), and to 0 otherwise. One cup alone never pulls.
+contacts of the current state) and neither touches a distractor, and to 0 otherwise. One cup
+alone never pulls, and a distractor is never held.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import mujoco
 import numpy as np
 from numba import njit
 
+from ebvs_gym.sim.distractors import Distractors, touching_any
 from ebvs_gym.sim.model import CUP_NAMES
 from ebvs_gym.sim.prism import PrismObject
 
@@ -44,14 +46,22 @@ class SuctionGripper:
     Args:
         model, data: the scene's MuJoCo model and data.
         target: the object the cups hold (its active geom is the one they can touch).
+        distractors: the things they must not hold (None: none).
 
     Attributes:
         geoms: the cups' geom ids (left, right).
     """
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, target: PrismObject) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        target: PrismObject,
+        distractors: Distractors | None = None,
+    ) -> None:
         self.data = data
         self._target = target
+        self._distractors = distractors
         self._center_site = model.site("cups_center").id
         self._cup_sites = [model.site(f"{name}_site").id for name in CUP_NAMES]
         self.geoms = np.array([model.geom(f"{name}_geom").id for name in CUP_NAMES])
@@ -86,8 +96,15 @@ class SuctionGripper:
         return _touching(contact_geoms(self.data), self._target.geom_id, self._left, self._right)
 
     def attached(self) -> bool:
-        """Suction on and both cups touching the object (the adhesion is acting)."""
-        return self._suction and all(self.contacts())
+        """Suction on, both cups touching the object and neither a distractor (the adhesion
+        is acting)."""
+        return self._suction and all(self.contacts()) and not self.on_distractor()
+
+    def on_distractor(self) -> bool:
+        """Whether a cup touches a placed distractor."""
+        if self._distractors is None or not len(self._distractors):
+            return False
+        return touching_any(contact_geoms(self.data), self.geoms, self._distractors.geom_ids)
 
     def center(self) -> np.ndarray:
         """Midpoint of the two cup lips (3,), world."""

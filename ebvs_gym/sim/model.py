@@ -22,6 +22,11 @@ actuator, site and camera is named, Menagerie style):
   one convex mesh ``prism_<name>`` and geom ``object_<name>`` per registered shape
   (:mod:`ebvs_gym.sim.shapes`: ``object_triangle`` ...); the Scene hides all but the active
   one (group 5, alpha 0) and turns their collisions off; see :mod:`ebvs_gym.sim.scene`.
+- with ``clutter.slots`` > 0 (else nothing of it): the bodies ``distractor_<i>``, each with a free
+  joint and a geom per kind: ``distractor_<i>_prism_<shape>`` (mesh ``distractor_prism_<shape>``
+  at the clutter's prism size), ``distractor_<i>_cylinder`` and ``distractor_<i>_sheet`` (a box),
+  all hidden and parked, compensated for gravity, until :mod:`ebvs_gym.sim.distractors` places
+  them.
 - cameras ``event_camera`` and ``scene_view``; one directional light ``top_light`` without
   shadows; no headlight; every material has zero specular and shininess (design: a moving
   highlight fires events over a uniform table).
@@ -43,6 +48,7 @@ from ebvs_gym.sim.shapes import get_shape, shape_names, unit_polygon
 __all__ = [
     "ACTUATOR_NAMES",
     "CUP_NAMES",
+    "DISTRACTOR_PARK_Z_M",
     "HIDDEN_GEOM_GROUP",
     "JOINT_NAMES",
     "LINK_NAMES",
@@ -103,6 +109,8 @@ REFERENCE_PRISM_HEIGHT = 0.2
 _ROBOT_BITS = (2, 1)
 WORLD_CONTACT_BITS = (1, 1)
 """(contype, conaffinity) of the table, floor and active object geoms."""
+DISTRACTOR_PARK_Z_M = -2.0
+"""Height of an unused distractor slot's body: under the floor, out of every view."""
 HIDDEN_GEOM_GROUP = 5
 """Geom group of the inactive object shapes: hidden by mjvOption's default (groups 0-2 shown)."""
 # Geom groups: 0 what the event camera looks at (table, object), 1 the cups (they may enter
@@ -293,6 +301,8 @@ def _build_spec(config: SceneConfig) -> mujoco.MjSpec:
     flange = _arm(spec, config)
     _tool(spec, config, flange)
     _object(spec, config)
+    if config.clutter.enabled:  # nothing of it otherwise: the plain scene's model as it was
+        _distractors(spec, config)
     return spec
 
 
@@ -606,3 +616,61 @@ def _object(spec: mujoco.MjSpec, config: SceneConfig) -> None:
             contype=WORLD_CONTACT_BITS[0],
             conaffinity=WORLD_CONTACT_BITS[1],
         )
+
+
+def distractor_geom_keys() -> tuple[str, ...]:
+    """The geom keys of a distractor slot (``distractor_<i>_<key>``), in geom order: a prism
+    per registered shape, the can, the sheet."""
+    return (*(f"prism_{shape}" for shape in shape_names()), "cylinder", "sheet")
+
+
+def _distractors(spec: mujoco.MjSpec, config: SceneConfig) -> None:
+    """The clutter's slots: free bodies, parked hidden (see the module docstring)."""
+    clutter = config.clutter
+    _material(spec, "distractor", clutter.rgba)
+    _material(spec, "distractor_sheet", clutter.sheet_rgba)
+    scale = [clutter.prism_circumradius_m] * 2 + [clutter.prism_height_m / REFERENCE_PRISM_HEIGHT]
+    for shape in shape_names():
+        verts, faces, normals, face_normals = _prism_mesh(shape, config.object.prism(shape).aspect)
+        spec.add_mesh(
+            name=f"distractor_prism_{shape}",
+            uservert=verts,
+            userface=faces,
+            usernormal=normals,
+            userfacenormal=face_normals,
+            scale=scale,
+        )
+    radius, height = clutter.cylinder_radius_range_m[1], clutter.cylinder_height_range_m[1]
+    side = clutter.sheet_size_range_m[1]
+    shapes = {  # compiled at the largest; Distractors.place sets each placed one's size
+        "cylinder": (mujoco.mjtGeom.mjGEOM_CYLINDER, [radius, height / 2, 0.0]),
+        "sheet": (mujoco.mjtGeom.mjGEOM_BOX, [side / 2, side / 2, clutter.sheet_thickness_m / 2]),
+    }
+    for i in range(clutter.slots):
+        body = spec.worldbody.add_body(
+            name=f"distractor_{i}",
+            pos=[0.0, 0.0, DISTRACTOR_PARK_Z_M],
+            gravcomp=1.0,  # parked: it floats; Distractors.place lets a placed one rest
+            mass=clutter.mass_kg,
+            inertia=[1e-4, 1e-4, 1e-4],  # Distractors.place sets the placed kind's
+            explicitinertial=True,
+        )
+        body.add_freejoint(name=f"distractor_{i}_freejoint")
+        for key in distractor_geom_keys():
+            common = dict(
+                name=f"distractor_{i}_{key}",
+                material="distractor_sheet" if key == "sheet" else "distractor",
+                rgba=list(clutter.sheet_rgba if key == "sheet" else clutter.rgba),
+                friction=[config.object.friction, 0.005, 0.0001],
+                group=HIDDEN_GEOM_GROUP,
+                # Compiled colliding, as the object's (the hull graph); Distractors parks them.
+                contype=WORLD_CONTACT_BITS[0],
+                conaffinity=WORLD_CONTACT_BITS[1],
+            )
+            if key.startswith("prism_"):
+                body.add_geom(
+                    type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"distractor_{key}", **common
+                )
+            else:
+                kind, size = shapes[key]
+                body.add_geom(type=kind, size=size, **common)

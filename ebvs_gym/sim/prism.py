@@ -15,7 +15,7 @@ inertia and recomputes the model's derived constants (mj_setConst).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import mujoco
 import numpy as np
@@ -31,7 +31,7 @@ from ebvs_gym.sim.meshes import PrismMeshes
 from ebvs_gym.sim.model import HIDDEN_GEOM_GROUP, WORLD_CONTACT_BITS, prism_inertia, prism_polygon
 from ebvs_gym.sim.region import Region
 
-__all__ = ["PrismObject"]
+__all__ = ["PrismObject", "refresh_constants", "set_body_inertia", "show_geom"]
 
 
 class PrismObject:
@@ -127,10 +127,10 @@ class PrismObject:
         mass = finite_scalar(
             defaults.mass_kg if mass_kg is None else mass_kg, "mass_kg", *MASS_BOUNDS_KG
         )
-        self._show(shape, colour)
+        show_geom(self.model, self._geoms, shape, colour)
         self.meshes.scale(shape, radius, height)
         polygon = radius * self._unit_polygons[shape]
-        self._set_inertia(prism_inertia(polygon, height, mass), mass)
+        set_body_inertia(self.model, self._body, prism_inertia(polygon, height, mass), mass)
         self.shape = shape
         self.circumradius_m = radius
         self.height_m = height
@@ -139,7 +139,7 @@ class PrismObject:
         self._rest_qpos = np.array(
             [xy[0], xy[1], height / 2, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
         )
-        _refresh_constants(self.model, self.data)
+        refresh_constants(self.model, self.data)
         self.reset()
         self.data.qvel[self._dof_adr : self._dof_adr + 6] = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -196,41 +196,48 @@ class PrismObject:
         pos = self.data.xpos[self._body]
         return bool(self.workspace.contains(pos[:2]) and pos[2] > 0.0)
 
-    # ------------------------------------------------------------------ internals
-    def _show(self, shape: str, colour: np.ndarray) -> None:
-        """Enable and colour the shape's geom; hide and disable every other."""
-        model = self.model
-        for other, geom in self._geoms.items():
-            active = other == shape
-            model.geom_contype[geom] = WORLD_CONTACT_BITS[0] if active else 0
-            model.geom_conaffinity[geom] = WORLD_CONTACT_BITS[1] if active else 0
-            model.geom_group[geom] = 0 if active else HIDDEN_GEOM_GROUP
-            if not active:
-                model.geom_rgba[geom, 3] = 0.0
-        # The geom's rgba wins over its material's unless it equals MuJoCo's default grey;
-        # setting both keeps any colour, that grey included.
-        model.geom_rgba[self._geoms[shape]] = colour
-        model.mat_rgba[model.geom_matid[self._geoms[shape]]] = colour
 
-    def _set_inertia(self, inertia: np.ndarray, mass: float) -> None:
-        """The body's mass and inertia (3, 3) about its centroid."""
-        model, body = self.model, self._body
-        model.body_mass[body] = mass
-        model.body_ipos[body] = 0.0  # the polygon is centred on its centroid
-        if abs(inertia[0, 1]) <= 1e-9 * inertia[2, 2]:  # symmetric polygons: diagonal
-            model.body_inertia[body] = np.diag(inertia)
-            model.body_iquat[body] = (1.0, 0.0, 0.0, 0.0)
-        else:  # principal axes (the prism axis is one of them)
-            moments, axes = np.linalg.eigh(inertia)
-            if np.linalg.det(axes) < 0:
-                axes[:, 0] = -axes[:, 0]
-            model.body_inertia[body] = moments
-            quat = np.zeros(4)
-            mujoco.mju_mat2Quat(quat, np.ascontiguousarray(axes).ravel())
-            model.body_iquat[body] = quat
+def show_geom(
+    model: mujoco.MjModel,
+    geoms: Mapping[str, int],
+    active: str | None,
+    colour: np.ndarray | None,
+) -> None:
+    """Enable and colour the geom ``geoms[active]``; hide and disable every other (all of them
+    where ``active`` is None)."""
+    for other, geom in geoms.items():
+        shown = other == active
+        model.geom_contype[geom] = WORLD_CONTACT_BITS[0] if shown else 0
+        model.geom_conaffinity[geom] = WORLD_CONTACT_BITS[1] if shown else 0
+        model.geom_group[geom] = 0 if shown else HIDDEN_GEOM_GROUP
+        if not shown:
+            model.geom_rgba[geom, 3] = 0.0
+    if active is None:
+        return
+    # The geom's rgba wins over its material's unless it equals MuJoCo's default grey;
+    # setting both keeps any colour, that grey included.
+    model.geom_rgba[geoms[active]] = colour
+    model.mat_rgba[model.geom_matid[geoms[active]]] = colour
 
 
-def _refresh_constants(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+def set_body_inertia(model: mujoco.MjModel, body: int, inertia: np.ndarray, mass: float) -> None:
+    """The body's mass and inertia (3, 3) about its origin (its centroid)."""
+    model.body_mass[body] = mass
+    model.body_ipos[body] = 0.0  # the geometry is centred on its centroid
+    if abs(inertia[0, 1]) <= 1e-9 * inertia[2, 2]:  # symmetric polygons: diagonal
+        model.body_inertia[body] = np.diag(inertia)
+        model.body_iquat[body] = (1.0, 0.0, 0.0, 0.0)
+    else:  # principal axes (the prism axis is one of them)
+        moments, axes = np.linalg.eigh(inertia)
+        if np.linalg.det(axes) < 0:
+            axes[:, 0] = -axes[:, 0]
+        model.body_inertia[body] = moments
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(axes).ravel())
+        model.body_iquat[body] = quat
+
+
+def refresh_constants(model: mujoco.MjModel, data: mujoco.MjData) -> None:
     """mj_setConst (invweight0, subtree masses, ...) without disturbing the state."""
     spec = mujoco.mjtState.mjSTATE_INTEGRATION
     state = np.zeros(mujoco.mj_stateSize(model, spec))

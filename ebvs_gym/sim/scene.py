@@ -9,6 +9,8 @@ read like geometry, world frame unless said):
   centre, contacts, suction command and adhesion;
 - ``scene.object``: the prism (:class:`~ebvs_gym.sim.prism.PrismObject`): its shape and size
   (``scene.object.set``), pose and geometry;
+- ``scene.distractors``: the clutter beside it (:class:`~ebvs_gym.sim.distractors.Distractors`;
+  no slots unless ``clutter.slots``): ``scene.distractors.place``;
 
 and keeps what is the scene's own: stepping the physics, the flange camera (its pose, twist and
 projection), the table and the workspace.
@@ -36,6 +38,7 @@ import mujoco
 import numpy as np
 
 from ebvs_gym.sim.config import SceneConfig
+from ebvs_gym.sim.distractors import Distractors
 from ebvs_gym.sim.gripper import SuctionGripper, contact_geoms
 from ebvs_gym.sim.model import ACTUATOR_NAMES, CUP_NAMES, JOINT_NAMES, LINK_NAMES, build_model
 from ebvs_gym.sim.prism import PrismObject
@@ -57,6 +60,7 @@ class Scene:
         arm: the inner loop (:class:`~ebvs_gym.sim.robot.ArmController`).
         gripper: the suction cups (:class:`~ebvs_gym.sim.gripper.SuctionGripper`).
         object: the prism (:class:`~ebvs_gym.sim.prism.PrismObject`).
+        distractors: the other things on the table (:class:`~ebvs_gym.sim.distractors.Distractors`).
         home_qpos: arm joint angles (6,) of the ``home`` keyframe.
         workspace: the paper's 1.2 m x 1.0 m rectangle (world xy).
         sampling_region: the part of it that objects' centres are drawn from (reachable).
@@ -105,7 +109,9 @@ class Scene:
             table_xy[1] + table_half[1],
         )
         self.object = PrismObject(model, self.data, config.object, self.workspace, built.shapes)
-        self.gripper = SuctionGripper(model, self.data, self.object)
+        aspects = {s: config.object.prism(s).aspect for s in built.shapes}
+        self.distractors = Distractors(model, self.data, config.clutter, aspects)
+        self.gripper = SuctionGripper(model, self.data, self.object, self.distractors)
         self._home_key = model.key("home").id
         self._camera_site = model.site("camera_site").id
         self._sensor_site = model.site("sensor_site").id
@@ -130,10 +136,12 @@ class Scene:
     def reset(self) -> None:
         """Arm at the ``home`` keyframe, suction off, all velocities 0, time 0.
 
-        The object keeps its shape, size and the pose last given to ``object.set``.
+        The object and the distractors keep what ``object.set`` and ``distractors.place``
+        last made them.
         """
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._home_key)
         self.object.reset()
+        self.distractors.reset()
         self._substep = 0
         mujoco.mj_forward(self.model, self.data)
         self.arm.reset()

@@ -1,0 +1,9 @@
+# Issue 26's clutter: two to four distractors beside the object on every reset (prisms of the
+# other registered shapes, dark as the objects; cans; white sheets of paper), drawn from the
+# task's stream after the object (a seed's object is the plain scene's), clear of it and of
+# each other by 4 cm (scene.clutter, ebvs_gym.sim.distractors). Suction on with a cup on a
+# distractor ends the episode: info["failure"] == "wrong_object".
+scene:
+  clutter:
+    slots: 4                   # bodies in the model; a reset places count_range of them
+    count_range: [2, 4]
