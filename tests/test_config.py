@@ -87,3 +87,24 @@ def test_the_nominal_object_height_is_the_middle_of_the_drawn_range():
 
     assert TaskConfig(height_range_m=(0.03, 0.07)).nominal_height_m == pytest.approx(0.05)
     assert TaskConfig(height_range_m=(0.02, 0.02)).nominal_height_m == 0.02
+
+
+def test_presets_joined_by_plus_are_laid_in_turn_left_to_right(tmp_path):
+    from ebvs_gym.envs.config import load_env_config
+
+    composed = load_env_config("dim+noisy", base="v1")
+    by_hand = load_env_config("noisy", base=load_env_config("dim", base="v1"))
+    assert composed == by_hand
+    assert composed.scene.render.light_diffuse == 0.2 and composed.dvs.leak_rate_hz > 0
+    # The later one wins where both set a key: a file that dims further, after dim and before.
+    dimmer = tmp_path / "dimmer.yaml"
+    dimmer.write_text("scene:\n  render: {light_diffuse: 0.1}\n")
+    assert load_env_config(f"dim+{dimmer}").scene.render.light_diffuse == 0.1
+    assert load_env_config(f"{dimmer}+dim").scene.render.light_diffuse == 0.2
+    plus_file = tmp_path / "a+b.yaml"  # a file whose name holds a + is that file
+    plus_file.write_text("control_period_s: 0.04\n")
+    assert load_env_config(str(plus_file)).control_period_s == 0.04
+    with pytest.raises(ConfigError, match=r"config='dim\+\+noisy': an empty name between"):
+        load_env_config("dim++noisy")
+    with pytest.raises(ConfigError, match=r"config='shiny' is neither a YAML file nor a preset"):
+        load_env_config("dim+shiny")

@@ -86,7 +86,10 @@ def clear_output(path: Path, folder: bool) -> None:
 def env_config_help(what: str = "env config") -> str:
     """``--config``'s help: ``what``, then the presets it may name (the registry's, so never
     stale) or a YAML path."""
-    return f"{what}: a preset ({', '.join(preset_names())}) or a YAML path"
+    return (
+        f"{what}: a preset ({', '.join(preset_names())}) or a YAML path; "
+        "several joined by + are laid in turn (textured+clutter)"
+    )
 
 
 def policy_help(forms: str) -> str:

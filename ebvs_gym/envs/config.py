@@ -228,7 +228,8 @@ def load_env_config(
     Args:
         config: None (the defaults), an EnvConfig (taken as it is), a mapping laid over the
             defaults, a preset name shipped in ``configs/env/`` (e.g. ``"paper"``,
-            ``"noisy"``) or a YAML file path, laid over the defaults too.
+            ``"noisy"``) or a YAML file path, laid over the defaults too; names joined by
+            ``+`` (``"textured+clutter"``) are laid in turn, left to right.
         base: the defaults: a preset (an env version's, e.g. ``"v1"``) or presets laid in
             turn (``("v1", "place")``: EBVSPickAndPlace-v1's), an EnvConfig (a trained
             agent's), or None (the code's).
@@ -248,6 +249,13 @@ def load_env_config(
         return config
     if isinstance(config, Mapping):
         return defaults.merged(config)
+    if isinstance(config, str) and "+" in config and not Path(config).is_file():
+        # Presets composed, "textured+clutter": each laid over the ones before it.
+        for part in config.split("+"):
+            if not part:
+                raise ConfigError(f"config={config!r}: an empty name between its '+'")
+            defaults = load_env_config(part, defaults)
+        return defaults
     if isinstance(config, (str, Path)):
         path = Path(config)
         if path.suffix in (".yaml", ".yml"):  # a file that exists, else the shipped one
