@@ -22,14 +22,14 @@ actuator, site and camera is named, Menagerie style):
   one convex mesh ``prism_<name>`` and geom ``object_<name>`` per registered shape
   (:mod:`ebvs_gym.sim.shapes`: ``object_triangle`` ...); the Scene hides all but the active
   one (group 5, alpha 0) and turns their collisions off; see :mod:`ebvs_gym.sim.scene`.
+- cameras ``event_camera`` and ``scene_view``; one directional light ``top_light`` without
+  shadows; no headlight; every material has zero specular and shininess (design: a moving
+  highlight fires events over a uniform table).
 - with ``clutter.slots`` > 0 (else nothing of it): the bodies ``distractor_<i>``, each with a free
   joint and a geom per kind: ``distractor_<i>_prism_<shape>`` (mesh ``distractor_prism_<shape>``
   at the clutter's prism size), ``distractor_<i>_cylinder`` and ``distractor_<i>_sheet`` (a box),
   all hidden and parked, compensated for gravity, until :mod:`ebvs_gym.sim.distractors` places
   them.
-- cameras ``event_camera`` and ``scene_view``; one directional light ``top_light`` without
-  shadows; no headlight; every material has zero specular and shininess (design: a moving
-  highlight fires events over a uniform table).
 """
 
 from __future__ import annotations
