@@ -255,6 +255,7 @@ def test_suction_never_holds_a_distractor(scene: Scene):
     )
     _descend(scene, prism.prism_height_m)
     assert scene.gripper.on_distractor() and not any(scene.gripper.contacts())
+    assert scene.gripper.touches() == (True, True)  # the sensor cannot tell them apart
     scene.gripper.set_suction(True)
     z0 = scene.distractors.position(0)[2]
     for _ in range(40):
@@ -285,6 +286,7 @@ def test_the_target_still_grasps_among_distractors(scene: Scene):
         scene.step(10)
     assert scene.gripper.attached() and scene.object.pose()[0][2] - z0 > 0.04
     assert not scene.gripper.on_distractor()
+    assert scene.gripper.touches() == scene.gripper.contacts() == (True, True)
 
 
 @pytest.mark.parametrize(

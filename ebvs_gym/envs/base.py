@@ -437,7 +437,7 @@ class EBVSEnv(gym.Env, EzPickle):
         z = cups[2] / scene.config.working_height_m - 1.0  # the table top is z = 0
         yaw = scene.camera_yaw()
         gripper = scene.gripper
-        contacts = gripper.contacts()
+        contacts = gripper.touches()  # the object's or a distractor's: a sensor's view
         return np.array([
             xy[0], xy[1], z, np.sin(yaw), np.cos(yaw),
             float(gripper.suction), float(contacts[0]), float(contacts[1]),

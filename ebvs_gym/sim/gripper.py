@@ -95,6 +95,18 @@ class SuctionGripper:
         """Whether each cup (left, right) touches the object."""
         return _touching(contact_geoms(self.data), self._target.geom_id, self._left, self._right)
 
+    def touches(self) -> tuple[bool, bool]:
+        """Whether each cup (left, right) touches the object or a distractor: what a cup's
+        contact sensor tells the robot, which cannot tell them apart."""
+        left, right = self.contacts()
+        if self._distractors is None or not len(self._distractors):
+            return left, right
+        pairs, others = contact_geoms(self.data), self._distractors.geom_ids
+        return (
+            left or touching_any(pairs, self.geoms[:1], others),
+            right or touching_any(pairs, self.geoms[1:], others),
+        )
+
     def attached(self) -> bool:
         """Suction on, both cups touching the object and neither a distractor (the adhesion
         is acting)."""
