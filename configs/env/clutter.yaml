@@ -2,8 +2,12 @@
 # other registered shapes, dark as the objects; cans; white sheets of paper), drawn from the
 # task's stream after the object (a seed's object is the plain scene's), clear of it and of
 # each other by 4 cm (scene.clutter, ebvs_gym.sim.distractors). Suction on with a cup on a
-# distractor ends the episode: info["failure"] == "wrong_object".
+# distractor ends the episode: info["failure"] == "wrong_object". Perception groups the corners
+# into objects and keeps the named shape's (perception.grouping, ebvs_gym.perception.grouping).
 scene:
   clutter:
     slots: 4                   # bodies in the model; a reset places count_range of them
     count_range: [2, 4]
+perception:
+  grouping:
+    enabled: true              # corners grouped into objects, the task's shape chosen
