@@ -11,15 +11,17 @@ Usage::
 
 See :mod:`ebvs_gym.sim.scene` for the frames and the composition, :mod:`ebvs_gym.sim.robot`
 for the inner loop, :mod:`ebvs_gym.sim.gripper` for suction gating, :mod:`ebvs_gym.sim.prism`
-and :mod:`ebvs_gym.sim.meshes` for the object and its resizing, :mod:`ebvs_gym.sim.model` for
-the model and :mod:`ebvs_gym.sim.shapes` for the shape registry (``register_shape``: a new
-prism is one entry).
+and :mod:`ebvs_gym.sim.meshes` for the object and its resizing, :mod:`ebvs_gym.sim.distractors`
+for the clutter beside it (``SceneConfig.clutter``), :mod:`ebvs_gym.sim.model` for the model
+and :mod:`ebvs_gym.sim.shapes` for the shape registry (``register_shape``: a new prism is one
+entry).
 """
 
 from ebvs_gym.sim.config import (
     TWIST_AXES,
     ArmConfig,
     CameraMountConfig,
+    ClutterConfig,
     GripperConfig,
     InnerLoopConfig,
     ObjectConfig,
@@ -28,6 +30,7 @@ from ebvs_gym.sim.config import (
     SceneConfig,
     TableConfig,
 )
+from ebvs_gym.sim.distractors import Distractor, Distractors
 from ebvs_gym.sim.gripper import SuctionGripper
 from ebvs_gym.sim.prism import PrismObject
 from ebvs_gym.sim.region import Region
@@ -42,6 +45,9 @@ __all__ = [
     "ArmConfig",
     "ArmController",
     "CameraMountConfig",
+    "ClutterConfig",
+    "Distractor",
+    "Distractors",
     "GripperConfig",
     "InnerLoopConfig",
     "ObjectConfig",
