@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from ebvs_gym.camera import DVSConfig, SamplingConfig
+from ebvs_gym.camera import DVSConfig, FrameRenderer, SamplingConfig
 from ebvs_gym.config import ConfigError
 from ebvs_gym.envs.config import load_env_config
 from ebvs_gym.envs.sensor import EventSensor
@@ -401,6 +401,23 @@ def test_a_tall_can_bounds_the_frame_interval(scene: Scene):
         finally:
             sensor.close()
     assert counts[1] > 1.2 * counts[0]  # depths 0.49 m and 0.35 m: 1.4 times the speed
+
+
+def test_the_overview_picture_shows_the_distractors(scene: Scene):
+    """env.render()'s scene view renders the model's default groups: a placed distractor
+    shows there, a parked one does not."""
+    scene.reset()
+    scene.object.set("triangle", 0.05, 0.04, (0.4, -0.4), 0.0)
+    view = FrameRenderer(scene.model, scene.data, "scene_view", 240, 180)
+    try:
+        pictures = []
+        for distractors in ([], [Distractor("cylinder", (0.9, 0.3), 0.0, (0.045, 0.08))]):
+            scene.distractors.place(distractors)
+            pictures.append(view.render_rgb().astype(int))
+        changed = np.abs(pictures[1] - pictures[0]).sum(axis=2) > 30
+        assert 20 < np.count_nonzero(changed) < 200  # the can: 44 px of the 240 x 180 overview
+    finally:
+        view.close()
 
 
 # ---------------------------------------------------------------- v0 and v1 unchanged
