@@ -87,7 +87,7 @@ def test_closed_needs_the_share_of_the_perimeter_covered():
     edges[108:115, 103:138] = 0  # 35 px of the lower side (y = 111.2, x 98.8 to 141.2)
     # About 35 / 170 of the perimeter missing: 0.79 covered.
     for min_coverage, closed in ((0.75, True), (0.85, False)):
-        cfg = GroupingConfig(coverage_radius_px=0, min_coverage=min_coverage)
+        cfg = GroupingConfig(coverage_radius_px=0, min_coverage=min_coverage, min_explained=0.0)
         (found,) = group_corners(square, edges, cfg)
         assert found.closed is closed
 
@@ -96,8 +96,28 @@ def test_marks_inside_the_hull_open_it():
     square = regular_polygon(4, 30.0, np.pi / 4) + np.array([120.0, 90.0])
     edges = outlines(square)
     edges[85:90, 110:120] = 1  # a mark inside: 50 px of the 26 x 26 px inner square (0.6)
-    assert not group_corners(square, edges, GroupingConfig(max_interior=0.05))[0].closed
-    assert group_corners(square, edges, GroupingConfig(max_interior=0.1))[0].closed
+    for max_interior, closed in ((0.05, False), (0.1, True)):
+        cfg = GroupingConfig(max_interior=max_interior, min_explained=0.0)
+        (found,) = group_corners(square, edges, cfg)
+        assert found.closed is closed
+
+
+def test_edges_the_sides_do_not_explain_open_it():
+    square = regular_polygon(4, 30.0, np.pi / 4) + np.array([120.0, 90.0])
+    edges = outlines(square)  # 2 px wide: all within the 3 px of the sides
+    n = int(edges.sum())
+    # A mark inside, a fifth as many pixels as the outline: explained 5 / 6.
+    edges[85 : 85 + n // 50, 110:120] = 1
+    share = n / (n + 10 * (n // 50))
+    for min_explained, closed in ((share - 0.01, True), (share + 0.01, False)):
+        cfg = GroupingConfig(min_explained=min_explained, max_interior=1.0)
+        (found,) = group_corners(square, edges, cfg)
+        assert found.closed is closed
+    # A circle through the square's corners: its arcs bulge 9 px out of the sides.
+    circle = np.zeros((180, 240), np.uint8)
+    cv2.circle(circle, (120, 90), 30, 1, 2)
+    assert not group_corners(square, circle, CONFIG)[0].closed
+    assert group_corners(square, outlines(square), CONFIG)[0].closed
 
 
 def test_no_one_or_two_corners():
@@ -109,6 +129,19 @@ def test_no_one_or_two_corners():
     (two,) = group_corners(SQUARE[:2], edges, CONFIG)  # on one outline, a side between them
     assert two.size_px == pytest.approx(0.5 * np.hypot(*(SQUARE[1] - SQUARE[0])))
     assert not two.closed
+
+
+def test_each_group_keeps_the_corners_that_reach_a_share_of_its_strongest():
+    corners = np.vstack([TRIANGLE, SQUARE, (SQUARE[0] + SQUARE[1]) / 2])  # a false mid-side
+    # The triangle weak as a whole; the square strong, its false corner weak beside it.
+    strengths = np.array([0.3, 0.4, 0.1, 2.8, 2.8, 2.0, 2.6, 0.69])
+    groups = group_corners(corners, outlines(TRIANGLE, SQUARE), CONFIG, strengths)
+    assert [sorted(g.index) for g in groups] == [[3, 4, 5, 6], [0, 1, 2]]  # 0.1 = 0.25 x 0.4
+    strengths[[2, 7]] = [0.099, 0.7]  # below a quarter of 0.4; a quarter of 2.8
+    groups = group_corners(corners, outlines(TRIANGLE, SQUARE), CONFIG, strengths)
+    assert [sorted(g.index) for g in groups] == [[3, 4, 5, 6, 7], [0, 1]]
+    with pytest.raises(ValueError, match=r"strengths must be one per corner \(8,\), got \(7,\)"):
+        group_corners(corners, outlines(TRIANGLE), CONFIG, strengths[:7])
 
 
 @pytest.mark.parametrize(
@@ -168,6 +201,16 @@ def test_the_size_tolerance_widens_the_range():
     assert select_group([near, far], CENTRE, prior, size_tolerance=0.0) is far  # 34 > 30
     assert select_group([near, far], CENTRE, prior, size_tolerance=0.1) is far  # 34 > 33
     assert select_group([near, far], CENTRE, prior, size_tolerance=0.2) is near  # both in
+
+
+def test_a_named_target_never_takes_a_group_two_corners_off():
+    pentagon, square = group((120.0, 90.0), 5, 30.0), group((30.0, 30.0), 4, 30.0)
+    triangle = TargetPrior(3, (25.0, 35.0))
+    assert select_group([pentagon], CENTRE, triangle) is pentagon  # no limit: the best there is
+    assert select_group([pentagon], CENTRE, triangle, max_miscount=1) is None
+    assert select_group([pentagon], CENTRE, triangle, max_miscount=2) is pentagon
+    assert select_group([pentagon, square], CENTRE, triangle, max_miscount=1) is square
+    assert select_group([pentagon], CENTRE, max_miscount=0) is pentagon  # no target, no limit
 
 
 def test_without_a_name_the_nearest_the_centre():
@@ -236,6 +279,22 @@ def test_the_pipeline_reports_the_named_objects_corners_only(scene, prior, polyg
     np.testing.assert_allclose(pipe.centroid, at_end(polygon).mean(axis=0), atol=1.5)
 
 
+def test_the_heat_map_is_read_at_the_groupings_threshold(scene):
+    end = round(DURATION_S * 1e6)
+    paper, low = (
+        EventPipeline(),
+        EventPipeline(PerceptionConfig().merged({"heatmap": {"peak_threshold": 0.2}})),
+    )
+    for pipe in (paper, low):
+        pipe.process(scene, until_us=end)
+    for threshold, reference in ((None, paper), (0.2, low)):
+        for got, want in zip(
+            paper.heatmap.peaks(end, None, threshold), reference.heatmap.peaks(end), strict=True
+        ):
+            np.testing.assert_array_equal(got, want)
+    assert len(low.heatmap.peaks(end)[0]) > len(paper.heatmap.peaks(end)[0])
+
+
 def test_without_grouping_the_scene_mixes_every_corner(scene):
     pipe = EventPipeline()
     pipe.process(scene, until_us=round(DURATION_S * 1e6))
@@ -249,7 +308,7 @@ def test_grouping_keeps_a_lone_polygons_corners_and_off_changes_nothing():
     off = EventPipeline()
     # Off, the grouping's settings are not read.
     other = EventPipeline(
-        PerceptionConfig(grouping=GroupingConfig(min_coverage=1.0, max_interior=0.0))
+        PerceptionConfig(grouping=GroupingConfig(min_coverage=1.0, min_explained=1.0))
     )
     on = EventPipeline(PerceptionConfig(grouping=GroupingConfig(enabled=True)))
     for pipe in (off, other, on):

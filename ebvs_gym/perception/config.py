@@ -242,6 +242,13 @@ class GroupingConfig(Config):
             outline's band, `OutlineConfig.window_px`, a little wider).
         edge_window_us: the window without a hint (ours: 3 px at 60 px/s).
         max_edge_window_us: the window never reaches further back than this (a slow camera).
+        peak_threshold: with grouping, the heat-map's peaks are read at this threshold
+            instead of ``heatmap.peak_threshold``, and each group keeps those of its corners
+            that reach ``relative_peak`` of its strongest: the map's cap is its strongest
+            corner's, so with several objects in view a weaker object's corners stay below the
+            paper's 0.7 (ours).
+        relative_peak: that share (the paper's threshold 0.7 is a quarter of the
+            implementation's cap 2.8: one object's steady map keeps what it keeps alone).
         link_radius_px: edge pixels this near each other join one outline (the dilation that
             closes the gaps a sparse edge leaves; ours).
         cluster_radius_px: corners of one outline farther than this from every other corner
@@ -256,24 +263,35 @@ class GroupingConfig(Config):
             corners' mean, clear of the band its sides fire (ours).
         max_interior: a closed group's inside has at most this share of edge pixels: a prism's
             top face is plain, a texture's marks lie inside the hull of their corners (ours).
+        min_explained: a closed group's hull sides (within ``coverage_radius_px``) hold at
+            least this share of the edge pixels within its size (plus a margin) of its centre:
+            a prism's outline lies along its sides, a can's arcs bulge out of the hull of its
+            false corners (ours).
         reject_open: never choose a group that is not closed (texture corners); else an open
             group is chosen when no group is closed (ours: off, a moving object's outline
             opens where a side runs along the motion or leaves the view).
         size_tolerance: a named target's size range is widened by this share each way (ours).
+        max_miscount: a group whose corner count differs from a named target's by more than
+            this is never chosen (ours: one corner missed or one false; two more is another
+            object, a pentagon for a triangle).
     """
 
     enabled: bool = False
     edge_window_px: float = field(default=3.0, metadata=bounds(0.1, 100.0))
     edge_window_us: int = field(default=50_000, metadata=bounds(100, 10_000_000))
     max_edge_window_us: int = field(default=300_000, metadata=bounds(100, 10_000_000))
+    peak_threshold: float = field(default=0.2, metadata=bounds(1e-6, 1e6))
+    relative_peak: float = field(default=0.25, metadata=bounds(0.0, 1.0))
     link_radius_px: int = field(default=2, metadata=bounds(0, 32))
     cluster_radius_px: float = field(default=90.0, metadata=bounds(1.0, 10_000.0))
     coverage_radius_px: int = field(default=3, metadata=bounds(0, 32))
     min_coverage: float = field(default=0.6, metadata=bounds(0.0, 1.0))
     interior_scale: float = field(default=0.6, metadata=bounds(0.05, 1.0))
     max_interior: float = field(default=0.1, metadata=bounds(0.0, 1.0))
+    min_explained: float = field(default=0.8, metadata=bounds(0.0, 1.0))
     reject_open: bool = False
     size_tolerance: float = field(default=0.15, metadata=bounds(0.0, 10.0))
+    max_miscount: int = field(default=1, metadata=bounds(0, 64))
 
 
 @dataclass(frozen=True)

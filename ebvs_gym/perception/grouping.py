@@ -6,9 +6,10 @@ corners of several outlines and of none. :func:`group_corners` groups them by th
 connected edges: the pixels that fired recently, dilated so that a sparse edge stays one
 piece, fall into connected components, and the corners on one component, within single
 linkage of each other, are one object (corners on no edge group by distance alone). A group is
-*closed* when the edges cover most of its corners' hull: a prism's sides fire along their whole
-length around a plain top face, while a texture's corners span a hull that no edge follows, or
-one with marks inside it. :func:`select_group`
+*closed* when the edges cover most of its corners' hull and the hull's sides explain most of
+the edges around it: a prism's sides fire along their whole length around a plain top face,
+while a texture's corners span a hull that no edge follows, or one with marks inside it, and a
+can's false corners one that its round outline bulges out of. :func:`select_group`
 then picks a closed group before an open one, the named target by its corner count and size,
 else the group nearest the view's centre.
 """
@@ -22,6 +23,8 @@ import cv2
 import numpy as np
 
 from ebvs_gym.perception.config import GroupingConfig
+
+_SHIFT = 4  # fractional bits of the polygon's vertices given to cv2.polylines
 
 __all__ = ["CornerGroup", "TargetPrior", "edge_image", "group_corners", "select_group"]
 
@@ -84,7 +87,10 @@ def _disk(radius: int) -> np.ndarray:
 
 
 def group_corners(
-    corners: np.ndarray, edges: np.ndarray, config: GroupingConfig
+    corners: np.ndarray,
+    edges: np.ndarray,
+    config: GroupingConfig,
+    strengths: np.ndarray | None = None,
 ) -> list[CornerGroup]:
     """The corners grouped into objects, largest group first.
 
@@ -92,12 +98,15 @@ def group_corners(
         corners: (K, 2) corners (x, y) px, e.g. the heat-map's peaks.
         edges: (H, W) uint8 or bool, nonzero where events fell recently (`edge_image`).
         config: the grouping settings.
+        strengths: (K,) the corners' heat-map values: each group keeps those of its corners
+            that reach ``config.relative_peak`` of its strongest. None: every corner counts.
 
     Returns:
-        The groups; every corner in exactly one.
+        The groups; every corner kept in exactly one.
 
     Raises:
-        ValueError: on corners that are not (K, 2) finite numbers, or edges that are not 2-D.
+        ValueError: on corners that are not (K, 2) finite numbers, edges that are not 2-D, or
+            strengths that are not one per corner.
     """
     corners = np.asarray(corners, dtype=np.float64)
     if corners.ndim != 2 or corners.shape[1] != 2 or not np.all(np.isfinite(corners)):
@@ -105,6 +114,12 @@ def group_corners(
     edges = np.asarray(edges)
     if edges.ndim != 2:
         raise ValueError(f"edges must be an (H, W) image, got shape {edges.shape}")
+    if strengths is not None:
+        strengths = np.asarray(strengths, dtype=np.float64)
+        if strengths.shape != (len(corners),):
+            raise ValueError(
+                f"strengths must be one per corner ({len(corners)},), got {strengths.shape}"
+            )
     if len(corners) == 0:
         return []
     mask = (edges != 0).view(np.uint8)
@@ -124,9 +139,12 @@ def group_corners(
     covered = (
         cv2.dilate(mask, _disk(config.coverage_radius_px)) if config.coverage_radius_px else mask
     )
-    groups = [
-        _group(corners, np.flatnonzero(member == g), mask, covered, config) for g in range(n_groups)
-    ]
+    groups = []
+    for g in range(n_groups):
+        index = np.flatnonzero(member == g)
+        if strengths is not None:
+            index = index[strengths[index] >= config.relative_peak * strengths[index].max()]
+        groups.append(_group(corners, index, mask, covered, config))
     return sorted(groups, key=lambda grp: -len(grp.index))
 
 
@@ -150,10 +168,12 @@ def _group(
     config: GroupingConfig,
 ) -> CornerGroup:
     """The group of ``corners[index]``, its hull's corners first, by their angle about the
-    mean; closed when ``covered`` (the dilated edges) covers enough of the hull's perimeter
-    and ``mask`` (the edges) little of its inside."""
+    mean; closed when ``covered`` (the dilated edges) covers enough of the hull's perimeter,
+    ``mask`` (the edges) little of its inside, and the hull's sides explain enough of the
+    edges around it."""
     points = corners[index]
     centre = points.mean(axis=0)
+    size = float(np.hypot(*(points - centre).T).max()) if len(points) else 0.0
     closed = False
     if len(points) >= 3:
         hull = cv2.convexHull(points.astype(np.float32), returnPoints=False).ravel()
@@ -164,8 +184,9 @@ def _group(
         closed = (
             _coverage(polygon, covered) >= config.min_coverage
             and _inside(polygon, centre, mask, config.interior_scale) <= config.max_interior
+            and _explained(polygon, centre, size, mask, config.coverage_radius_px)
+            >= config.min_explained
         )
-    size = float(np.hypot(*(points - centre).T).max())
     return CornerGroup(points, centre, size, bool(closed), index)
 
 
@@ -181,6 +202,32 @@ def _inside(polygon: np.ndarray, centre: np.ndarray, mask: np.ndarray, scale: fl
     cv2.fillPoly(area, [inner - (x0, y0)], 1)
     n = int(area.sum())
     return float((mask[y0:y1, x0:x1] & area).sum()) / n if n else 0.0
+
+
+def _explained(
+    polygon: np.ndarray, centre: np.ndarray, size: float, mask: np.ndarray, radius: int
+) -> float:
+    """Share of the edge pixels of ``mask`` within ``size`` + ``radius`` + 2 of ``centre`` that
+    lie within ``radius`` of the closed ``polygon``'s sides (1 when there are none): a
+    polygon's outline lies along its sides, a circle's arcs and a texture's marks do not."""
+    reach = size + radius + 2.0
+    height, width = mask.shape
+    x0, y0 = (max(int(np.floor(c - reach)), 0) for c in centre)
+    x1, y1 = (
+        min(int(np.ceil(centre[0] + reach)) + 1, width),
+        min(int(np.ceil(centre[1] + reach)) + 1, height),
+    )
+    if x1 <= x0 or y1 <= y0:
+        return 1.0
+    ys, xs = np.mgrid[y0:y1, x0:x1]
+    around = (np.hypot(xs - centre[0], ys - centre[1]) <= reach) & (mask[y0:y1, x0:x1] != 0)
+    n = int(around.sum())
+    if n == 0:
+        return 1.0
+    sides = np.zeros((y1 - y0, x1 - x0), dtype=np.uint8)
+    corners = np.rint((polygon - (x0, y0)) * (1 << _SHIFT)).astype(np.int32)
+    cv2.polylines(sides, [corners], True, 1, thickness=2 * radius + 1, shift=_SHIFT)
+    return float((around & (sides != 0)).sum()) / n
 
 
 def _coverage(polygon: np.ndarray, covered: np.ndarray) -> float:
@@ -210,13 +257,15 @@ def select_group(
     *,
     reject_open: bool = False,
     size_tolerance: float = 0.0,
+    max_miscount: int | None = None,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
     groups before open ones.
 
-    The groups are ranked by being open, then, with a target, by how far their corner count
-    is from its count and how far their size lies outside its range (widened by
-    ``size_tolerance`` of it each way), then by their distance from ``centre_px``.
+    With a target, the groups are ranked by their size lying outside the target's range
+    (widened by ``size_tolerance`` of it each way), then by being open, then by how far their
+    corner count is from the target's and their size from the range, then by their distance
+    from ``centre_px``; without one, by being open, then by that distance.
 
     Args:
         groups: the candidates (`group_corners`).
@@ -224,12 +273,23 @@ def select_group(
         target: the named shape's prior, or None.
         reject_open: never choose a group that is not closed.
         size_tolerance: share by which the target's size range is widened each way.
+        max_miscount: with a target, never choose a group whose corner count differs from
+            the target's by more than this (None: any count).
 
     Returns:
         The chosen group, or None when no candidate is left.
     """
     centre = np.asarray(centre_px, dtype=np.float64)
-    candidates = [g for g in groups if g.closed or not reject_open]
+    candidates = [
+        g
+        for g in groups
+        if (g.closed or not reject_open)
+        and (
+            target is None
+            or max_miscount is None
+            or abs(len(g.corners) - target.n_corners) <= max_miscount
+        )
+    ]
     if not candidates:
         return None
 
@@ -240,6 +300,7 @@ def select_group(
         low, high = target.size_px_range
         low, high = low * (1 - size_tolerance), high * (1 + size_tolerance)
         outside = max(low - group.size_px, group.size_px - high, 0.0)
-        return (not group.closed, abs(len(group.corners) - target.n_corners), outside, distance)
+        miscount = abs(len(group.corners) - target.n_corners)
+        return (outside > 0.0, not group.closed, miscount, outside, distance)
 
     return min(candidates, key=rank)

@@ -303,8 +303,11 @@ class CornerHeatMap:
         self._scale[0] = 1.0
         self._t_ref[0] = t_us
 
-    def peaks(self, t_us: int, affine: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Local maxima of H (equal to their dilation) at or above the threshold.
+    def peaks(
+        self, t_us: int, affine: np.ndarray | None = None, threshold: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Local maxima of H (equal to their dilation) at or above ``threshold`` (None: the
+        config's ``peak_threshold``).
 
         Peak pixels of one plateau (ties inside one dilation window) count once. With
         ``subpixel`` each peak is refined by a quadratic fit to its 3 x 3 neighbourhood.
@@ -313,11 +316,12 @@ class CornerHeatMap:
             Points (K, 2) float64 (x, y) px and their values (K,), strongest first.
         """
         cfg = self.config
+        threshold = cfg.peak_threshold if threshold is None else threshold
         none = np.empty((0, 2)), np.empty(0)
         if self.empty:
             return none
         if affine is None:
-            if self.max_value(t_us) < cfg.peak_threshold:
+            if self.max_value(t_us) < threshold:
                 return none  # the running maximum is exact between shifts
             # H = G · scale in float32 is never formed: only the candidates' windows need it.
             g, scale = self._g, np.float32(self.scale_at(t_us))
@@ -325,7 +329,7 @@ class CornerHeatMap:
             g, scale = self.image_buffer(t_us, affine), np.float32(1.0)
         # The pixels at or above the threshold (H >= it where G >= the least G that reaches
         # it) are a few hundred: the dilation is evaluated at those only.
-        least = _least_reaching(np.float32(cfg.peak_threshold), scale)
+        least = _least_reaching(np.float32(threshold), scale)
         found = cv2.findNonZero(cv2.compare(g, float(least), cv2.CMP_GE))
         if found is None:
             return none

@@ -476,17 +476,20 @@ class EventPipeline:
     def _peaks(self, t_us: int, affine: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The heat-map's peaks at ``t_us`` and their values; with ``grouping.enabled`` only
         the chosen object's (`ebvs_gym.perception.grouping`), none when none is chosen."""
-        peaks, values = self.heatmap.peaks(t_us, affine)
         cfg = self.config.grouping
-        if not cfg.enabled or len(peaks) == 0:
+        if not cfg.enabled:
+            return self.heatmap.peaks(t_us, affine)
+        peaks, values = self.heatmap.peaks(t_us, affine, cfg.peak_threshold)
+        if len(peaks) == 0:
             return peaks, values
         edges = edge_image(self.sae.latest, self._last_corner_us, self._edge_window_us(peaks))
         chosen = select_group(
-            group_corners(peaks, edges, cfg),
+            group_corners(peaks, edges, cfg, values),
             ((self.width - 1) / 2, (self.height - 1) / 2),
             self._target,
             reject_open=cfg.reject_open,
             size_tolerance=cfg.size_tolerance,
+            max_miscount=cfg.max_miscount,
         )
         if chosen is None:
             return peaks[:0], values[:0]
