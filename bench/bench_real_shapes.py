@@ -41,7 +41,14 @@ from common import machine_line, warn_unless_one_core
 
 from ebvs_gym.events import EventFileError, event_image, load_events
 from ebvs_gym.perception import EventPipeline, PerceptionConfig
-from ebvs_gym.perception.grouping import CornerGroup, edge_image, group_corners
+from ebvs_gym.perception.config import GroupingConfig
+from ebvs_gym.perception.grouping import (
+    CornerGroup,
+    TargetPrior,
+    edge_image,
+    group_corners,
+    select_group,
+)
 
 SENSOR_SIZE = (240, 180)  # the DAVIS240C's, the paper's sensor
 MARKS_DIR = Path(__file__).resolve().parent / "real_shapes"
@@ -220,6 +227,12 @@ def groups_of(pipe: EventPipeline, window_us: int) -> list[CornerGroup]:
     return group_corners(pipe.corners, edges, pipe.config.grouping)
 
 
+def _hits_of(group: CornerGroup, match: Match) -> str:
+    """The marked shapes a group's corners hit, and how many of each: "triangle 3, star 1"."""
+    hit = [match.owner[i] for i in group.index if match.owner[i] is not None]
+    return ", ".join(f"{s} {hit.count(s)}" for s in dict.fromkeys(hit)) or "-"
+
+
 def groups_table(groups: list[CornerGroup], match: Match) -> str:
     """A Markdown table of the groups and the marked shapes their corners hit."""
     lines = [
@@ -227,13 +240,41 @@ def groups_table(groups: list[CornerGroup], match: Match) -> str:
         "| ---: | ---: | --- | ---: | --- | --- |",
     ]
     for k, group in enumerate(groups):
-        hit = [match.owner[i] for i in group.index if match.owner[i] is not None]
-        named = ", ".join(f"{s} {hit.count(s)}" for s in dict.fromkeys(hit)) or "-"
         centre = f"({group.centre[0]:.0f}, {group.centre[1]:.0f})"
         lines.append(
             f"| {k} | {len(group.corners)} | {centre} | {group.size_px:.1f} | "
-            f"{'yes' if group.closed else 'no'} | {named} |"
+            f"{'yes' if group.closed else 'no'} | {_hits_of(group, match)} |"
         )
+    return "\n".join(lines)
+
+
+def marked_prior(vertices: np.ndarray) -> TargetPrior:
+    """What a robot would know of a marked shape: its vertex count and its size in the image
+    (the largest distance of a vertex from their mean, as `CornerGroup.size_px`)."""
+    size = float(np.hypot(*(vertices - vertices.mean(axis=0)).T).max())
+    return TargetPrior(len(vertices), (size, size))
+
+
+def choices_table(
+    groups: list[CornerGroup], match: Match, marks: Marks, config: GroupingConfig
+) -> str:
+    """A Markdown table of the group `select_group` chooses with no target (the nearest the
+    view's centre) and with each marked shape of three or more vertices named."""
+    lines = ["| target | chosen group | its marked vertices hit |", "| --- | ---: | --- |"]
+    named = {n: marked_prior(v) for n, v in marks.shapes.items() if len(v) >= 3}
+    for name, target in {"none (nearest the centre)": None, **named}.items():
+        chosen = select_group(
+            groups,
+            ((SENSOR_SIZE[0] - 1) / 2, (SENSOR_SIZE[1] - 1) / 2),
+            target,
+            reject_open=config.reject_open,
+            size_tolerance=config.size_tolerance,
+        )
+        if chosen is None:
+            lines.append(f"| {name} | - | - |")
+            continue
+        k = next(i for i, g in enumerate(groups) if g is chosen)
+        lines.append(f"| {name} | {k} | {_hits_of(chosen, match)} |")
     return "\n".join(lines)
 
 
@@ -338,6 +379,8 @@ def report(
         groups = groups_of(pipe, window_us)
         print(f"\ngroups over the edges of {label} {window_us / 1e3:.1f} ms: {len(groups)}\n")
         print(groups_table(groups, match))
+        print("\nthe group chosen (closed before open, then by the target):\n")
+        print(choices_table(groups, match, marks, config.grouping))
     rate = events_per_second(events, config, repeats)
     print(
         f"\npipeline: {rate / 1e6:.2f} M events/s (CPU, median of {repeats}), "

@@ -157,6 +157,36 @@ def test_the_groups_table_names_the_shapes_each_group_hits(bench):
     ]
 
 
+def test_a_marked_shape_is_named_by_its_vertex_count_and_size(bench):
+    prior = bench.marked_prior(np.array([[0.0, 0.0], [12.0, 0.0], [0.0, 9.0]]))
+    assert prior.n_corners == 3
+    assert prior.size_px_range == pytest.approx((np.hypot(8, 3),) * 2)  # from the mean (4, 3)
+
+
+def test_the_choices_table_names_the_group_each_target_picks(bench):
+    shapes = {
+        "tri": np.array([[100.0, 80.0], [110.0, 80.0], [105.0, 88.0]]),  # near the centre
+        "sq": np.array([[10.0, 10.0], [30.0, 10.0], [30.0, 30.0], [10.0, 30.0]]),
+        "pair": np.array([[200.0, 10.0], [210.0, 10.0]]),  # two vertices: never a target
+    }
+    corners = np.concatenate(list(shapes.values()))
+    match = bench.match_corners(corners, shapes, 1.0)
+
+    def closed_group(rows):
+        points = corners[rows]
+        size = float(np.hypot(*(points - points.mean(axis=0)).T).max())
+        return CornerGroup(points, points.mean(axis=0), size, True, np.array(rows))
+
+    groups = [closed_group([3, 4, 5, 6]), closed_group([0, 1, 2]), closed_group([7, 8])]
+    marks = bench.Marks(shapes, 100)
+    rows = bench.choices_table(groups, match, marks, PerceptionConfig().grouping).splitlines()
+    assert rows[2:] == [
+        "| none (nearest the centre) | 1 | tri 3 |",
+        "| tri | 1 | tri 3 |",
+        "| sq | 0 | sq 4 |",
+    ]
+
+
 def test_a_synthetic_recording_through_the_bench(bench, tmp_path, two_polygons):
     """The pipeline over a recording read back from the dataset's format finds the two
     polygons' seven vertices within 5 px, and the grouping puts them in two closed groups."""
