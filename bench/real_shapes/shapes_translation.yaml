@@ -9,7 +9,7 @@ marked_on:
   image: >-
     event image of that window (ON red, OFF blue), crops enlarged 8-10 times under a 5 px grid;
     each vertex put where the two edges' bands meet, at the middle of the band (about 2 px wide
-    at the ~400 px/s image speed here): so the marks hold at about 2 ms before the excerpt's end
+    at the ~500 px/s image speed here): so the marks hold at about 2 ms before the excerpt's end
   accuracy_px: 2  # estimated; 3 for the star, whose 28 px outline is blurred
   pixels: raw (distorted), x right, y down, integer at a pixel's centre (as the pipeline's)
 shapes:
