@@ -1,14 +1,15 @@
 """Perception on real recordings of shapes: the Event Camera Dataset's shapes excerpts.
 
     python bench/bench_real_shapes.py DIR [DIR ...] [--radius-px 5] [--repeats 5]
-        [--config perception.yaml] [--pictures docs/img]
+        [--config perception.yaml] [--marks bench/real_shapes] [--pictures docs/img]
 
 Each DIR is a sequence directory as the Event Camera Dataset (Mueggler et al., IJRR 2017)
 writes it: ``events.txt`` (``t x y p`` per line, t in seconds) and ``calib.txt`` (``fx fy cx cy
 k1 k2 p1 p2 k3``) of a DAVIS240C (240 x 180). The 30,000-event excerpts of ``shapes_translation``
 and ``shapes_rotation`` are in https://github.com/pbideau/Event-ST-PPP (``dataset/shapes_*/``);
 their licence (CC BY-NC-SA) keeps them out of this repository: put them where you like and name
-the directories. The vertices marked by hand are ours, in ``bench/real_shapes/<DIR's name>.yaml``.
+the directories. The vertices marked by hand are ours, in ``bench/real_shapes/<DIR's name>.yaml``
+(``--marks`` names another folder of them).
 
 For each sequence the paper's perception (`ebvs_gym.perception.EventPipeline`, the default
 config or ``--config``'s overlay) runs over the whole excerpt, and the bench prints:
@@ -20,7 +21,8 @@ config or ``--config``'s overlay) runs over the whole excerpt, and the bench pri
 * the events per second it takes (CPU time, median of ``--repeats``) beside the recording's own
   rate and bench_perception's synthetic stream in the same run;
 * how `ebvs_gym.perception.grouping` splits the corners into objects: each group's corners,
-  whether it is closed, and the marked shapes its corners hit.
+  whether it is closed, and the marked shapes its corners hit; and the group `select_group`
+  chooses with no target and with each marked shape named.
 
 The calibration is read and checked but not applied: the pipeline, like the paper's, works in
 raw (distorted) pixels, and the marks are raw pixels too; it turns the radius into an angle.
@@ -39,6 +41,7 @@ import yaml
 from bench_perception import median_time, realistic_stream
 from common import machine_line, warn_unless_one_core
 
+from ebvs_gym.config import ConfigError
 from ebvs_gym.events import EventFileError, event_image, load_events
 from ebvs_gym.perception import EventPipeline, PerceptionConfig
 from ebvs_gym.perception.config import GroupingConfig
@@ -121,7 +124,7 @@ def read_marks(path: Path) -> Marks:
             vertices are not (V, 2) numbers.
     """
     if not path.is_file():
-        raise ValueError(f"{path}: no marks for this sequence (bench/real_shapes/<name>.yaml)")
+        raise ValueError(f"{path}: no marks for this sequence (<marks folder>/<name>.yaml)")
     data = yaml.safe_load(path.read_text()) or {}
     try:
         window = int(data["marked_on"]["last_events"])
@@ -391,15 +394,23 @@ def report(
             print(f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB)")
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("directories", type=Path, nargs="+", metavar="DIR")
     parser.add_argument("--radius-px", type=float, default=5.0)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--config", type=Path, help="YAML overlay of PerceptionConfig")
+    parser.add_argument(
+        "--marks", type=Path, default=MARKS_DIR, help="folder of <sequence>.yaml marks"
+    )
     parser.add_argument("--pictures", type=Path, help="folder to write the PNGs to")
-    args = parser.parse_args()
-    config = PerceptionConfig.from_yaml(args.config) if args.config else PerceptionConfig()
+    args = parser.parse_args(argv)
+    if args.repeats < 1 or args.radius_px <= 0:
+        parser.error("--repeats must be at least 1 and --radius-px positive")
+    try:
+        config = PerceptionConfig.from_yaml(args.config) if args.config else PerceptionConfig()
+    except ConfigError as exc:
+        raise SystemExit(f"bench_real_shapes: {exc}") from None
     sequences = {}
     for directory in args.directories:
         try:  # all read before any is timed: a missing or malformed file fails at once
@@ -407,7 +418,7 @@ def main() -> None:
             sequences[directory.name] = (
                 events,
                 calib,
-                read_marks(MARKS_DIR / f"{directory.name}.yaml"),
+                read_marks(args.marks / f"{directory.name}.yaml"),
             )
         except (EventFileError, ValueError) as exc:
             raise SystemExit(f"bench_real_shapes: {exc}") from None

@@ -11,6 +11,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+import yaml
 
 from ebvs_gym.events import EventFileError
 from ebvs_gym.perception import PerceptionConfig
@@ -232,3 +233,40 @@ def test_marks_without_their_window_are_refused(bench, tmp_path):
     path.write_text("marked_on: {last_events: 10}\nshapes: {t: [1, 2]}\n")
     with pytest.raises(ValueError, match=r"shape 't' needs a list of \[x, y\] vertices"):
         bench.read_marks(path)
+
+
+def test_the_bench_reports_a_sequence_with_its_marks(
+    bench, tmp_path, two_polygons, capsys, monkeypatch
+):
+    monkeypatch.setattr(bench, "realistic_stream", lambda: two_polygons)  # a fast reference
+    write_sequence(tmp_path / "two", two_polygons)
+    end_s = (two_polygons["t"][-1] - 43_499_029) * 1e-6
+    marks = {
+        "marked_on": {"last_events": 2000},
+        "shapes": {
+            "triangle": PATHS[0].vertices(TRIANGLE, end_s).tolist(),
+            "square": PATHS[1].vertices(SQUARE, end_s).tolist(),
+        },
+    }
+    (tmp_path / "two.yaml").write_text(yaml.safe_dump(marks))
+    argv = [str(tmp_path / "two"), "--marks", str(tmp_path), "--repeats", "1"]
+    bench.main([*argv, "--pictures", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert "| all | 7 | 7 | 0 |" in out
+    assert "false corners (near no marked vertex): 0" in out
+    assert (tmp_path / "real_shapes_two_groups.png").is_file()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--marks", "{tmp}"], r"{tmp}/two\.yaml: no marks for this sequence"),
+        (["--marks", "{tmp}", "--config", "{tmp}/bad.yaml"], r"bench_real_shapes: .*nonsense"),
+    ],
+)
+def test_the_bench_names_what_it_cannot_read(bench, tmp_path, two_polygons, args, message):
+    write_sequence(tmp_path / "two", two_polygons[:10])
+    (tmp_path / "bad.yaml").write_text("nonsense: 1\n")
+    argv = [str(tmp_path / "two"), *(a.format(tmp=tmp_path) for a in args)]
+    with pytest.raises(SystemExit, match=message.format(tmp=re.escape(str(tmp_path)))):
+        bench.main(argv)
