@@ -158,10 +158,6 @@ class Match:
     n_false: int
     owner: list[str | None]
 
-    def misses(self, shape: str) -> int:
-        """The shape's vertices with no corner near them."""
-        return self.totals[shape] - self.hits[shape]
-
 
 def match_corners(corners: np.ndarray, shapes: dict[str, np.ndarray], radius_px: float) -> Match:
     """Pair corners with marked vertices one to one, nearest pairs first, within the radius."""
@@ -191,17 +187,12 @@ def match_table(match: Match) -> str:
         "| shape | vertices | hits | misses | mean error px |",
         "| --- | ---: | ---: | ---: | ---: |",
     ]
-    for shape, total in match.totals.items():
-        err = f"{np.mean(match.errors[shape]):.2f}" if match.errors[shape] else "-"
-        lines.append(f"| {shape} | {total} | {match.hits[shape]} | {match.misses(shape)} | {err} |")
-    every = [e for errs in match.errors.values() for e in errs]
-    hits = sum(match.hits.values())
-    lines.append(
-        f"| all | {sum(match.totals.values())} | {hits} | {sum(match.totals.values()) - hits} | "
-        f"{np.mean(every):.2f} |"
-        if every
-        else f"| all | {sum(match.totals.values())} | 0 | {sum(match.totals.values())} | - |"
-    )
+    rows = [(s, match.totals[s], match.hits[s], match.errors[s]) for s in match.totals]
+    every = [e for errors in match.errors.values() for e in errors]
+    rows.append(("all", sum(match.totals.values()), sum(match.hits.values()), every))
+    for shape, total, hits, errors in rows:
+        mean = f"{np.mean(errors):.2f}" if errors else "-"
+        lines.append(f"| {shape} | {total} | {hits} | {total - hits} | {mean} |")
     lines.append(f"\nfalse corners (near no marked vertex): {match.n_false}")
     return "\n".join(lines)
 

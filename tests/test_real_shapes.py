@@ -111,7 +111,7 @@ def test_matching_counts_hits_misses_and_false_corners(bench):
     )
     match = bench.match_corners(corners, shapes, radius_px=5.0)
     assert match.hits == {"a": 1, "b": 1}
-    assert (match.misses("a"), match.misses("b")) == (1, 0)
+    assert match.totals == {"a": 2, "b": 1}
     assert match.errors == {"a": [1.0], "b": [5.0]}
     assert match.n_false == 2
     assert match.owner == ["a", None, "b", None]
@@ -128,7 +128,7 @@ def test_matching_takes_the_nearest_pairs_first(bench):
 
 def test_matching_without_corners_misses_every_vertex(bench):
     match = bench.match_corners(np.empty((0, 2)), {"t": TRIANGLE}, radius_px=5.0)
-    assert match.hits == {"t": 0} and match.misses("t") == 3 and match.n_false == 0
+    assert match.hits == {"t": 0} and match.totals == {"t": 3} and match.n_false == 0
     assert "| all | 3 | 0 | 3 | - |" in bench.match_table(match)
 
 
