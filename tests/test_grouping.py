@@ -203,14 +203,18 @@ def test_the_size_tolerance_widens_the_range():
     assert select_group([near, far], CENTRE, prior, size_tolerance=0.2) is near  # both in
 
 
-def test_a_named_target_never_takes_a_group_two_corners_off():
+def test_a_named_target_never_takes_a_group_of_two_corners_more():
     pentagon, square = group((120.0, 90.0), 5, 30.0), group((30.0, 30.0), 4, 30.0)
     triangle = TargetPrior(3, (25.0, 35.0))
     assert select_group([pentagon], CENTRE, triangle) is pentagon  # no limit: the best there is
-    assert select_group([pentagon], CENTRE, triangle, max_miscount=1) is None
-    assert select_group([pentagon], CENTRE, triangle, max_miscount=2) is pentagon
-    assert select_group([pentagon, square], CENTRE, triangle, max_miscount=1) is square
-    assert select_group([pentagon], CENTRE, max_miscount=0) is pentagon  # no target, no limit
+    assert select_group([pentagon], CENTRE, triangle, max_extra_corners=1) is None
+    assert select_group([pentagon], CENTRE, triangle, max_extra_corners=2) is pentagon
+    assert select_group([pentagon, square], CENTRE, triangle, max_extra_corners=1) is square
+    assert select_group([pentagon], CENTRE, max_extra_corners=0) is pentagon  # no target, no limit
+    # Fewer corners are a part of the target in view: kept.
+    assert (
+        select_group([square], CENTRE, TargetPrior(6, (25.0, 35.0)), max_extra_corners=0) is square
+    )
 
 
 def test_without_a_name_the_nearest_the_centre():

@@ -271,9 +271,9 @@ class GroupingConfig(Config):
             group is chosen when no group is closed (ours: off, a moving object's outline
             opens where a side runs along the motion or leaves the view).
         size_tolerance: a named target's size range is widened by this share each way (ours).
-        max_miscount: a group whose corner count differs from a named target's by more than
-            this is never chosen (ours: one corner missed or one false; two more is another
-            object, a pentagon for a triangle).
+        max_extra_corners: a group with more corners than a named target's by more than this
+            is never chosen (ours: one false corner; two more is another object, a pentagon for
+            a triangle; fewer are a part of the target in view, or its silent corners).
     """
 
     enabled: bool = False
@@ -291,7 +291,7 @@ class GroupingConfig(Config):
     min_explained: float = field(default=0.8, metadata=bounds(0.0, 1.0))
     reject_open: bool = False
     size_tolerance: float = field(default=0.15, metadata=bounds(0.0, 10.0))
-    max_miscount: int = field(default=1, metadata=bounds(0, 64))
+    max_extra_corners: int = field(default=1, metadata=bounds(0, 64))
 
 
 @dataclass(frozen=True)

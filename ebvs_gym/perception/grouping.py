@@ -257,7 +257,7 @@ def select_group(
     *,
     reject_open: bool = False,
     size_tolerance: float = 0.0,
-    max_miscount: int | None = None,
+    max_extra_corners: int | None = None,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
     groups before open ones.
@@ -273,8 +273,8 @@ def select_group(
         target: the named shape's prior, or None.
         reject_open: never choose a group that is not closed.
         size_tolerance: share by which the target's size range is widened each way.
-        max_miscount: with a target, never choose a group whose corner count differs from
-            the target's by more than this (None: any count).
+        max_extra_corners: with a target, never choose a group with more corners than the
+            target's by more than this (None: any count); fewer are a part of it in view.
 
     Returns:
         The chosen group, or None when no candidate is left.
@@ -286,8 +286,8 @@ def select_group(
         if (g.closed or not reject_open)
         and (
             target is None
-            or max_miscount is None
-            or abs(len(g.corners) - target.n_corners) <= max_miscount
+            or max_extra_corners is None
+            or len(g.corners) - target.n_corners <= max_extra_corners
         )
     ]
     if not candidates:

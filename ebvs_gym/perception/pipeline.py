@@ -489,7 +489,7 @@ class EventPipeline:
             self._target,
             reject_open=cfg.reject_open,
             size_tolerance=cfg.size_tolerance,
-            max_miscount=cfg.max_miscount,
+            max_extra_corners=cfg.max_extra_corners,
         )
         if chosen is None:
             return peaks[:0], values[:0]
