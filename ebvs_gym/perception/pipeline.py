@@ -14,7 +14,9 @@ the centroid has been contiguous for ``tracking.start_contiguity`` updates with 
 average; three failed re-checks in a row revert to detection, each reversion one N_switch.
 With the ``outline`` option the corners reported, and those tracking starts from, are the
 corners of the newest events' outline around them, silent ones included
-(`ebvs_gym.perception.outline`).
+(`ebvs_gym.perception.outline`). With the ``grouping`` option the heat-map's peaks, wherever
+they are read, are the chosen object's only (`ebvs_gym.perception.grouping`; ``set_target``
+names it).
 """
 
 from __future__ import annotations
