@@ -14,7 +14,9 @@ the centroid has been contiguous for ``tracking.start_contiguity`` updates with 
 average; three failed re-checks in a row revert to detection, each reversion one N_switch.
 With the ``outline`` option the corners reported, and those tracking starts from, are the
 corners of the newest events' outline around them, silent ones included
-(`ebvs_gym.perception.outline`).
+(`ebvs_gym.perception.outline`). With the ``grouping`` option the heat-map's peaks, wherever
+they are read, are the chosen object's only (`ebvs_gym.perception.grouping`; ``set_target``
+names it).
 """
 
 from __future__ import annotations
@@ -489,7 +491,7 @@ class EventPipeline:
             self._target,
             reject_open=cfg.reject_open,
             size_tolerance=cfg.size_tolerance,
-            max_miscount=cfg.max_miscount,
+            max_extra_corners=cfg.max_extra_corners,
         )
         if chosen is None:
             return peaks[:0], values[:0]
