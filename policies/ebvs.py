@@ -76,6 +76,10 @@ class EBVSPolicyConfig(Config):
     centred_px: float = field(default=1.5, metadata=bounds(0.1, 100.0))
     centred_steps: int = field(default=5, metadata=bounds(1, 1000))
     lost_after_s: float = field(default=0.4, metadata=bounds(0.0, 10.0))
+    # Once lost, explore again from a new sweep where the camera is (the published
+    # behaviour), or go on with the sweep left (ours, configs/policy/clutter.yaml: among
+    # distractors an object lost at the view's border would restart the sweep there forever).
+    resume_sweep: bool = False
     # A polygon has at least three corners; with fewer in view the object is cut off (ours).
     min_corners: int = field(default=3, metadata=bounds(1, 16))
     # The point servoed onto p_cc: the paper's mean of the corners ("mean", perception's
@@ -317,7 +321,9 @@ class EBVSPolicy:
         if st.phase in (Phase.REACH, Phase.ALIGN, Phase.CALIBRATE):
             st.lost_s = 0.0 if obs["centroid_valid"] > 0.5 else st.lost_s + dt
             if st.lost_s > cfg.lost_after_s:  # the paper falls back to detection: explore again
-                st.phase, st.waypoints, st.aligned, st.centred_steps = Phase.EXPLORE, [], False, 0
+                st.phase, st.aligned, st.centred_steps = Phase.EXPLORE, False, 0
+                if not cfg.resume_sweep:
+                    st.waypoints = []
         twist, suction = np.zeros(6), False
         if st.phase == Phase.EXPLORE:
             twist = self._explore(st, obs)

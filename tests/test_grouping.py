@@ -348,3 +348,23 @@ def test_the_env_names_no_target_without_grouping(make_env):
     env = make_env("ebvs_gym/EBVSReach-v0", shape="triangle", obs_mode="features").unwrapped
     env.reset(seed=1)
     assert env.perception.target is None
+
+
+def test_a_strict_target_takes_no_group_that_cannot_be_it():
+    triangle = TargetPrior(3, (25.0, 35.0))
+    closed_square = group((120.0, 90.0), 4, 30.0)  # a whole object of another shape
+    open_square = group((120.0, 90.0), 4, 30.0, closed=False)  # the target and a false corner
+    open_pair = group((30.0, 30.0), 2, 30.0, closed=False)  # a part of the target in view
+    closed_pair = group((30.0, 30.0), 2, 30.0)  # a whole (flat) object of another count
+    big, small = group((60.0, 60.0), 3, 41.0), group((60.0, 60.0), 3, 21.0)  # outside 25-35
+    whole = group((200.0, 150.0), 3, 34.0)  # the farthest from the centre, and the target
+    strict = {"strict_target": True, "size_tolerance": 0.15}  # 21.25-40.25 px
+    for other in (closed_square, closed_pair, big, small):
+        assert select_group([other], CENTRE, triangle, **{**strict, "strict_target": False})
+        assert select_group([other], CENTRE, triangle, **strict) is None
+        assert select_group([other, whole], CENTRE, triangle, **strict) is whole
+    assert select_group([group((60.0, 60.0), 3, 40.0)], CENTRE, triangle, **strict) is not None
+    assert select_group([group((60.0, 60.0), 3, 21.5)], CENTRE, triangle, **strict) is not None
+    assert select_group([open_square], CENTRE, triangle, **strict) is open_square
+    assert select_group([open_pair], CENTRE, triangle, **strict) is open_pair
+    assert select_group([closed_square], CENTRE, None, **strict) is closed_square  # no name

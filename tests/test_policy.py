@@ -348,3 +348,28 @@ def test_a_v1_space_without_its_layout_is_told_to_use_from_env():
     space = spaces.Box(-1, 1, (layout.size,), np.float32)
     with pytest.raises(ValueError, match=r"fit no v0 layout .* use EBVSPolicy\.from_env\(env\)"):
         EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32))
+
+
+@pytest.mark.parametrize("resume", [False, True])
+def test_once_lost_the_sweep_starts_anew_where_the_camera_is_or_goes_on(resume):
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    action_space = spaces.Box(-1, 1, (5,), np.float32)
+    config = EBVSPolicyConfig(resume_sweep=resume)
+    policy = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+    act(policy, features())
+    first = policy.explore_target()
+    act(policy, seen((60, 50), contiguity=3))
+    assert policy.phase() == Phase.REACH
+    # Lost (no valid centroid) for longer than lost_after_s, while the camera has moved to the
+    # far corner of the region: a new sweep would enter at the lane end nearest it.
+    moved = {"gripper_x": 0.9, "gripper_y": 0.9}
+    steps = int(np.ceil(config.lost_after_s / GEOMETRY.control_period_s)) + 1
+    for _ in range(steps):
+        act(policy, features(**moved))
+    assert policy.phase() == Phase.EXPLORE
+    act(policy, features(**moved))
+    again = policy.explore_target()
+    assert np.array_equal(again, first) == resume
+    fresh = EBVSPolicy(space, action_space, EBVSPolicyConfig(), GEOMETRY, LAYOUT)
+    act(fresh, features(**moved))
+    assert np.array_equal(again, fresh.explore_target()) != resume

@@ -11,3 +11,4 @@ scene:
 perception:
   grouping:
     enabled: true              # corners grouped into objects, the task's shape chosen
+    strict_target: true        # no object rather than one that cannot be the named shape

@@ -274,6 +274,9 @@ class GroupingConfig(Config):
         max_extra_corners: a group with more corners than a named target's by more than this
             is never chosen (ours: one false corner; two more is another object, a pentagon for
             a triangle; fewer are a part of the target in view, or its silent corners).
+        strict_target: with a named target, no group rather than one that cannot be it: none
+            whose size lies outside the widened range, no closed group of another corner
+            count (ours: off; the clutter preset's, where the distractors are the other shapes).
     """
 
     enabled: bool = False
@@ -292,6 +295,7 @@ class GroupingConfig(Config):
     reject_open: bool = False
     size_tolerance: float = field(default=0.15, metadata=bounds(0.0, 10.0))
     max_extra_corners: int = field(default=1, metadata=bounds(0, 64))
+    strict_target: bool = False
 
 
 @dataclass(frozen=True)

@@ -258,6 +258,7 @@ def select_group(
     reject_open: bool = False,
     size_tolerance: float = 0.0,
     max_extra_corners: int | None = None,
+    strict_target: bool = False,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
     groups before open ones.
@@ -275,21 +276,32 @@ def select_group(
         size_tolerance: share by which the target's size range is widened each way.
         max_extra_corners: with a target, never choose a group with more corners than the
             target's by more than this (None: any count); fewer are a part of it in view.
+        strict_target: with a target, never choose a group whose size lies outside its
+            widened range, nor a closed group of another corner count (a whole object of
+            another shape): no group rather than a wrong one, and the search goes on.
 
     Returns:
         The chosen group, or None when no candidate is left.
     """
     centre = np.asarray(centre_px, dtype=np.float64)
-    candidates = [
-        g
-        for g in groups
-        if (g.closed or not reject_open)
-        and (
-            target is None
-            or max_extra_corners is None
-            or len(g.corners) - target.n_corners <= max_extra_corners
-        )
-    ]
+    if target is not None:
+        low, high = target.size_px_range
+        low, high = low * (1 - size_tolerance), high * (1 + size_tolerance)
+
+    def outside(group: CornerGroup) -> float:
+        return max(low - group.size_px, group.size_px - high, 0.0)
+
+    def allowed(group: CornerGroup) -> bool:
+        if reject_open and not group.closed:
+            return False
+        if target is None:
+            return True
+        extra = len(group.corners) - target.n_corners
+        if max_extra_corners is not None and extra > max_extra_corners:
+            return False
+        return not strict_target or (outside(group) == 0.0 and (extra == 0 or not group.closed))
+
+    candidates = [g for g in groups if allowed(g)]
     if not candidates:
         return None
 
@@ -297,10 +309,7 @@ def select_group(
         distance = float(np.hypot(*(group.centre - centre)))
         if target is None:
             return (not group.closed, distance)
-        low, high = target.size_px_range
-        low, high = low * (1 - size_tolerance), high * (1 + size_tolerance)
-        outside = max(low - group.size_px, group.size_px - high, 0.0)
         miscount = abs(len(group.corners) - target.n_corners)
-        return (outside > 0.0, not group.closed, miscount, outside, distance)
+        return (outside(group) > 0.0, not group.closed, miscount, outside(group), distance)
 
     return min(candidates, key=rank)

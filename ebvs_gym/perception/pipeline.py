@@ -492,6 +492,7 @@ class EventPipeline:
             reject_open=cfg.reject_open,
             size_tolerance=cfg.size_tolerance,
             max_extra_corners=cfg.max_extra_corners,
+            strict_target=cfg.strict_target,
         )
         if chosen is None:
             return peaks[:0], values[:0]
