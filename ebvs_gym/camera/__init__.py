@@ -11,6 +11,7 @@ from ebvs_gym.camera.config import DVSConfig, SamplingConfig
 from ebvs_gym.camera.dvs import EventSimulator, EventSimulatorStats, log_response
 from ebvs_gym.camera.frames import FrameRenderer
 from ebvs_gym.camera.sampling import (
+    flicker_frame_substeps,
     footprint_on_plane,
     frames_for_interval,
     image_motion_bound_px_per_s,
@@ -23,6 +24,7 @@ __all__ = [
     "EventSimulatorStats",
     "FrameRenderer",
     "SamplingConfig",
+    "flicker_frame_substeps",
     "footprint_on_plane",
     "frames_for_interval",
     "image_motion_bound_px_per_s",

@@ -138,9 +138,13 @@ class SamplingConfig(Config):
             assumption, the rest is plain table in both). Pixel for pixel the full frame's,
             so the events are the same; about 3x cheaper a frame. Off by default (v0 as
             published), on in v1.
+        flicker_frames_per_period: under a flickering light (``scene.render.flicker_depth``),
+            at least this many frames in every flicker period, moving or still (ours: 4, the
+            cosine's quarter periods; whole physics substeps, so at most one a substep).
     """
 
     max_pixel_motion_per_frame: float = field(default=1.0, metadata=bounds(0.01, 100.0))
     min_frame_interval_us: int = field(default=100, metadata=bounds(1, 1_000_000))
     skip_empty_views: bool = False
     render_object_region: bool = False
+    flicker_frames_per_period: int = field(default=4, metadata=bounds(2, 1000))

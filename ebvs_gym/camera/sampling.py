@@ -22,6 +22,7 @@ from numba import njit
 from ebvs_gym.camera.config import SamplingConfig
 
 __all__ = [
+    "flicker_frame_substeps",
     "footprint_on_plane",
     "frames_for_interval",
     "image_motion_bound_px_per_s",
@@ -237,6 +238,14 @@ def frames_for_interval(
         return 0
     most = max(1, math.floor(interval_s * 1e6 / config.min_frame_interval_us))
     return min(needed, most)
+
+
+def flicker_frame_substeps(flicker_hz: float, frames_per_period: int, timestep_s: float) -> int:
+    """The most whole physics substeps between frames that keeps ``frames_per_period``
+    frames in every period of a light flickering at ``flicker_hz`` (0: a substep is longer
+    than that). A flickering light changes every pixel with no motion: the intensity
+    criterion the motion bound leaves out (:mod:`ebvs_gym.envs.sensor`)."""
+    return math.floor(round(1.0 / (flicker_hz * frames_per_period * timestep_s), 9))
 
 
 def _vector3(name: str, value: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ebvs_gym.camera import DVSConfig, SamplingConfig
+from ebvs_gym.camera import DVSConfig, SamplingConfig, flicker_frame_substeps
 from ebvs_gym.config import Config, ConfigError, bounds, choices, load_yaml
 from ebvs_gym.configs import config_path, shipped_names
 from ebvs_gym.perception import PerceptionConfig
@@ -192,6 +192,36 @@ class EnvConfig(Config):
                 f"{', '.join(held)}: an action on a locked axis would be ignored; free it in "
                 "one, or lock it in the other"
             )
+        self._check_scene_for_sampling()
+
+    def _check_scene_for_sampling(self) -> None:
+        """The sampling's speed-ups assume a plain table; a flicker needs its frame rate."""
+        texture = self.scene.table.texture.kind
+        if texture != "none":
+            on = [
+                name
+                for name in ("skip_empty_views", "render_object_region")
+                if getattr(self.sampling, name)
+            ]
+            if on:
+                raise ConfigError(
+                    f"scene.table.texture.kind={texture!r} fires events wherever the camera "
+                    f"moves, but sampling.{' and sampling.'.join(on)} assume(s) a plain "
+                    "table (no events outside the object's image box); turn them off with a "
+                    "texture"
+                )
+        render = self.scene.render
+        if render.flicker_depth > 0.0:
+            per_period = self.sampling.flicker_frames_per_period
+            if not flicker_frame_substeps(
+                render.flicker_hz, per_period, self.scene.physics_timestep_s
+            ):
+                raise ConfigError(
+                    f"sampling.flicker_frames_per_period={per_period} frames in a period of "
+                    f"scene.render.flicker_hz={render.flicker_hz} need frames closer than one "
+                    f"physics substep (scene.physics_timestep_s="
+                    f"{self.scene.physics_timestep_s}); ask fewer, or take a shorter timestep"
+                )
 
     @property
     def substeps(self) -> int:

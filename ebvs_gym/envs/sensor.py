@@ -3,7 +3,10 @@
 It joins three pieces of :mod:`ebvs_gym.camera` for one scene: the frame renderer, the event
 simulator and the adaptive sampling bound, and tells the env how to cut a control step into
 physics chunks with a frame at the end of each, so a still scene costs (almost) nothing and a
-moving one gets a frame just before any edge could have moved more than a pixel.
+moving one gets a frame just before any edge could have moved more than a pixel. Under a
+flickering light (``scene.render.flicker_depth``) each frame is dimmed by the light's gain at
+its time, and frames come at least ``sampling.flicker_frames_per_period`` times a period,
+moving or not.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from ebvs_gym.camera import (
     EventSimulator,
     FrameRenderer,
     SamplingConfig,
+    flicker_frame_substeps,
     footprint_on_plane,
     image_motion_bound_px_per_s,
     points_near_image,
@@ -26,7 +30,7 @@ from ebvs_gym.events import empty_events
 from ebvs_gym.sim import Scene
 from ebvs_gym.sim.model import EVENT_CAMERA_GEOM_GROUPS
 
-__all__ = ["EventSensor"]
+__all__ = ["EventSensor", "light_gain"]
 
 # Image motion per control step below this fraction of the per-frame limit counts as still:
 # servo jitter must not accumulate into frames forever.
@@ -37,6 +41,16 @@ RESTING_SPEED_M_S = 1e-3
 # The object's image box is widened by this much before it is rendered alone: its edge pixels
 # (partly covered, multisampled) and a rounding of the projection stay inside.
 REGION_MARGIN_PX = 2.0
+
+
+def light_gain(time_s: float, flicker_hz: float, depth: float) -> float:
+    """The light's intensity over its peak at ``time_s``: 1 - depth (1 - cos 2 pi f t) / 2.
+
+    A lamp on mains current i ~ sin(pi f t) (f twice the mains frequency) emits ~ i^2 =
+    (1 - cos 2 pi f t) / 2; its phosphor or filament keeps a steady part, so only ``depth``
+    of the light follows the current. The peak is at t = 0, where a stream starts.
+    """
+    return 1.0 - depth * (1.0 - math.cos(2.0 * math.pi * flicker_hz * time_s)) / 2.0
 
 
 class EventSensor:
@@ -71,6 +85,21 @@ class EventSensor:
         interval = round(sampling.min_frame_interval_us / substep_us, 9)  # 4000 / 2000: 2
         self._min_frame_substeps = max(1, math.ceil(interval))
         self._time_us = 0
+        render = scene.config.render
+        self._flicker = (render.flicker_hz, render.flicker_depth)
+        # Under a flickering light: the most substeps between frames, and the frame the
+        # simulator sees (the light's gain times the rendered one, which stays as rendered
+        # for the partial renders); math.inf and the rendered frame under a steady light.
+        self._light_substeps: float = math.inf
+        self._lit = self._frame
+        if render.flicker_depth > 0.0:
+            self._light_substeps = max(
+                1,
+                flicker_frame_substeps(
+                    render.flicker_hz, sampling.flicker_frames_per_period, scene.model.opt.timestep
+                ),
+            )
+            self._lit = np.zeros_like(self._frame)
 
     def reset(self, seed: int) -> None:
         """Start the sensor on the current scene at the current time (one frame)."""
@@ -78,7 +107,7 @@ class EventSensor:
         self._table_outside = None
         self._render()
         self._time_us = self._now_us()
-        self.simulator.reset(self._frame, self._time_us, seed=seed)
+        self.simulator.reset(self._lit_frame(), self._time_us, seed=seed)
         self._chunks = []
         self._motion_px = 0.0
         self._since_frame = 0
@@ -90,7 +119,9 @@ class EventSensor:
         taken at the last substep before it would exceed ``max_pixel_motion_per_frame``, but
         never sooner than ``min_frame_interval_us`` after the last one (also carried across
         steps). A scene that has stopped gets one closing frame, then none: a still scene
-        costs nothing. Returns the chunk lengths and the substeps left after the last frame.
+        costs nothing, except under a flickering light, where a frame comes at least every
+        flicker frame interval (carried across steps too). Returns the chunk lengths and the
+        substeps left after the last frame.
         """
         scene = self.scene
         twists = np.stack([commanded_twist, scene.camera_twist()])  # the step's runs between
@@ -109,7 +140,8 @@ class EventSensor:
             speed = min(speed, edges)
         per_substep = speed * scene.model.opt.timestep
         gap, carried = self._min_frame_substeps, self._since_frame
-        if per_substep * n_substeps < STILL_FRACTION * limit:
+        light = self._light_substeps
+        if per_substep * n_substeps < STILL_FRACTION * limit and light == math.inf:
             # It has just stopped: close the motion with a frame (once the interval allows).
             if self._motion_px > 0.0 and carried + n_substeps >= gap:
                 self._motion_px, self._since_frame = 0.0, 0
@@ -119,7 +151,7 @@ class EventSensor:
         chunks, since_frame = [], 0
         for _ in range(n_substeps):
             if (
-                self._motion_px + per_substep > limit
+                (self._motion_px + per_substep > limit or carried + since_frame >= light)
                 and since_frame > 0
                 and carried + since_frame >= gap
             ):
@@ -128,7 +160,8 @@ class EventSensor:
             self._motion_px += per_substep
             since_frame += 1
         # The next substep would exceed: frame now.
-        if self._motion_px + per_substep > limit and carried + since_frame >= gap:
+        due = self._motion_px + per_substep > limit or carried + since_frame >= light
+        if due and carried + since_frame >= gap:
             chunks.append(since_frame)
             self._motion_px, since_frame, carried = 0.0, 0, 0
         self._since_frame = carried + since_frame
@@ -138,12 +171,13 @@ class EventSensor:
         """Render a frame now and keep the events since the previous one."""
         self._render()
         self._time_us = self._now_us()
-        self._chunks.append(self.simulator.step(self._frame, self._time_us))
+        self._chunks.append(self.simulator.step(self._lit_frame(), self._time_us))
 
     def advance(self) -> None:
-        """Move the sensor's clock to now without a new frame (noise still fires)."""
+        """Move the sensor's clock to now without a new render (noise still fires; a
+        flickering light dims the still frame to its gain now)."""
         self._time_us = self._now_us()
-        self._chunks.append(self.simulator.step(self._frame, self._time_us))
+        self._chunks.append(self.simulator.step(self._lit_frame(), self._time_us))
 
     def collect(self) -> np.ndarray:
         """The events captured since the last call, sorted by time."""
@@ -281,6 +315,14 @@ class EventSensor:
             None, [self.width, self.height]
         )
         return np.array([low[0], low[1], high[0], high[1]], dtype=int)
+
+    def _lit_frame(self) -> np.ndarray:
+        """The rendered frame under the light at the sensor's time (itself under a steady
+        light): linear rendering, so dimming the light scales every pixel alike."""
+        if self._lit is not self._frame:
+            gain = light_gain(self._time_us * 1e-6, *self._flicker)
+            np.multiply(self._frame, np.float32(gain), out=self._lit)
+        return self._lit
 
     def _now_us(self) -> int:
         return round(self.scene.time_s * 1e6)

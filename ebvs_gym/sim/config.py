@@ -40,6 +40,7 @@ __all__ = [
     "RenderConfig",
     "SceneConfig",
     "TableConfig",
+    "TextureConfig",
 ]
 
 TWIST_AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -147,6 +148,39 @@ class GripperConfig(Config):
 
 
 @dataclass(frozen=True)
+class TextureConfig(Config):
+    """A grey texture on the table top and the floor (:mod:`ebvs_gym.sim.textures`).
+
+    The moving camera sees it fire events everywhere; "none" (the default) keeps the plain
+    matte table of v0 and v1, whose model has no texture at all.
+    """
+
+    kind: str = field(default="none", metadata=choices("none", "noise", "wood"))
+    """"noise": a smoothed random pattern; "wood": a grain of bent parallel rings."""
+    contrast: float = field(default=0.3, metadata=bounds(0.0, 0.9))
+    """Michelson contrast of the image, (max - min) / (max + min) (ours: a worn workbench's
+    grain; 0.3 spans a log intensity of ln(1.3 / 0.7) = 0.62, three 0.2 DVS thresholds)."""
+    scale_m: float = field(default=0.005, metadata=bounds(0.0005, 0.2))
+    """Feature scale on the table: the noise's smoothing standard deviation, the wood's ring
+    spacing (ours: 5 mm, 2.4 px from the 0.5 m working height)."""
+    tile_m: float = field(default=0.5, metadata=bounds(0.05, 4.0))
+    """Side of the square the image covers; it repeats beyond, seamlessly (ours)."""
+    texels: int = field(default=512, metadata=bounds(16, 4096))
+    """Image side in texels (ours: 1 mm texels at the default tile, half a pixel at the
+    working height)."""
+    seed: int = field(default=0, metadata=bounds(0, 2**32 - 1))
+    """Seed of the pattern, its own stream (nothing else draws from it)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.scale_m > self.tile_m / 2:
+            raise ConfigError(
+                f"TextureConfig.scale_m={self.scale_m} must be at most half of "
+                f"tile_m={self.tile_m}: a tile holds at least two features"
+            )
+
+
+@dataclass(frozen=True)
 class TableConfig(Config):
     """The table, the 1.2 m x 1.0 m workspace on it, and the region objects are sampled from.
 
@@ -171,6 +205,8 @@ class TableConfig(Config):
     rgba: tuple[float, float, float, float] = field(default=(0.8, 0.8, 0.8, 1.0), metadata=_RGBA)
     """Light matte table (design: contrasting with dark objects)."""
     pedestal_radius_m: float = field(default=0.1, metadata=bounds(0.02, 0.5))
+    texture: TextureConfig = TextureConfig()
+    """The table top's and the floor's texture; none by default."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -318,12 +354,19 @@ class ObjectConfig(Config):
 
 @dataclass(frozen=True)
 class RenderConfig(Config):
-    """Rendering options baked into the model (design: no shadows, no specular, no headlight)."""
+    """Rendering options (design: no shadows, no specular, no headlight) and the light's
+    flicker, which the event sensor applies to its frames (:mod:`ebvs_gym.envs.sensor`)."""
 
     msaa_samples: int = field(default=4, metadata=bounds(0, 16))  # design: 4x multisampling
     light_diffuse: float = field(default=0.7, metadata=bounds(0.0, 1.0))  # ours
     light_ambient: float = field(default=0.3, metadata=bounds(0.0, 1.0))  # ours
     znear_m: float = field(default=0.01, metadata=bounds(0.001, 0.1))  # ours: near clip plane
+    flicker_hz: float = field(default=100.0, metadata=bounds(1.0, 10_000.0))
+    """Frequency of the light's intensity modulation (design: mains lighting at 50 Hz
+    flickers at 100 Hz, twice the mains frequency)."""
+    flicker_depth: float = field(default=0.0, metadata=bounds(0.0, 0.5))
+    """How deep the light dims, m(t) = 1 - depth (1 - cos 2 pi f t) / 2; 0 (the default): a
+    steady light."""
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,8 @@ actuator, site and camera is named, Menagerie style):
   one convex mesh ``prism_<name>`` and geom ``object_<name>`` per registered shape
   (:mod:`ebvs_gym.sim.shapes`: ``object_triangle`` ...); the Scene hides all but the active
   one (group 5, alpha 0) and turns their collisions off; see :mod:`ebvs_gym.sim.scene`.
+- with ``TableConfig.texture``, texture ``table_texture`` on the materials ``table`` and
+  ``floor`` (the pedestal's is the table's); none by default.
 - cameras ``event_camera`` and ``scene_view``; one directional light ``top_light`` without
   shadows; no headlight; every material has zero specular and shininess (design: a moving
   highlight fires events over a uniform table).
@@ -36,9 +38,10 @@ import mujoco
 import numpy as np
 
 from ebvs_gym.config import ConfigError
-from ebvs_gym.sim.config import SceneConfig
+from ebvs_gym.sim.config import SceneConfig, TextureConfig
 from ebvs_gym.sim.robot import solve_top_down_ik
 from ebvs_gym.sim.shapes import get_shape, shape_names, unit_polygon
+from ebvs_gym.sim.textures import texture_image
 
 __all__ = [
     "ACTUATOR_NAMES",
@@ -112,6 +115,8 @@ _CUP_GROUP = 1
 SCENERY_GEOM_GROUP = 2
 EVENT_CAMERA_GEOM_GROUPS = (0, _CUP_GROUP)
 _SCENE_VIEW_EYE = (0.4, -2.6, 2.0)  # ours: an overview from the robot's right
+_TEXTURE = "table_texture"
+_TEXTURED = ("table", "floor")  # the materials that carry TableConfig.texture
 _MATERIALS = {  # ours; geoms take their material's colour (a geom rgba would override it)
     "floor": (0.45, 0.45, 0.45, 1.0),
     "robot_blue": (0.49, 0.68, 0.8, 1.0),
@@ -273,10 +278,31 @@ def _axis_angle_quat(axis: tuple[float, float, float], angle: float) -> list[flo
     return quat.tolist()
 
 
-def _material(spec: mujoco.MjSpec, name: str, rgba) -> None:
+def _material(spec: mujoco.MjSpec, name: str, rgba, texture: TextureConfig | None = None) -> None:
     # Zero specular and shininess: MuJoCo's default material is shiny (0.5), and a moving
     # highlight fires events all over a uniform surface.
-    spec.add_material(name=name, rgba=list(rgba), specular=0.0, shininess=0.0, reflectance=0.0)
+    material = spec.add_material(
+        name=name, rgba=list(rgba), specular=0.0, shininess=0.0, reflectance=0.0
+    )
+    if texture is not None and texture.kind != "none":
+        # Repeated 1 / tile_m times per metre on every face, whatever the geom's size.
+        material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = _TEXTURE
+        material.texuniform = True
+        material.texrepeat = [1.0 / texture.tile_m] * 2
+
+
+def _texture(spec: mujoco.MjSpec, texture: TextureConfig) -> None:
+    """Add the table's texture image (linear values: the frames are linear intensity)."""
+    image = texture_image(texture)
+    spec.add_texture(
+        name=_TEXTURE,
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        colorspace=mujoco.mjtColorSpace.mjCOLORSPACE_LINEAR,
+        width=image.shape[1],
+        height=image.shape[0],
+        nchannel=3,
+        data=image.ravel(),
+    )
 
 
 def _build_spec(config: SceneConfig) -> mujoco.MjSpec:
@@ -287,8 +313,11 @@ def _build_spec(config: SceneConfig) -> mujoco.MjSpec:
     spec.option.timestep = config.physics_timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST  # implicit servo damping
     _visual(spec, config)
+    texture = config.table.texture
+    if texture.kind != "none":
+        _texture(spec, texture)
     for name, rgba in (("table", config.table.rgba), *_MATERIALS.items()):
-        _material(spec, name, rgba)
+        _material(spec, name, rgba, texture if name in _TEXTURED else None)
     _world(spec, config)
     flange = _arm(spec, config)
     _tool(spec, config, flange)
