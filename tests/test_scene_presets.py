@@ -17,6 +17,11 @@ from ebvs_gym.sim.textures import michelson_contrast, texture_image
 STILL = np.array([0.0, 0.0, 0.0, 0.0, -1.0], np.float32)  # no motion, no suction
 
 
+def _events_of_step(env, action: np.ndarray) -> int:
+    """The events of one env step."""
+    return env.step(action)[4]["n_events"]
+
+
 def _textured(**fields) -> SceneConfig:
     return SceneConfig(table=TableConfig(texture=TextureConfig(**fields)))
 
@@ -179,15 +184,17 @@ def test_a_still_camera_fires_under_flicker_and_not_under_steady_light(make_env)
     assert steady.unwrapped.sensor.frames_rendered == 1  # the reset's: a still scene renders none
     steady.step(STILL)
     assert len(steady.unwrapped._last_events) == 0
-    flicker = make_env(config={**clean, "scene": {"render": {"flicker_depth": 0.3}}})
+    lamp = {"scene": {"render": {"flicker_depth": 0.3}}}
+    flicker = make_env(config={**clean, **lamp, "sampling": {"flicker_settle_s": 0.0}})
     flicker.reset(seed=0)
     flicker.step(STILL)
     sensor = flicker.unwrapped.sensor
     assert sensor.frames_rendered == 1 + 10  # a frame every 2 ms substep of the 20 ms step
     events = flicker.unwrapped._last_events
-    # The stream starts at the light's peak (10 periods in); it dims by ln(1 / 0.7) = 0.36 in
-    # log: every pixel fires one OFF event (threshold 0.2) in the first half period, all at
-    # once, where the log of the frames at 2 and 4 ms (interpolated) is 0.2 under the peak.
+    # Unsettled, the stream starts at the light's peak (10 periods in); it dims by
+    # ln(1 / 0.7) = 0.36 in log: every pixel fires one OFF event (threshold 0.2) in the first
+    # half period, all at once, where the log of the frames at 2 and 4 ms (interpolated) is
+    # 0.2 under the peak.
     t0 = 100_000
     assert flicker.unwrapped.scene.time_s == pytest.approx(t0 * 1e-6 + 0.02)  # one step on
     first = events[events["t"] < t0 + 5000]
@@ -206,8 +213,28 @@ def test_the_moving_camera_sees_the_texture(make_env) -> None:
         env = make_env(config=name)
         env.reset(seed=0)
         env.step(STILL)
-        counts[name] = 0
-        for _ in range(3):
-            env.step(move)
-            counts[name] += len(env.unwrapped._last_events)
+        counts[name] = sum(_events_of_step(env, move) for _ in range(3))
     assert counts["textured"] > 20 * max(counts[None], 1)
+
+
+def test_the_pixels_settle_under_the_flicker_before_the_stream(make_env) -> None:
+    # v2e's pixel (thresholds 0.2 +- 0.03) under a 0.36 swing of log intensity: the pixels
+    # whose two thresholds add to less than the swing fire on every period, ON and OFF, still
+    # camera or not; the steady light's leak and shot noise fire about 0.01 events/s a pixel.
+    lamp = {"scene": {"render": {"flicker_depth": 0.3}}}
+    counts = {}
+    for name, config in (
+        ("settled", lamp),  # a second of the lamp before the episode, by default
+        ("unsettled", {**lamp, "sampling": {"flicker_settle_s": 0.0}}),
+        ("steady", None),
+    ):
+        env = make_env(config=config)
+        env.reset(seed=0)
+        counts[name] = [_events_of_step(env, STILL) for _ in range(3)]
+    assert all(n < 30 for n in counts["steady"])
+    assert all(n > 1000 for n in counts["settled"])
+    # From a standing start every pixel fires in the first period, and it takes a while to
+    # settle; settled, the rate holds from the first step.
+    assert counts["unsettled"][0] > 0.9 * 240 * 180
+    assert max(counts["settled"]) < 1.5 * min(counts["settled"])
+    assert counts["settled"][0] < 0.2 * counts["unsettled"][0]

@@ -141,6 +141,10 @@ class SamplingConfig(Config):
         flicker_frames_per_period: under a flickering light (``scene.render.flicker_depth``),
             at least this many frames in every flicker period, moving or still (ours: 4, the
             cosine's quarter periods; whole physics substeps, so at most one a substep).
+        flicker_settle_s: under a flickering light, the pixels see it this long before the
+            stream starts (its events dropped), as a sensor switched on long before the
+            episode (ours: 1 s; from a standing start every pixel fires in the first period
+            and the rate takes about a second to settle).
     """
 
     max_pixel_motion_per_frame: float = field(default=1.0, metadata=bounds(0.01, 100.0))
@@ -148,3 +152,4 @@ class SamplingConfig(Config):
     skip_empty_views: bool = False
     render_object_region: bool = False
     flicker_frames_per_period: int = field(default=4, metadata=bounds(2, 1000))
+    flicker_settle_s: float = field(default=1.0, metadata=bounds(0.0, 60.0))

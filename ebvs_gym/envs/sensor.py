@@ -108,6 +108,8 @@ class EventSensor:
         self._render()
         self._time_us = self._now_us()
         self.simulator.reset(self._lit_frame(), self._time_us, seed=seed)
+        if self._lit is not self._frame:
+            self._settle_under_flicker(seed)
         self._chunks = []
         self._motion_px = 0.0
         self._since_frame = 0
@@ -315,6 +317,20 @@ class EventSensor:
             None, [self.width, self.height]
         )
         return np.array([low[0], low[1], high[0], high[1]], dtype=int)
+
+    def _settle_under_flicker(self, seed: int) -> None:
+        """Run the pixels under the flickering light for ``sampling.flicker_settle_s`` before
+        now, its events dropped: a sensor switched on under the lamp long before the episode,
+        not one whose every pixel starts at the peak's level (which fires them all at once)."""
+        now = self._time_us
+        interval = round(self._light_substeps * self.scene.model.opt.timestep * 1e6)
+        frames = math.ceil(self.sampling.flicker_settle_s * 1e6 / interval)
+        times = now - interval * np.arange(frames, -1, -1)
+        self._time_us = int(times[0])
+        self.simulator.reset(self._lit_frame(), self._time_us, seed=seed)
+        for t in times[1:]:
+            self._time_us = int(t)
+            self.simulator.step(self._lit_frame(), self._time_us)
 
     def _lit_frame(self) -> np.ndarray:
         """The rendered frame under the light at the sensor's time (itself under a steady
