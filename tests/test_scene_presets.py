@@ -47,6 +47,16 @@ def test_texture_contrast_is_the_configured_one(kind: str, contrast: float) -> N
     assert michelson_contrast(image) == pytest.approx(contrast, abs=0.5 / darkest)
 
 
+def test_noise_levels_are_spread_evenly() -> None:
+    # Equalised: a quarter of the texels under p = -1/2, a quarter over +1/2 (a smoothed
+    # Gaussian field would keep half of them within about 0.15 of its middle).
+    c = 0.4
+    grey = texture_image(TextureConfig(kind="noise", contrast=c, texels=128, scale_m=0.02))
+    quartiles = np.percentile(grey[..., 0], [25, 50, 75])
+    expected = [255 * (1 + c * p) / (1 + c) for p in (-0.5, 0.0, 0.5)]
+    assert np.abs(quartiles - expected).max() <= 1.0
+
+
 @pytest.mark.parametrize("kind", ["noise", "wood"])
 def test_texture_tiles_without_a_seam(kind: str) -> None:
     grey = texture_image(TextureConfig(kind=kind, texels=128, scale_m=0.02))[..., 0].astype(int)

@@ -7,7 +7,10 @@ fields (white noise low-passed in the Fourier domain) tile without a seam, so th
 texture has no edge of its own. MuJoCo multiplies the texture by the material's colour and
 the light linearly, so the rendered table keeps the contrast.
 
-- ``noise``: white noise smoothed by a Gaussian of standard deviation ``scale_m``.
+- ``noise``: white noise smoothed by a Gaussian of standard deviation ``scale_m``, its values
+  then equalised (ranked, evenly over [-1, 1]): a smoothed Gaussian field keeps most texels
+  near its mean, so its extremes alone would set the contrast, and the table would look
+  (and fire) almost plain.
 - ``wood``: parallel rings ``scale_m`` apart across the grain (along y), bent by a smooth
   field stretched along the grain (x), as in a plank's flat-sawn face.
 """
@@ -35,7 +38,7 @@ def texture_image(config: TextureConfig) -> np.ndarray:
     n = config.texels
     scale_px = config.scale_m / config.tile_m * n
     if config.kind == "noise":
-        pattern = _smooth_noise(rng, n, scale_px, scale_px)
+        pattern = _equalised(_smooth_noise(rng, n, scale_px, scale_px))
     elif config.kind == "wood":
         rings = max(1, round(n / scale_px))  # a whole number of rings per tile: no seam
         bend = _smooth_noise(rng, n, _GRAIN_ALONG * scale_px, _GRAIN_ACROSS * scale_px)
@@ -63,6 +66,13 @@ def _smooth_noise(rng: np.random.Generator, n: int, sigma_x: float, sigma_y: flo
     fx = np.fft.rfftfreq(n)[None, :]
     gain = np.exp(-2 * np.pi**2 * ((sigma_x * fx) ** 2 + (sigma_y * fy) ** 2))
     return _span(np.fft.irfft2(np.fft.rfft2(white) * gain, s=(n, n)))
+
+
+def _equalised(field: np.ndarray) -> np.ndarray:
+    """``field``'s ranks spread evenly over [-1, 1] (the same order, a flat histogram)."""
+    ranks = np.empty(field.size)
+    ranks[np.argsort(field, axis=None, kind="stable")] = np.arange(field.size)
+    return (2.0 * ranks / (field.size - 1) - 1.0).reshape(field.shape)
 
 
 def _span(field: np.ndarray) -> np.ndarray:
