@@ -123,7 +123,7 @@ ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder
     (["--policy", "ppo:{zip}"], "takes observations of shape (3,) but ebvs_gym/EBVSReach-v1"),
     (["--obs-mode", "state"], "--policy ebvs reads the 'features' observation"),
     (["--obs-mode", "pixels"], "argument --obs-mode: invalid choice: 'pixels' (choose from"),
-    (["--config", "nonsense"], "neither a YAML file nor a preset; presets: dim"),
+    (["--config", "nonsense"], "neither a YAML file nor a preset; presets: clutter, dim"),
     (["--config", "{tmp}/bad.yaml"], "--config {tmp}/bad.yaml: unknown key(s) 'nonsense'"),
     (["--episodes", "0"], "argument --episodes: must be at least 1 (an integer), got '0'"),
     (["--seed", "-1"], "argument --seed: must be at least 0 (an integer), got '-1'"),
