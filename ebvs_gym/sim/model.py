@@ -617,20 +617,29 @@ def _prism_mesh(shape: str, aspect: float | None) -> tuple[list, list, list, lis
     return verts.ravel().tolist(), faces, np.ravel(normals).tolist(), face_normals
 
 
+def _add_prism_mesh(
+    spec: mujoco.MjSpec,
+    name: str,
+    shape: str,
+    aspect: float | None,
+    scale: list[float] | None = None,
+) -> None:
+    """The mesh ``name`` of a unit ``shape`` prism (`_prism_mesh`), scaled by ``scale``."""
+    verts, faces, normals, face_normals = _prism_mesh(shape, aspect)
+    mesh = spec.add_mesh(
+        name=name, uservert=verts, userface=faces, usernormal=normals, userfacenormal=face_normals
+    )
+    if scale is not None:
+        mesh.scale = scale
+
+
 def _object(spec: mujoco.MjSpec, config: SceneConfig) -> None:
     obj = config.object
     start = np.array([*config.arm.home_xy_m, obj.prism(obj.default_shape).height_m / 2])
     body = spec.worldbody.add_body(name="object", pos=start.tolist())
     body.add_freejoint(name="object_freejoint")
     for shape in shape_names():
-        verts, faces, normals, face_normals = _prism_mesh(shape, obj.prism(shape).aspect)
-        spec.add_mesh(
-            name=f"prism_{shape}",
-            uservert=verts,
-            userface=faces,
-            usernormal=normals,
-            userfacenormal=face_normals,
-        )
+        _add_prism_mesh(spec, f"prism_{shape}", shape, obj.prism(shape).aspect)
         _material(spec, f"object_{shape}", obj.prism(shape).rgba)
         body.add_geom(
             name=f"object_{shape}",
@@ -660,15 +669,8 @@ def _distractors(spec: mujoco.MjSpec, config: SceneConfig) -> None:
     _material(spec, "distractor_sheet", clutter.sheet_rgba)
     scale = [clutter.prism_circumradius_m] * 2 + [clutter.prism_height_m / REFERENCE_PRISM_HEIGHT]
     for shape in shape_names():
-        verts, faces, normals, face_normals = _prism_mesh(shape, config.object.prism(shape).aspect)
-        spec.add_mesh(
-            name=f"distractor_prism_{shape}",
-            uservert=verts,
-            userface=faces,
-            usernormal=normals,
-            userfacenormal=face_normals,
-            scale=scale,
-        )
+        aspect = config.object.prism(shape).aspect
+        _add_prism_mesh(spec, f"distractor_prism_{shape}", shape, aspect, scale)
     radius, height = clutter.cylinder_radius_range_m[1], clutter.cylinder_height_range_m[1]
     side = clutter.sheet_size_range_m[1]
     shapes = {  # compiled at the largest; Distractors.place sets each placed one's size
