@@ -187,3 +187,27 @@ def test_dagger_needs_features_for_the_expert(data_path, tmp_path):
             ppo(env), config(data_path, dagger_rounds=1), lambda: make_reach(**surfaces), tmp_path
         )
     env.close()
+
+
+def test_extra_datasets_recorded_under_another_config_are_cloned_too(data_path, tmp_path):
+    """A preset's recording has another env spec (minari combine refuses it): cloned beside."""
+    dim = "ebvs/reach-test-dim-v0"
+    record(
+        "ebvs",
+        "ebvs_gym/EBVSReach-v0",
+        2,
+        "features",
+        dim,
+        config="dim",
+        max_episode_steps=STEPS,
+        data_path=data_path,
+        progress=False,
+    )
+    env = make_reach()
+    both = config(data_path, extra_datasets=(dim,), epochs=1)
+    summary = behaviour_clone(ppo(env), both, tmp_path, progress=False)
+    assert summary["transitions"] == 5 * STEPS  # 3 plain episodes and 2 dim ones
+    missing = config(data_path, extra_datasets=(dim, "ebvs/nothing-v0"), epochs=1)
+    with pytest.raises(ConfigError, match=r"'ebvs/nothing-v0'.*ebvs-record"):
+        behaviour_clone(ppo(env), missing, tmp_path / "missing", progress=False)
+    env.close()

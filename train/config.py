@@ -62,6 +62,9 @@ class PretrainConfig(Config):
     """Behaviour cloning of the config's SB3 policy from a Minari dataset, before any RL."""
 
     dataset: str = ""  # a Minari dataset id, e.g. ebvs/reach-v1-expert-v0
+    # More datasets cloned with its episodes: the same spaces, recorded under other env
+    # configs (presets), which `minari combine` refuses to join (their env specs differ).
+    extra_datasets: tuple[str, ...] = ()
     data_path: str | None = None  # where the dataset lives; None: Minari's default
     epochs: int = field(default=30, metadata=bounds(1, 10_000))
     batch_size: int = field(default=256, metadata=bounds(1, 1_000_000))

@@ -168,6 +168,17 @@ def _concat(parts: list[Obs]) -> Obs:
     return np.concatenate(parts)
 
 
+def _load_demonstrations(
+    cfg: PretrainConfig, model: BaseAlgorithm, vec_normalize: VecNormalize | None
+) -> list[Episode]:
+    """The episodes of ``cfg.dataset`` and then of each of ``cfg.extra_datasets``."""
+    return [
+        episode
+        for dataset_id in (cfg.dataset, *cfg.extra_datasets)
+        for episode in _load_episodes(dataset_id, cfg.data_path, model, vec_normalize)
+    ]
+
+
 def load_transitions(
     dataset_id: str,
     data_path: str | None = None,
@@ -415,7 +426,8 @@ def behaviour_clone(
     vec_normalize: VecNormalize | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Train ``model.policy`` to imitate ``cfg.dataset``'s actions.
+    """Train ``model.policy`` to imitate the actions of ``cfg.dataset`` and
+    ``cfg.extra_datasets``.
 
     Args:
         model: an SB3 model (PPO, A2C, SAC, TD3); its policy is trained in place.
@@ -433,7 +445,7 @@ def behaviour_clone(
         ConfigError: no such dataset, spaces other than the model's, an unsupported policy.
     """
     _check_policy(model)
-    episodes = _load_episodes(cfg.dataset, cfg.data_path, model, vec_normalize)
+    episodes = _load_demonstrations(cfg, model, vec_normalize)
     return _fit(model, cfg, episodes, Path(log_dir), vec_normalize, progress, round_=0)
 
 
@@ -479,7 +491,8 @@ def dagger(
     vec_normalize: VecNormalize | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Behaviour cloning on ``cfg.dataset``, then ``cfg.dagger_rounds`` rounds of DAgger.
+    """Behaviour cloning on ``cfg.dataset`` (and ``cfg.extra_datasets``), then
+    ``cfg.dagger_rounds`` rounds of DAgger.
 
     Each round the learner acts (deterministically) for ``cfg.dagger_episodes`` episodes in a
     fresh env from ``make_env``, while the expert shadows it: fed every observation the
@@ -519,7 +532,7 @@ def dagger(
     finally:
         probe.close()
     log_dir = Path(log_dir)
-    episodes = _load_episodes(cfg.dataset, cfg.data_path, model, vec_normalize)
+    episodes = _load_demonstrations(cfg, model, vec_normalize)
     summary = {"behaviour_cloning": _fit(model, cfg, episodes, log_dir, vec_normalize, progress, 0)}
     rounds = []
     for round_ in range(1, cfg.dagger_rounds + 1):
