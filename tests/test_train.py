@@ -46,7 +46,8 @@ def fast_overrides(path: Path, tmp_path: Path, datasets=None) -> list[str]:
     small = {"ppo": on_policy, "recurrentppo": on_policy, "sac": off_policy}[cfg.algo]
     if cfg.pretrain is not None:
         name, data_path = datasets(cfg)
-        small += [f"pretrain.dataset={name}", f"pretrain.data_path={data_path}",
+        small += [f"pretrain.dataset={name}", "pretrain.extra_datasets=[]",
+                  f"pretrain.data_path={data_path}",
                   "pretrain.epochs=2", "pretrain.dagger_episodes=1",
                   f"pretrain.dagger_rounds={min(cfg.pretrain.dagger_rounds, 1)}"]  # fmt: skip
     return [*FAST, *small, f"runs_dir={tmp_path}"]
