@@ -81,6 +81,8 @@ nav:
       - Results of the controller: results.md
       - Learning: learning.md
       - Perception beyond the paper: perception.md
+      - "A harder world: texture, clutter, flicker": harder_world.md
+      - Real recordings of shapes: real_shapes.md
       - Hand-eye alignment: alignment.md
       - Speed: speed.md
       - Scale-out: scale-out.md
