@@ -80,6 +80,10 @@ class EBVSPolicyConfig(Config):
     # behaviour), or go on with the sweep left (ours, configs/policy/clutter.yaml: among
     # distractors an object lost at the view's border would restart the sweep there forever).
     resume_sweep: bool = False
+    # Once lost, sweep on this long before reaching for anything again (ours: 0, the
+    # published behaviour; configs/policy/clutter.yaml: a distractor seen in part at the
+    # view's edge, reached for and dropped, would pull the camera back again and again).
+    sweep_on_after_loss_s: float = field(default=0.0, metadata=bounds(0.0, 30.0))
     # A polygon has at least three corners; with fewer in view the object is cut off (ours).
     min_corners: int = field(default=3, metadata=bounds(1, 16))
     # The point servoed onto p_cc: the paper's mean of the corners ("mean", perception's
@@ -165,6 +169,7 @@ class _EpisodeState:
     phase: Phase = Phase.EXPLORE
     waypoints: list[np.ndarray] = field(default_factory=list)  # of the explore sweep (m, world)
     lost_s: float = 0.0
+    sweep_on_s: float = 0.0  # how long the sweep goes on before the next reach (lost)
     centred_steps: int = 0
     partial_s: float = 0.0  # time spent waiting for the whole object in view
     aligned: bool = False
@@ -322,6 +327,7 @@ class EBVSPolicy:
             st.lost_s = 0.0 if obs["centroid_valid"] > 0.5 else st.lost_s + dt
             if st.lost_s > cfg.lost_after_s:  # the paper falls back to detection: explore again
                 st.phase, st.aligned, st.centred_steps = Phase.EXPLORE, False, 0
+                st.sweep_on_s = cfg.sweep_on_after_loss_s
                 if not cfg.resume_sweep:
                     st.waypoints = []
         twist, suction = np.zeros(6), False
@@ -408,12 +414,14 @@ class EBVSPolicy:
     def _explore(self, st: _EpisodeState, obs: dict) -> np.ndarray:
         geo, cfg = self.geometry, self.config
         contiguous = obs["contiguity_count"] >= cfg.contiguity_threshold - 1e-6
-        if obs["centroid_valid"] > 0.5 and contiguous:
+        sweeping_on = st.sweep_on_s > 1e-9  # (a sum of control periods: no rounding left)
+        st.sweep_on_s = max(st.sweep_on_s - geo.control_period_s, 0.0)
+        if obs["centroid_valid"] > 0.5 and contiguous and not sweeping_on:
             st.phase, st.lost_s, st.centred_steps = Phase.REACH, 0.0, 0
             return self._reach(st, obs)
         # Evidence is a heat-map peak, not any corner event: a noisy sensor's stray corner
         # events would keep the sweep at the slow speed while nothing is in view.
-        evidence = obs["centroid_valid"] > 0.5
+        evidence = obs["centroid_valid"] > 0.5 and not sweeping_on
         speed = cfg.explore_slow_speed_m_s if evidence else cfg.explore_speed_m_s
         if "search_dx" in obs:  # v1: the env's sweep, the waypoints a learner sees too
             heading = np.array([obs["search_dx"], obs["search_dy"], 0.0])

@@ -373,3 +373,28 @@ def test_once_lost_the_sweep_starts_anew_where_the_camera_is_or_goes_on(resume):
     fresh = EBVSPolicy(space, action_space, EBVSPolicyConfig(), GEOMETRY, LAYOUT)
     act(fresh, features(**moved))
     assert np.array_equal(again, fresh.explore_target()) != resume
+
+
+@pytest.mark.parametrize("sweep_on_s", [0.0, 0.5])
+def test_once_lost_the_sweep_goes_on_for_a_while_before_the_next_reach(sweep_on_s):
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    action_space = spaces.Box(-1, 1, (5,), np.float32)
+    config = EBVSPolicyConfig(resume_sweep=True, sweep_on_after_loss_s=sweep_on_s)
+    policy = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+    act(policy, seen((60, 50), contiguity=3))
+    assert policy.phase() == Phase.REACH
+    dt = GEOMETRY.control_period_s
+    for _ in range(int(np.ceil(config.lost_after_s / dt)) + 1):
+        act(policy, features())
+        if policy.phase() == Phase.EXPLORE:  # lost: this step swept already
+            break
+    assert policy.phase() == Phase.EXPLORE
+    # The loss's own step swept on for one period: the next steps pass a valid centroid over
+    # until sweep_on_s has gone by since the loss.
+    held = max(round(sweep_on_s / dt) - 1, 0)
+    for _ in range(held):
+        action = act(policy, seen((60, 50), contiguity=3))
+        assert policy.phase() == Phase.EXPLORE
+        assert np.linalg.norm(action[:2] * 0.15) == pytest.approx(0.15, rel=1e-3)  # full speed
+    act(policy, seen((60, 50), contiguity=3))
+    assert policy.phase() == Phase.REACH

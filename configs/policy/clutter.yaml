@@ -3,3 +3,7 @@
 # at the view's border would otherwise restart the sweep there again and again.
 # ebvs-eval --policy ebvs:clutter --config clutter
 resume_sweep: true
+# And once lost, sweep on for 2 s before reaching for anything again: a distractor seen in
+# part at the view's edge, reached for and dropped when it shows whole, would pull the camera
+# back to it again and again.
+sweep_on_after_loss_s: 2.0

@@ -2,7 +2,7 @@
 # too (issue 26): the v1 controller's clean and DART episodes on the plain table, under
 # `textured` and under `flicker` (15 per shape each; the controller picks 98-100 % there),
 # each recording in its own dataset (a preset's env spec differs: minari combine refuses
-# them; pretrain.extra_datasets clones them beside). Not `clutter`: the controller picks 53 %
+# them; pretrain.extra_datasets clones them beside). Not `clutter`: the controller picks 55 %
 # among distractors, and a student would clone its failures.
 #   ebvs-record --policy ebvs --env ebvs_gym/EBVSPick-v1 --episodes 15 --shape all
 #     --obs-mode features --seed 100000 [--config textured|flicker] [--action-noise 0.1]
