@@ -15,20 +15,19 @@ sees the distractors. Run::
 from __future__ import annotations
 
 import argparse
-import time
 
 import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is imported)
 
 # isort: split
-import numpy as np
 from common import machine_line
-from ebvs_gym.train.episodes import obs_mode_for, open_episode_env
+from ebvs_gym.train.episodes import obs_mode_for, open_episode_env, run_episode
 
 from ebvs_gym.sim.shapes import PAPER_SHAPES
 
 
 def measure(env_id: str, config: str | None, episodes: int) -> dict[str, float]:
-    """Totals over the episodes: steps, events, frames, wall seconds, successes."""
+    """Totals over the episodes (`run_episode`, as ebvs-eval runs them): steps, the events
+    perception was given (the reset's included), frames, wall seconds, successes."""
     totals = dict(steps=0, events=0, frames=0, wall_s=0.0, successes=0, distractors=0)
     for seed in range(episodes):
         shape = PAPER_SHAPES[seed % len(PAPER_SHAPES)]
@@ -36,20 +35,13 @@ def measure(env_id: str, config: str | None, episodes: int) -> dict[str, float]:
             "ebvs", env_id, shape, config, obs_mode_for("ebvs", None), None, None
         )
         try:
-            obs, info = env.reset(seed=seed)
+            result = run_episode(env, policy, seed)
             totals["distractors"] += len(env.unwrapped.scene.distractors)
-            state, start, done = None, np.ones(1, dtype=bool), False
-            began = time.perf_counter()
-            while not done:
-                action, state = policy.predict(obs, state=state, episode_start=start)
-                start[:] = False
-                obs, _, terminated, truncated, info = env.step(action)
-                done = terminated or truncated
-                totals["steps"] += 1
-                totals["events"] += info["n_events"]
-            totals["wall_s"] += time.perf_counter() - began
-            totals["frames"] += info["frames_rendered"]
-            totals["successes"] += bool(info["is_success"])
+            totals["steps"] += result.steps
+            totals["events"] += env.unwrapped.perception.n_events
+            totals["wall_s"] += result.wall_s
+            totals["frames"] += result.frames_rendered
+            totals["successes"] += result.success
         finally:
             env.close()
     return totals
