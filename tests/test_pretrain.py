@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from ebvs_gym.train.agents import load_policy
 from ebvs_gym.train.config import PretrainConfig
-from ebvs_gym.train.pretrain import behaviour_clone, dagger, load_transitions
+from ebvs_gym.train.pretrain import _losses, _weights, behaviour_clone, dagger, load_transitions
 from ebvs_gym.train.record import record
 
 from ebvs_gym.config import ConfigError
@@ -118,6 +118,49 @@ def test_vec_normalize_statistics_come_from_the_dataset(data_path, tmp_path):
     cloned = model.predict(envs.normalize_obs(obs), deterministic=True)[0]
     raw = model.predict(obs, deterministic=True)[0]
     assert np.mean((cloned - actions) ** 2) < np.mean((raw - actions) ** 2)
+
+
+def test_switch_weight_marks_each_change_of_the_suction_command():
+    # on at 2, off at 5 (0.5 is on, 0 and below off, as the env reads it), on at 7; the
+    # twist's own change of sign (at 4) counts not
+    suction = np.array([-1, 0, 1, 1, 0.5, 0, -1, 1], np.float32)
+    actions = np.column_stack([np.linspace(-1, 1, 8), suction]).astype(np.float32)
+    np.testing.assert_array_equal(_weights(actions, 7.0), [1, 1, 7, 1, 1, 7, 1, 7])
+    np.testing.assert_array_equal(_weights(actions, 1.0), np.ones(8))
+    np.testing.assert_array_equal(_weights(actions[:1], 7.0), [1])  # a one-step episode
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_a_weight_counts_like_that_many_copies_of_the_transition(data_path, algo):
+    """The weighted loss of three transitions weighted 1, 1, 5 equals the plain loss of the
+    batch with the third repeated five times (the entropy bonus aside: it is per state)."""
+    import torch as th
+    from stable_baselines3 import PPO, SAC
+
+    obs, _ = load_transitions(DATASET, data_path)
+    env = make_reach()
+    model = (PPO if algo == "ppo" else SAC)("MlpPolicy", env, seed=0, device="cpu")
+    env.close()
+    if algo == "ppo":  # a narrow Gaussian: the log-likelihoods of the three differ
+        model.policy.log_std.data.fill_(-2.0)
+    rows, copies = np.arange(3), np.array([0, 1, 2, 2, 2, 2, 2])
+    targets = np.array([[0.0] * 5, [0.3] * 5, [-0.9] * 5], np.float32)  # far apart
+
+    def loss(index, weights):
+        tensor, _ = model.policy.obs_to_tensor(obs[10 + index])
+        with th.no_grad():
+            value, mse = _losses(
+                model, tensor, th.as_tensor(targets[index]), th.as_tensor(weights, dtype=th.float32)
+            )
+            if algo == "ppo":  # take the entropy bonus out: it is averaged over the states
+                value = value + 1e-3 * model.policy.get_distribution(tensor).entropy().mean()
+        return value.item(), mse.item()
+
+    weighted, mse = loss(rows, [1, 1, 5])
+    repeated, _ = loss(copies, np.ones(7))
+    assert weighted == pytest.approx(repeated, rel=1e-5)
+    assert weighted != pytest.approx(loss(rows, np.ones(3))[0], rel=1e-2)
+    assert mse == pytest.approx(loss(rows, np.ones(3))[1])  # the reported MSE is unweighted
 
 
 class ShadowingExpert:

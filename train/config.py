@@ -70,6 +70,10 @@ class PretrainConfig(Config):
     batch_size: int = field(default=256, metadata=bounds(1, 1_000_000))
     learning_rate: float = field(default=1e-3, metadata=bounds(1e-7, 1.0))
     validation_fraction: float = field(default=0.1, metadata=bounds(0.0, 0.9))
+    # The loss weight of a transition where the expert switches the suction (the action's
+    # last entry changes sign from the step before): a release is one step of a pick-and-place
+    # demonstration, in a state much like the grasp's, whose label is to lift with suction on.
+    switch_weight: float = field(default=1.0, metadata=bounds(1.0, 10_000.0))
     # DAgger: rounds of the learner acting while the expert labels the states it visits.
     dagger_rounds: int = field(default=0, metadata=bounds(0, 100))
     dagger_episodes: int = field(default=10, metadata=bounds(1, 10_000))

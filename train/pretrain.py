@@ -9,6 +9,9 @@ that ``model.save`` writes and ``ALGO.load`` reads back. The loss follows the po
 * squashed actors (SAC, TD3): the mean squared error between the actor's deterministic action
   and the expert's, scaled to the actor's [-1, 1] and clipped there.
 
+Each transition weighs 1 in the loss, but for the suction's switches, which weigh
+``pretrain.switch_weight``: a pick and place has one release a demonstration.
+
 Observations go through ``policy.obs_to_tensor`` and the policy's own preprocessing (images
 divided by 255 as in RL); with a VecNormalize, its observation statistics are first set from
 the dataset and the policy learns from normalised observations, as it will see them in RL.
@@ -224,16 +227,21 @@ def _check_policy(model: BaseAlgorithm) -> None:
 
 
 def _losses(
-    model: BaseAlgorithm, obs: dict[str, th.Tensor] | th.Tensor, targets: th.Tensor
+    model: BaseAlgorithm,
+    obs: dict[str, th.Tensor] | th.Tensor,
+    targets: th.Tensor,
+    weights: th.Tensor,
 ) -> tuple[th.Tensor, th.Tensor]:
-    """(The cloning loss, the deterministic action's mean squared error) on a batch."""
+    """(The cloning loss, weighted per transition, and the deterministic action's mean squared
+    error, unweighted) on a batch."""
     import torch as th
     from stable_baselines3.common.policies import ActorCriticPolicy
 
     policy = model.policy
+    share = weights / weights.sum()
     if isinstance(policy, ActorCriticPolicy):
         distribution = policy.get_distribution(obs)  # evaluate_actions' log-prob, sans values
-        loss = -distribution.log_prob(targets).mean()
+        loss = -(share * distribution.log_prob(targets)).sum()
         entropy = distribution.entropy()
         if entropy is not None:
             loss = loss - ENT_WEIGHT * entropy.mean()
@@ -244,8 +252,17 @@ def _losses(
             actions = th.clamp(actions, low, high)
         return loss, th.mean((actions - targets) ** 2)
     actions = policy._predict(obs, deterministic=True)
-    mse = th.mean((actions - targets) ** 2)
-    return mse, mse
+    squared = (actions - targets) ** 2
+    return (share * squared.mean(dim=1)).sum(), squared.mean()
+
+
+def _weights(actions: np.ndarray, switch_weight: float) -> np.ndarray:
+    """An episode's loss weights: ``switch_weight`` where the suction command (the action's
+    last entry) changes sign from the step before, 1 elsewhere."""
+    suction_on = actions[:, -1] > 0
+    weights = np.ones(len(actions), np.float32)
+    weights[1:][suction_on[1:] != suction_on[:-1]] = switch_weight
+    return weights
 
 
 def _targets(model: BaseAlgorithm, actions: np.ndarray) -> np.ndarray:
@@ -275,13 +292,17 @@ def _set_obs_rms(vec_normalize: VecNormalize, observations: Obs) -> None:
 
 
 class _Batches:
-    """Observations and targets as tensors, cut into mini-batches."""
+    """Observations, targets and loss weights as tensors, cut into mini-batches."""
 
-    def __init__(self, model: BaseAlgorithm, observations: Obs, targets: np.ndarray):
+    def __init__(
+        self, model: BaseAlgorithm, observations: Obs, targets: np.ndarray, weights: np.ndarray
+    ):
         import torch as th
 
+        device = model.policy.device
         self.obs, _ = model.policy.obs_to_tensor(observations)
-        self.targets = th.as_tensor(targets, dtype=th.float32, device=model.policy.device)
+        self.targets = th.as_tensor(targets, dtype=th.float32, device=device)
+        self.weights = th.as_tensor(weights, dtype=th.float32, device=device)
 
     def __len__(self) -> int:
         return len(self.targets)
@@ -294,9 +315,10 @@ class _Batches:
         for start in range(0, n, size):
             idx = order[start : start + size]
             if isinstance(self.obs, dict):
-                yield {k: v[idx] for k, v in self.obs.items()}, self.targets[idx]
+                obs = {k: v[idx] for k, v in self.obs.items()}
             else:
-                yield self.obs[idx], self.targets[idx]
+                obs = self.obs[idx]
+            yield obs, self.targets[idx], self.weights[idx]
 
 
 def _evaluate(model: BaseAlgorithm, data: _Batches | None, batch_size: int) -> tuple[float, float]:
@@ -307,11 +329,11 @@ def _evaluate(model: BaseAlgorithm, data: _Batches | None, batch_size: int) -> t
         return float("nan"), float("nan")
     loss = mse = 0.0
     with th.no_grad():
-        for obs, targets in data(batch_size):
-            batch_loss, batch_mse = _losses(model, obs, targets)
-            loss += batch_loss.item() * len(targets)
+        for obs, targets, weights in data(batch_size):
+            batch_loss, batch_mse = _losses(model, obs, targets, weights)
+            loss += batch_loss.item() * weights.sum().item()
             mse += batch_mse.item() * len(targets)
-    return loss / len(data), mse / len(data)
+    return loss / data.weights.sum().item(), mse / len(data)
 
 
 def _fit(
@@ -341,7 +363,8 @@ def _fit(
         obs = _concat([episodes[i][0] for i in indices])
         obs = obs if vec_normalize is None else vec_normalize.normalize_obs(obs)
         actions = np.concatenate([episodes[i][1] for i in indices])
-        return _Batches(model, obs, _targets(model, actions))
+        weights = np.concatenate([_weights(episodes[i][1], cfg.switch_weight) for i in indices])
+        return _Batches(model, obs, _targets(model, actions), weights)
 
     train, val = batches(order[n_val:]), batches(order[:n_val])
     optimizer = th.optim.Adam(policy.parameters(), lr=cfg.learning_rate)
@@ -359,13 +382,13 @@ def _fit(
             if epoch > 0:
                 policy.set_training_mode(True)
                 total = 0.0
-                for obs, targets in train(cfg.batch_size, generator):
-                    loss, _ = _losses(model, obs, targets)
+                for obs, targets, weights in train(cfg.batch_size, generator):
+                    loss, _ = _losses(model, obs, targets, weights)
                     optimizer.zero_grad()
                     loss.backward()
                     optimizer.step()
-                    total += loss.item() * len(targets)
-                train_loss = total / len(train)
+                    total += loss.item() * weights.sum().item()
+                train_loss = total / train.weights.sum().item()
                 policy.set_training_mode(False)
             row = (round_, epoch, train_loss, *_evaluate(model, val, cfg.batch_size))
             writer.writerow(row)
