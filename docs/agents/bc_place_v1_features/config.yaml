@@ -11,8 +11,8 @@ policy: MlpPolicy
 algo_kwargs: {}
 policy_kwargs:
   net_arch:
-  - 256
-  - 256
+  - 512
+  - 512
   activation_fn: tanh
 n_envs: 1
 vec_env: dummy
@@ -34,11 +34,13 @@ normalize:
   clip_obs: 10.0
 pretrain:
   dataset: ebvs/place-v1-mixed-features-v0
+  extra_datasets: []
   data_path: null
-  epochs: 40
+  epochs: 80
   batch_size: 256
   learning_rate: 0.001
   validation_fraction: 0.1
+  switch_weight: 10.0
   dagger_rounds: 0
   dagger_episodes: 10
   expert: ebvs
