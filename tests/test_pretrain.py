@@ -161,6 +161,17 @@ def test_a_weight_counts_like_that_many_copies_of_the_transition(data_path, algo
     assert weighted == pytest.approx(repeated, rel=1e-5)
     assert weighted != pytest.approx(loss(rows, np.ones(3))[0], rel=1e-2)
     assert mse == pytest.approx(loss(rows, np.ones(3))[1])  # the reported MSE is unweighted
+    # Every weight 1: the plain mean of before, to the last bit (a batch of 7, 1/7 inexact).
+    tensor, _ = model.policy.obs_to_tensor(obs[10 + copies])
+    target = th.as_tensor(targets[copies])
+    with th.no_grad():
+        unit, _ = _losses(model, tensor, target, th.ones(7))
+        if algo == "ppo":
+            distribution = model.policy.get_distribution(tensor)
+            plain = -distribution.log_prob(target).mean() - 1e-3 * distribution.entropy().mean()
+        else:
+            plain = th.mean((model.policy._predict(tensor, deterministic=True) - target) ** 2)
+    assert unit.item() == plain.item()
 
 
 class ShadowingExpert:

@@ -238,10 +238,11 @@ def _losses(
     from stable_baselines3.common.policies import ActorCriticPolicy
 
     policy = model.policy
-    share = weights / weights.sum()
+    total = weights.sum()  # a sum over the weights, not a mean of shares: with every weight 1,
+    # the loss is the plain mean to the last bit
     if isinstance(policy, ActorCriticPolicy):
         distribution = policy.get_distribution(obs)  # evaluate_actions' log-prob, sans values
-        loss = -(share * distribution.log_prob(targets)).sum()
+        loss = -(weights * distribution.log_prob(targets)).sum() / total
         entropy = distribution.entropy()
         if entropy is not None:
             loss = loss - ENT_WEIGHT * entropy.mean()
@@ -253,7 +254,7 @@ def _losses(
         return loss, th.mean((actions - targets) ** 2)
     actions = policy._predict(obs, deterministic=True)
     squared = (actions - targets) ** 2
-    return (share * squared.mean(dim=1)).sum(), squared.mean()
+    return (weights[:, None] * squared).sum() / (total * squared.shape[1]), squared.mean()
 
 
 def _weights(actions: np.ndarray, switch_weight: float) -> np.ndarray:
