@@ -283,7 +283,7 @@ def test_the_pipeline_reports_the_named_objects_corners_only(scene, prior, polyg
     np.testing.assert_allclose(pipe.centroid, at_end(polygon).mean(axis=0), atol=1.5)
 
 
-def test_the_heat_map_is_read_at_the_groupings_threshold(scene):
+def test_the_heat_maps_peaks_can_be_read_at_another_threshold(scene):
     end = round(DURATION_S * 1e6)
     paper, low = (
         EventPipeline(),
@@ -297,6 +297,22 @@ def test_the_heat_map_is_read_at_the_groupings_threshold(scene):
         ):
             np.testing.assert_array_equal(got, want)
     assert len(low.heatmap.peaks(end)[0]) > len(paper.heatmap.peaks(end)[0])
+
+
+@pytest.mark.parametrize("heatmap_threshold", [0.7, 1.4])
+def test_grouping_reads_the_map_at_its_share_of_the_maps_threshold(scene, heatmap_threshold):
+    """0.3 of the heat-map's threshold: 0.21 at the paper's 0.7, 0.42 under textured's 1.4."""
+    cfg = PerceptionConfig(grouping=GroupingConfig(enabled=True))
+    pipe = EventPipeline(cfg.merged({"heatmap": {"peak_threshold": heatmap_threshold}}))
+    read, thresholds = pipe.heatmap.peaks, []
+
+    def recording(t_us, affine=None, threshold=None):
+        thresholds.append(threshold)
+        return read(t_us, affine, threshold)
+
+    pipe.heatmap.peaks = recording
+    pipe.process(scene, until_us=round(DURATION_S * 1e6))
+    assert thresholds and set(thresholds) == {0.3 * heatmap_threshold}
 
 
 def test_without_grouping_the_scene_mixes_every_corner(scene):

@@ -242,11 +242,12 @@ class GroupingConfig(Config):
             outline's band, `OutlineConfig.window_px`, a little wider).
         edge_window_us: the window without a hint (ours: 3 px at 60 px/s).
         max_edge_window_us: the window never reaches further back than this (a slow camera).
-        peak_threshold: with grouping, the heat-map's peaks are read at this threshold
-            instead of ``heatmap.peak_threshold``, and each group keeps those of its corners
-            that reach ``relative_peak`` of its strongest: the map's cap is its strongest
-            corner's, so with several objects in view a weaker object's corners stay below the
-            paper's 0.7 (ours).
+        peak_threshold_share: with grouping, the heat-map's peaks are read at this share of
+            ``heatmap.peak_threshold``, and each group keeps those of its corners that reach
+            ``relative_peak`` of its strongest: the map's cap is its strongest corner's, so
+            with several objects in view a weaker object's corners stay below the paper's 0.7
+            (ours: 0.21 at the paper's threshold; a preset that raises the heat-map's
+            threshold, as ``textured`` does, raises this one with it).
         relative_peak: that share (the paper's threshold 0.7 is a quarter of the
             implementation's cap 2.8: one object's steady map keeps what it keeps alone).
         link_radius_px: edge pixels this near each other join one outline (the dilation that
@@ -283,7 +284,7 @@ class GroupingConfig(Config):
     edge_window_px: float = field(default=3.0, metadata=bounds(0.1, 100.0))
     edge_window_us: int = field(default=50_000, metadata=bounds(100, 10_000_000))
     max_edge_window_us: int = field(default=300_000, metadata=bounds(100, 10_000_000))
-    peak_threshold: float = field(default=0.2, metadata=bounds(1e-6, 1e6))
+    peak_threshold_share: float = field(default=0.3, metadata=bounds(1e-6, 1.0))
     relative_peak: float = field(default=0.25, metadata=bounds(0.0, 1.0))
     link_radius_px: int = field(default=2, metadata=bounds(0, 32))
     cluster_radius_px: float = field(default=90.0, metadata=bounds(1.0, 10_000.0))

@@ -481,7 +481,8 @@ class EventPipeline:
         cfg = self.config.grouping
         if not cfg.enabled:
             return self.heatmap.peaks(t_us, affine)
-        peaks, values = self.heatmap.peaks(t_us, affine, cfg.peak_threshold)
+        threshold = cfg.peak_threshold_share * self.config.heatmap.peak_threshold
+        peaks, values = self.heatmap.peaks(t_us, affine, threshold)
         if len(peaks) == 0:
             return peaks, values
         edges = edge_image(self.sae.latest, self._last_corner_us, self._edge_window_us(peaks))
