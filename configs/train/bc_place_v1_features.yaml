@@ -16,8 +16,9 @@
 # ones; the episode ends a step later) in a state that looks like the one after the grasp,
 # whose label is to lift. switch_weight weighs each switch of the suction 10 times: cloned
 # alone (seed 0, the first 18 seeded episodes) 28 % then, with a 512 x 512 MLP for 80 epochs
-# 83 % (22 % without the weight). This file's recipe, 3 seeds on the 60: 65 %, 80 %, 62 %
-# (docs/learning.md, "Learned agents on pick and place").
+# 83 % (22 % without the weight). This file's recipe, 3 seeds on the 60: 47 %, 82 %, 58 %
+# (and 65 %, 80 %, 62 % with the loss rounded otherwise: the seeds' spread is wide; still
+# short of 80 %; docs/learning.md, "Learned agents on pick and place").
 env_id: ebvs_gym/EBVSPickAndPlace-v1
 obs_mode: features
 algo: ppo

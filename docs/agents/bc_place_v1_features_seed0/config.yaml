@@ -1,4 +1,4 @@
-name: bc_place_v1_features-seed2
+name: bc_place_v1_features-seed0
 env_id: ebvs_gym/EBVSPickAndPlace-v1
 shape: random
 obs_mode: features
@@ -22,7 +22,7 @@ obs_keys: null
 total_steps: 0
 budget_minutes: null
 checkpoint_freq_steps: 50000
-seed: 2
+seed: 0
 torch_threads: 1
 eval:
   freq_steps: 10000
