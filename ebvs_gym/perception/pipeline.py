@@ -547,11 +547,12 @@ class EventPipeline:
             seg.start_us = max(seg.start_us, t_us)
         cfg = self.config
         tracker = self.tracker
+        checked = None  # the peaks a re-check read: a reversion detects on them
         if tracker.active and t_us >= tracker.next_check_us:
             tracker.next_check_us += cfg.tracking.recheck_period_us
-            peaks, values = self._peaks(t_us)
+            checked = self._peaks(t_us)
             unreliable = self._unreliable(tracker.corners)
-            outcome = tracker.check(peaks, values, self._hint_speed(tracker.corners), unreliable)
+            outcome = tracker.check(*checked, self._hint_speed(tracker.corners), unreliable)
             self.recheck_log.append((t_us, outcome))
             if tracker.lost:
                 tracker.stop()
@@ -561,7 +562,7 @@ class EventPipeline:
         if tracker.active:
             corners = tracker.corners
         else:
-            peaks = self._peaks(t_us)[0]
+            peaks = (self._peaks(t_us) if checked is None else checked)[0]
             corners = peaks
         centroid = corners.mean(axis=0) if len(corners) else None
         count = self.contiguity_counter.update(centroid, affine)
