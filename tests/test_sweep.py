@@ -43,6 +43,32 @@ def test_a_two_seed_sweep_trains_both_and_gathers_them(tmp_path, capsys):
     assert "± " in capsys.readouterr().out
 
 
+def test_a_sweep_whose_run_fails_names_it_and_exits_non_zero(tmp_path, capsys):
+    fast = ["total_steps=64", "max_episode_steps=16", "n_envs=1", f"runs_dir={tmp_path}",
+            "algo_kwargs.no_such_argument=1"]  # fmt: skip
+    assert main([str(CONFIG), "--seeds", "0", "--set", *fast]) == 1
+    assert "ppo_reach_v1_state-seed0 failed: see" in capsys.readouterr().err
+    log = (tmp_path / "ppo_reach_v1_state-seed0.log").read_text()
+    assert "no_such_argument" in log
+
+
+def test_an_evaluations_file_read_half_written_waits_for_the_next_poll(tmp_path):
+    """SB3 rewrites evaluations.npz in place: a Tune trial polling it mid-write reads it again
+    later; read after its run ended, a broken file is an error."""
+    from ebvs_gym.train.sweep import _curve
+
+    _fake_run(tmp_path / "run", [0, 1000], [0.25, 0.75])
+    log = tmp_path / "run" / "eval" / "evaluations.npz"
+    steps, success = _curve(tmp_path / "run", written=True)
+    assert steps.tolist() == [0, 1000] and success.tolist() == [0.25, 0.75]
+    whole = log.read_bytes()
+    for size in (0, 30, len(whole) // 2, len(whole) - 1):
+        log.write_bytes(whole[:size])
+        assert _curve(tmp_path / "run", written=True) is None, size
+        with pytest.raises(Exception):
+            _curve(tmp_path / "run")
+
+
 FAST = ["total_steps=64", "max_episode_steps=16", "n_envs=1", "algo_kwargs.n_steps=32",
         "algo_kwargs.batch_size=32", "algo_kwargs.n_epochs=1", "eval.episodes=1",
         "eval.freq_steps=32", "checkpoint_freq_steps=32"]  # fmt: skip

@@ -10,7 +10,8 @@ the final success over seeds) and one PNG with the curves of all seeds::
     runs/NAME-sweep/summary.json
     runs/NAME-sweep/curves.png    evaluation success against env steps, one line per seed
 
-``--gather`` only gathers runs that exist (for example after an interrupted sweep).
+``--gather`` only gathers runs that exist (for example after an interrupted sweep). A sweep
+in which a run failed still gathers the others, names the failed runs and exits with 1.
 
 ``--ray [ADDRESS]`` runs the sweep on Ray Tune instead (a local Ray runtime, or the cluster
 at ADDRESS): every run is a trial of a grid search, asking for as many CPUs as its config's
@@ -28,6 +29,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -116,7 +118,7 @@ def tune_trial(params: dict[str, Any]) -> None:
     reported = 0
     while True:
         code = process.poll()
-        curve = _curve(runs_dir / trial.name)
+        curve = _curve(runs_dir / trial.name, written=code is None)
         if curve is not None and len(curve[0]) > reported:
             reported = len(curve[0])
             with tempfile.TemporaryDirectory() as folder:
@@ -160,12 +162,19 @@ def _sweep_on_tune(
     return [r.config["trial"]["name"] for r in results if r.error is not None]
 
 
-def _curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
+def _curve(run_dir: Path, written: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
+    """The run's evaluation success against env steps, or None before its first evaluation
+    (or, ``written`` while the run is still writing the file, if read half written)."""
     log = run_dir / "eval" / "evaluations.npz"
     if not log.exists():
         return None
-    data = np.load(log)
-    return data["timesteps"], data["successes"].mean(axis=1)
+    try:
+        with np.load(log) as data:
+            return data["timesteps"], data["successes"].mean(axis=1)
+    except (EOFError, OSError, ValueError, KeyError, zipfile.BadZipFile):
+        if written:
+            return None  # SB3 rewrites it in place: read it whole at the next poll
+        raise
 
 
 def gather(runs_dir: Path, groups: dict[str, list[Trial]]) -> dict[str, dict]:
@@ -230,7 +239,8 @@ def plot_curves(runs_dir: Path, groups: dict[str, list[Trial]], path: Path) -> N
     if by_round:
         ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_title("one line per training seed", fontsize=9)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), fontsize=8, frameon=False)
+    if ax.get_legend_handles_labels()[0]:  # not when no run has evaluated yet
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), fontsize=8, frameon=False)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
@@ -280,6 +290,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(str(exc))
     runs_dir = Path(cfg.runs_dir)
     out = runs_dir / f"{cfg.name}-sweep"
+    failed: list[str] = []
     if args.ray is not None and not args.gather:
         cpus = cfg.n_envs if cfg.vec_env == "subproc" else 1
         try:
@@ -288,8 +299,6 @@ def main(argv: list[str] | None = None) -> int:
             )
         except (ImportError, ConnectionError) as exc:
             parser.error(str(exc))
-        for name in failed:
-            print(f"{name} failed: see {runs_dir / name}.log")
     elif not args.gather:
         with ThreadPoolExecutor(args.workers) as pool, tqdm(total=len(todo), unit="run") as bar:
             jobs = [
@@ -297,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
             ]
             for trial, job in zip(todo, jobs, strict=True):
                 if job.result() != 0:
-                    tqdm.write(f"{trial.name} failed: see {runs_dir / trial.name}.log")
+                    failed.append(trial.name)
                 bar.update()
     groups: dict[str, list[Trial]] = {}
     for trial in todo:
@@ -309,7 +318,9 @@ def main(argv: list[str] | None = None) -> int:
     plot_curves(runs_dir, groups, out / "curves.png")
     print(format_summary(rows))
     print(f"\ncurves of every seed: {out / 'curves.png'}")
-    return 0
+    for name in failed:
+        print(f"{name} failed: see {runs_dir / name}.log", file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
