@@ -16,8 +16,12 @@ from ebvs_gym.perception.grouping import (
     edge_image,
     group_corners,
     select_group,
+    tracked_peaks,
+    vertex_count,
 )
 from ebvs_gym.testing import (
+    chunks,
+    image_motion,
     polygon_case,
     polygon_events,
     regular_polygon,
@@ -142,6 +146,10 @@ def test_each_group_keeps_the_corners_that_reach_a_share_of_its_strongest():
     assert [sorted(g.index) for g in groups] == [[3, 4, 5, 6, 7], [0, 1]]
     with pytest.raises(ValueError, match=r"strengths must be one per corner \(8,\), got \(7,\)"):
         group_corners(corners, outlines(TRIANGLE), CONFIG, strengths[:7])
+    with pytest.raises(ValueError, match=r"together must be one bool per corner \(8,\), got"):
+        group_corners(corners, outlines(TRIANGLE), CONFIG, together=np.ones(7, bool))
+    with pytest.raises(ValueError, match="together must be one bool per corner"):
+        group_corners(corners, outlines(TRIANGLE), CONFIG, together=np.ones(8))
 
 
 @pytest.mark.parametrize(
@@ -234,6 +242,83 @@ def test_closed_groups_come_first_and_open_ones_are_rejected_when_asked():
     assert select_group([texture], CENTRE) is texture  # none closed: the best open one
     assert select_group([texture], CENTRE, reject_open=True) is None
     assert select_group([], CENTRE) is None
+
+
+def test_corners_nearer_than_the_vertex_radius_count_once():
+    """A triangle off the view's centre: its top's three vertices and its base's, each 10 px
+    radially outward (the parallax of its height)."""
+    top = regular_polygon(3, 30.0, 0.3) + np.array([60.0, 40.0])
+    base = top + 10.0 * (top - top.mean(axis=0)) / 30.0
+    both = np.vstack([top, base])
+    assert vertex_count(both, 0.0) == 6
+    assert vertex_count(both, 9.99) == 6
+    assert vertex_count(both, 10.01) == 3
+    assert vertex_count(top, 51.0) == 3 and vertex_count(top, 52.0) == 1  # sides 52.0 px
+    assert vertex_count(np.empty((0, 2)), 5.0) == 0 and vertex_count(top[:1], 5.0) == 1
+    # The chain links: three corners 8 px apart in a row are one vertex at 9 px.
+    assert vertex_count(np.array([[0.0, 0.0], [8.0, 0.0], [16.0, 0.0]]), 9.0) == 1
+
+
+def test_a_named_target_seen_with_its_base_is_chosen_by_its_vertices():
+    triangle = TargetPrior(3, (25.0, 35.0))
+    top = regular_polygon(3, 30.0, 0.3) + np.array([60.0, 40.0])
+    base = top + 10.0 * (top - top.mean(axis=0)) / 30.0
+    corners = np.vstack([top, base])
+    prism = CornerGroup(corners, corners.mean(axis=0), 40.0 - 5.0, True, np.arange(6))
+    pentagon = group((60.0, 40.0), 5, 30.0)  # sides 35.3 px: each corner its own vertex
+    strict = {"strict_target": True, "size_tolerance": 0.15, "max_extra_corners": 1}
+    assert select_group([prism], CENTRE, triangle, **strict) is None  # six corners
+    assert select_group([prism], CENTRE, triangle, **strict, vertex_radius_px=12.5) is prism
+    assert select_group([pentagon], CENTRE, triangle, **strict, vertex_radius_px=12.5) is None
+
+
+def test_the_tracked_objects_peaks_lie_in_the_circle_about_its_corners():
+    tracked = np.array([[100.0, 80.0], [140.0, 80.0], [120.0, 120.0]])  # mean (120, 93.33)
+    radius = 120.0 - 280.0 / 3.0  # to (120, 120), the farthest: 26.67 px
+    beside = 120.0 + radius  # level with the mean, to its right
+    peaks = np.array(
+        [[120.0, 93.0], [120.0, 103.0], [beside + 4.99, 280 / 3], [beside + 5.01, 280 / 3]]
+    )
+    np.testing.assert_array_equal(tracked_peaks(peaks, tracked, 5.0), [True, True, True, False])
+    np.testing.assert_array_equal(tracked_peaks(peaks, tracked, 0.0), [True, True, False, False])
+    np.testing.assert_array_equal(tracked_peaks(peaks, np.empty((0, 2)), 5.0), [False] * 4)
+
+
+def test_corners_held_together_are_one_group_with_those_their_edges_link():
+    """A square turning in place fires about its corners only (the sides' middles move along
+    themselves): four pieces of outline, one corner each."""
+    square = regular_polygon(4, 30.0, np.pi / 4) + np.array([120.0, 90.0])
+    pieces = np.zeros((180, 240), np.uint8)
+    for corner in square:
+        cv2.circle(pieces, tuple(int(v) for v in np.rint(corner)), 6, 1, 2)
+    assert sorted(len(g.index) for g in group_corners(square, pieces, CONFIG)) == [1, 1, 1, 1]
+    (whole,) = group_corners(square, pieces, CONFIG, together=np.ones(4, bool))
+    assert sorted(whole.index) == [0, 1, 2, 3]
+    held = np.array([True, True, False, False])
+    parts = group_corners(square, pieces, CONFIG, together=held)
+    assert sorted(len(g.index) for g in parts) == [1, 1, 2]
+    # Held with two of its corners, a whole outline brings its others in.
+    pentagon = regular_polygon(5, 30.0, 0.2) + np.array([120.0, 90.0])
+    held = np.array([True, True, False, False, False])
+    (whole,) = group_corners(pentagon, outlines(pentagon), CONFIG, together=held)
+    assert sorted(whole.index) == [0, 1, 2, 3, 4] and whole.closed
+
+
+@pytest.mark.parametrize("shape", ["triangle", "pentagon"])
+def test_a_named_target_turning_in_place_stays_tracked(shape):
+    """Reach, then align: grouping by outline alone loses the turning polygon at the first
+    re-check of the turn (its sides' middles are silent); the tracked corners keep it. (The
+    square's reach along its balanced direction leaves two sides too faint for the window:
+    two open pairs too small for the target, never tracked.)"""
+    template, traj, duration = polygon_case(shape, "rotation", speed_px_per_s=50.0)
+    events = polygon_events(template, traj, duration)
+    cfg = GroupingConfig(enabled=True, strict_target=True)
+    pipe = EventPipeline(PerceptionConfig(grouping=cfg))
+    pipe.set_target(TargetPrior(len(template), (27.0, 33.0)))
+    for chunk, t in chunks(events, 20_000, round(duration * 1e6)):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, (t - 20_000) * 1e-6))
+    assert pipe.n_switch == 0 and pipe.tracking
+    assert_corners_of(pipe.corners, traj.vertices(template, duration), 3.0)
 
 
 # -- on events -----------------------------------------------------------------------------------

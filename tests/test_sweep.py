@@ -55,6 +55,8 @@ def test_a_sweep_whose_run_fails_names_it_and_exits_non_zero(tmp_path, capsys):
 def test_an_evaluations_file_read_half_written_waits_for_the_next_poll(tmp_path):
     """SB3 rewrites evaluations.npz in place: a Tune trial polling it mid-write reads it again
     later; read after its run ended, a broken file is an error."""
+    import zipfile
+
     from ebvs_gym.train.sweep import _curve
 
     _fake_run(tmp_path / "run", [0, 1000], [0.25, 0.75])
@@ -65,7 +67,7 @@ def test_an_evaluations_file_read_half_written_waits_for_the_next_poll(tmp_path)
     for size in (0, 30, len(whole) // 2, len(whole) - 1):
         log.write_bytes(whole[:size])
         assert _curve(tmp_path / "run", written=True) is None, size
-        with pytest.raises(Exception):
+        with pytest.raises((EOFError, OSError, ValueError, zipfile.BadZipFile)):
             _curve(tmp_path / "run")
 
 

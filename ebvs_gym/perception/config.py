@@ -278,6 +278,16 @@ class GroupingConfig(Config):
         strict_target: with a named target, no group rather than one that cannot be it: none
             whose size lies outside the widened range, no closed group of another corner
             count (ours: off; the clutter preset's, where the distractors are the other shapes).
+        vertex_share: a named target's corners nearer each other than this share of its least
+            size count as one for its corner count (`grouping.vertex_count`; ours: away from
+            the view's centre a prism shows its base's vertices beside its top's, 10-15 px
+            apart at the view's corners, while a side of the paper's shapes is at least 1.2
+            times the size).
+        tracked_margin_px: a tracking re-check reads the peaks within this of the tracked
+            corners' circle (`grouping.tracked_peaks`) as one object, kept if it passes as the
+            target, instead of grouping them by their outline (ours: the corners' motion
+            between re-checks and the peaks' lag, well inside the 4 cm the distractors keep
+            from the object).
     """
 
     enabled: bool = False
@@ -297,6 +307,8 @@ class GroupingConfig(Config):
     size_tolerance: float = field(default=0.15, metadata=bounds(0.0, 10.0))
     max_extra_corners: int = field(default=1, metadata=bounds(0, 64))
     strict_target: bool = False
+    vertex_share: float = field(default=0.5, metadata=bounds(0.0, 2.0))
+    tracked_margin_px: float = field(default=6.0, metadata=bounds(0.0, 100.0))
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,15 @@ from ebvs_gym.perception.config import GroupingConfig
 
 _SHIFT = 4  # fractional bits of the polygon's vertices given to cv2.polylines
 
-__all__ = ["CornerGroup", "TargetPrior", "edge_image", "group_corners", "select_group"]
+__all__ = [
+    "CornerGroup",
+    "TargetPrior",
+    "edge_image",
+    "group_corners",
+    "select_group",
+    "tracked_peaks",
+    "vertex_count",
+]
 
 
 @dataclass(frozen=True)
@@ -91,6 +99,7 @@ def group_corners(
     edges: np.ndarray,
     config: GroupingConfig,
     strengths: np.ndarray | None = None,
+    together: np.ndarray | None = None,
 ) -> list[CornerGroup]:
     """The corners grouped into objects, largest group first.
 
@@ -100,13 +109,15 @@ def group_corners(
         config: the grouping settings.
         strengths: (K,) the corners' heat-map values: each group keeps those of its corners
             that reach ``config.relative_peak`` of its strongest. None: every corner counts.
+        together: (K,) bool, corners of one object whatever the edges link (a tracked
+            object's, `tracked_peaks`), with every corner the edges link to them. None: none.
 
     Returns:
         The groups; every corner kept in exactly one.
 
     Raises:
         ValueError: on corners that are not (K, 2) finite numbers, edges that are not 2-D, or
-            strengths that are not one per corner.
+            strengths or ``together`` that are not one per corner.
     """
     corners = np.asarray(corners, dtype=np.float64)
     if corners.ndim != 2 or corners.shape[1] != 2 or not np.all(np.isfinite(corners)):
@@ -119,6 +130,13 @@ def group_corners(
         if strengths.shape != (len(corners),):
             raise ValueError(
                 f"strengths must be one per corner ({len(corners)},), got {strengths.shape}"
+            )
+    if together is not None:
+        together = np.asarray(together)
+        if together.shape != (len(corners),) or together.dtype != bool:
+            raise ValueError(
+                f"together must be one bool per corner ({len(corners)},), got "
+                f"{together.dtype} {together.shape}"
             )
     if len(corners) == 0:
         return []
@@ -135,6 +153,8 @@ def group_corners(
     # outline, label 0, by distance alone).
     distance = np.hypot(*(corners[:, None] - corners[None]).transpose(2, 0, 1))
     linked_pairs = (distance <= config.cluster_radius_px) & (outline[:, None] == outline[None])
+    if together is not None:
+        linked_pairs |= together[:, None] & together[None]
     n_groups, member = _components(linked_pairs)
     covered = (
         cv2.dilate(mask, _disk(config.coverage_radius_px)) if config.coverage_radius_px else mask
@@ -259,6 +279,7 @@ def select_group(
     size_tolerance: float = 0.0,
     max_extra_corners: int | None = None,
     strict_target: bool = False,
+    vertex_radius_px: float = 0.0,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
     groups before open ones.
@@ -279,6 +300,8 @@ def select_group(
         strict_target: with a target, never choose a group whose size lies outside its
             widened range, nor a closed group of another corner count (a whole object of
             another shape): no group rather than a wrong one, and the search goes on.
+        vertex_radius_px: with a target, corners nearer each other than this (single
+            linkage) count as one corner (`vertex_count`).
 
     Returns:
         The chosen group, or None when no candidate is left.
@@ -296,7 +319,7 @@ def select_group(
             return False
         if target is None:
             return True
-        extra = len(group.corners) - target.n_corners
+        extra = vertex_count(group.corners, vertex_radius_px) - target.n_corners
         if max_extra_corners is not None and extra > max_extra_corners:
             return False
         return not strict_target or (outside(group) == 0.0 and (extra == 0 or not group.closed))
@@ -309,7 +332,38 @@ def select_group(
         distance = float(np.hypot(*(group.centre - centre)))
         if target is None:
             return (not group.closed, distance)
-        miscount = abs(len(group.corners) - target.n_corners)
+        miscount = abs(vertex_count(group.corners, vertex_radius_px) - target.n_corners)
         return (outside(group) > 0.0, not group.closed, miscount, outside(group), distance)
 
     return min(candidates, key=rank)
+
+
+def vertex_count(corners: np.ndarray, radius_px: float) -> int:
+    """How many vertices ``corners`` show: those nearer each other than ``radius_px`` (single
+    linkage) count once. A prism away from the view's centre shows its top's vertices and,
+    beside them, its base's (the parallax of its height): twice the corners of its shape."""
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
+    if radius_px <= 0.0 or len(corners) < 2:
+        return len(corners)
+    distance = np.hypot(*(corners[:, None] - corners[None]).transpose(2, 0, 1))
+    return _components(distance < radius_px)[0]
+
+
+def tracked_peaks(peaks: np.ndarray, tracked: np.ndarray, margin_px: float) -> np.ndarray:
+    """Which of the ``peaks`` may be the tracked object's: those within ``margin_px`` of the
+    circle about the ``tracked`` corners' mean through the farthest of them.
+
+    A tracked object is named by its corners, not by its outline: turning about the cups'
+    axis, each side's middle moves along the side and fires nothing, so the outline the
+    grouping links corners by breaks into one piece per corner.
+
+    Returns:
+        (M,) bool, one per peak; all False without tracked corners.
+    """
+    peaks = np.asarray(peaks, dtype=np.float64).reshape(-1, 2)
+    tracked = np.asarray(tracked, dtype=np.float64).reshape(-1, 2)
+    if len(tracked) == 0:
+        return np.zeros(len(peaks), bool)
+    centre = tracked.mean(axis=0)
+    radius = float(np.hypot(*(tracked - centre).T).max()) + margin_px
+    return np.hypot(*(peaks - centre).T) <= radius

@@ -31,7 +31,13 @@ from ebvs_gym.events import EVENT_DTYPE, empty_events
 from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.perception.detectors import CornerDetector, make_detector
 from ebvs_gym.perception.filters import NoiseFilter
-from ebvs_gym.perception.grouping import TargetPrior, edge_image, group_corners, select_group
+from ebvs_gym.perception.grouping import (
+    TargetPrior,
+    edge_image,
+    group_corners,
+    select_group,
+    tracked_peaks,
+)
 from ebvs_gym.perception.heatmap import CornerHeatMap
 from ebvs_gym.perception.motion import ImageMotion, compose_affine
 from ebvs_gym.perception.outline import outline_corners
@@ -475,9 +481,13 @@ class EventPipeline:
             self._flows[dt_us] = affine
         return self._flows[dt_us]
 
-    def _peaks(self, t_us: int, affine: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def _peaks(
+        self, t_us: int, affine: np.ndarray | None = None, tracked: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The heat-map's peaks at ``t_us`` and their values; with ``grouping.enabled`` only
-        the chosen object's (`ebvs_gym.perception.grouping`), none when none is chosen."""
+        the chosen object's (`ebvs_gym.perception.grouping`), none when none is chosen; given
+        the ``tracked`` corners (a re-check), the group of the peaks about them is the one
+        candidate (`tracked_peaks`), kept if it passes as the target."""
         cfg = self.config.grouping
         if not cfg.enabled:
             return self.heatmap.peaks(t_us, affine)
@@ -485,19 +495,30 @@ class EventPipeline:
         peaks, values = self.heatmap.peaks(t_us, affine, threshold)
         if len(peaks) == 0:
             return peaks, values
+        together = None if tracked is None else tracked_peaks(peaks, tracked, cfg.tracked_margin_px)
         edges = edge_image(self.sae.latest, self._last_corner_us, self._edge_window_us(peaks))
+        groups = group_corners(peaks, edges, cfg, values, together)
+        if together is not None:  # the tracked object's group is the one candidate
+            groups = [g for g in groups if together[g.index].any()]
         chosen = select_group(
-            group_corners(peaks, edges, cfg, values),
+            groups,
             ((self.width - 1) / 2, (self.height - 1) / 2),
             self._target,
             reject_open=cfg.reject_open,
             size_tolerance=cfg.size_tolerance,
             max_extra_corners=cfg.max_extra_corners,
             strict_target=cfg.strict_target,
+            vertex_radius_px=self._vertex_radius_px(),
         )
         if chosen is None:
             return peaks[:0], values[:0]
         return chosen.corners, values[chosen.index]
+
+    def _vertex_radius_px(self) -> float:
+        """Corners nearer than this are one vertex of the named target (none: 0)."""
+        if self._target is None:
+            return 0.0
+        return self.config.grouping.vertex_share * self._target.size_px_range[0]
 
     def _edge_window_us(self, peaks: np.ndarray) -> float:
         """How far back from the latest corner event the grouping's edges reach: a few pixels
@@ -550,7 +571,7 @@ class EventPipeline:
         checked = None  # the peaks a re-check read: a reversion detects on them
         if tracker.active and t_us >= tracker.next_check_us:
             tracker.next_check_us += cfg.tracking.recheck_period_us
-            checked = self._peaks(t_us)
+            checked = self._peaks(t_us, tracked=tracker.corners)
             unreliable = self._unreliable(tracker.corners)
             outcome = tracker.check(*checked, self._hint_speed(tracker.corners), unreliable)
             self.recheck_log.append((t_us, outcome))
