@@ -84,6 +84,10 @@ class EBVSPolicyConfig(Config):
     # published behaviour; configs/policy/clutter.yaml: a distractor seen in part at the
     # view's edge, reached for and dropped, would pull the camera back again and again).
     sweep_on_after_loss_s: float = field(default=0.0, metadata=bounds(0.0, 30.0))
+    # While the object is out of sight in REACH, stand still (the published behaviour) or
+    # keep the last twist (ours, configs/policy/clutter.yaml): a still camera sees nothing
+    # new, so a corner that faded when the sweep stopped stays faded until the object is lost.
+    coast_while_unseen: bool = False
     # A polygon has at least three corners; with fewer in view the object is cut off (ours).
     min_corners: int = field(default=3, metadata=bounds(1, 16))
     # The point servoed onto p_cc: the paper's mean of the corners ("mean", perception's
@@ -170,6 +174,7 @@ class _EpisodeState:
     waypoints: list[np.ndarray] = field(default_factory=list)  # of the explore sweep (m, world)
     lost_s: float = 0.0
     sweep_on_s: float = 0.0  # how long the sweep goes on before the next reach (lost)
+    reach_twist: np.ndarray = field(default_factory=lambda: np.zeros(6))  # REACH's last
     centred_steps: int = 0
     partial_s: float = 0.0  # time spent waiting for the whole object in view
     aligned: bool = False
@@ -467,7 +472,7 @@ class EBVSPolicy:
     def _reach(self, st: _EpisodeState, obs: dict) -> np.ndarray:
         geo, cfg = self.geometry, self.config
         if obs["centroid_valid"] < 0.5:
-            return np.zeros(6)
+            return st.reach_twist if cfg.coast_while_unseen else np.zeros(6)
         centroid, desired, whole = self._error_px(st, obs)
         # Fewer corners than a polygon has, or corners no circle passes through: part of the
         # object is out of view, a corner is false, or the polygon is not cyclic (the kite),
@@ -500,7 +505,8 @@ class EBVSPolicy:
                 st.yaw_goal = yaw + np.radians(cfg.calibrate_turn_deg)
             else:
                 st.phase, st.yaw_goal = Phase.ALIGN, None
-            return np.zeros(6)
+            twist = np.zeros(6)
+        st.reach_twist = twist
         return twist
 
     def _align(self, st: _EpisodeState, obs: dict) -> np.ndarray:

@@ -321,6 +321,30 @@ def test_a_named_target_turning_in_place_stays_tracked(shape):
     assert_corners_of(pipe.corners, traj.vertices(template, duration), 3.0)
 
 
+def test_a_strict_target_takes_no_group_its_sides_do_not_explain():
+    """A can: its false corners' hull explains little of its round outline, seen whole or in
+    part (open); a prism's sides explain all of theirs, open or closed."""
+    square = regular_polygon(4, 30.0, np.pi / 4) + np.array([120.0, 90.0])
+    can = np.zeros((180, 240), np.uint8)
+    cv2.circle(can, (120, 90), 30, 1, 2)
+    (round_one,) = group_corners(square, can, CONFIG)
+    (prism,) = group_corners(square, outlines(square), CONFIG)
+    assert prism.explained == 1.0 and 0.2 < round_one.explained < 0.8
+    part = can.copy()
+    part[:, :100] = 0  # a third of the arc out of view: open
+    (round_part,) = group_corners(square, part, CONFIG)
+    assert not round_part.closed and round_part.explained < 0.8
+    rectangle = TargetPrior(4, (27.0, 33.0))
+    strict = {"strict_target": True, "min_explained": round_one.explained + 0.01}
+    assert select_group([round_one], CENTRE, rectangle, **strict) is None
+    assert select_group([round_part], CENTRE, rectangle, **{**strict, "min_explained": 0.8}) is None
+    assert select_group([prism], CENTRE, rectangle, **{**strict, "min_explained": 1.0}) is prism
+    loose = {**strict, "min_explained": round_one.explained - 0.01}
+    assert select_group([round_one], CENTRE, rectangle, **loose) is round_one  # open
+    assert select_group([round_one], CENTRE, rectangle, min_explained=1.0) is round_one  # lax
+    assert group_corners(square[:2], can, CONFIG)[0].explained == 1.0  # two: no hull
+
+
 # -- on events -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def scene() -> np.ndarray:

@@ -398,3 +398,23 @@ def test_once_lost_the_sweep_goes_on_for_a_while_before_the_next_reach(sweep_on_
         assert np.linalg.norm(action[:2] * 0.15) == pytest.approx(0.15, rel=1e-3)  # full speed
     act(policy, seen((60, 50), contiguity=3))
     assert policy.phase() == Phase.REACH
+
+
+@pytest.mark.parametrize("coast", [False, True])
+def test_an_object_out_of_sight_in_a_reach_stops_the_camera_or_keeps_its_twist(coast):
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    action_space = spaces.Box(-1, 1, (5,), np.float32)
+    config = EBVSPolicyConfig(coast_while_unseen=coast)
+    policy = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+    act(policy, seen((200, 150), contiguity=3))
+    first = act(policy, seen((200, 150), contiguity=3))
+    last = act(policy, seen((180, 60), contiguity=3))  # another error: another twist
+    assert policy.phase() == Phase.REACH and not np.allclose(last[:2], first[:2])
+    steps = round(config.lost_after_s / GEOMETRY.control_period_s)  # 20 (a sum's rounding)
+    for _ in range(steps - 1):
+        unseen = act(policy, features())
+        assert policy.phase() == Phase.REACH
+        np.testing.assert_array_equal(unseen[:4], last[:4] if coast else np.zeros(4))
+    act(policy, features())
+    act(policy, features())
+    assert policy.phase() == Phase.EXPLORE  # lost after lost_after_s all the same

@@ -7,3 +7,6 @@ resume_sweep: true
 # part at the view's edge, reached for and dropped when it shows whole, would pull the camera
 # back to it again and again.
 sweep_on_after_loss_s: 2.0
+# And while the object is out of sight in a reach, keep the last twist instead of standing
+# still: a partial view's corner that faded when the sweep stopped would stay faded.
+coast_while_unseen: true

@@ -278,6 +278,10 @@ class GroupingConfig(Config):
         strict_target: with a named target, no group rather than one that cannot be it: none
             whose size lies outside the widened range, no closed group of another corner
             count (ours: off; the clutter preset's, where the distractors are the other shapes).
+        strict_min_explained: with ``strict_target``, no group whose hull's sides hold less
+            than this share of the edges around it, open or closed (ours: a can's false
+            corners hold about half of its arcs, a prism's seen in part or moving 0.9 and
+            more; ``min_explained`` decides closed outlines).
         vertex_share: a named target's corners nearer each other than this share of its least
             size count as one for its corner count (`grouping.vertex_count`; ours: away from
             the view's centre a prism shows its base's vertices beside its top's, 10-15 px
@@ -307,6 +311,7 @@ class GroupingConfig(Config):
     size_tolerance: float = field(default=0.15, metadata=bounds(0.0, 10.0))
     max_extra_corners: int = field(default=1, metadata=bounds(0, 64))
     strict_target: bool = False
+    strict_min_explained: float = field(default=0.5, metadata=bounds(0.0, 1.0))
     vertex_share: float = field(default=0.5, metadata=bounds(0.0, 2.0))
     tracked_margin_px: float = field(default=6.0, metadata=bounds(0.0, 100.0))
 

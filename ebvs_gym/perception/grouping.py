@@ -49,6 +49,8 @@ class CornerGroup:
         size_px: the largest centre-to-corner distance.
         closed: its outline is closed: edges cover the hull's perimeter.
         index: (k,) the rows of these corners in the array grouped.
+        explained: the share of the edges around it that its hull's sides hold (a polygon's
+            outline lies along them, a can's arcs bulge out); 1 with fewer than three corners.
     """
 
     corners: np.ndarray
@@ -56,6 +58,7 @@ class CornerGroup:
     size_px: float
     closed: bool
     index: np.ndarray
+    explained: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -194,20 +197,20 @@ def _group(
     points = corners[index]
     centre = points.mean(axis=0)
     size = float(np.hypot(*(points - centre).T).max()) if len(points) else 0.0
-    closed = False
+    closed, explained = False, 1.0
     if len(points) >= 3:
         hull = cv2.convexHull(points.astype(np.float32), returnPoints=False).ravel()
         hull = hull[np.argsort(np.arctan2(*(points[hull] - centre).T[::-1]))]
         order = np.concatenate([hull, np.setdiff1d(np.arange(len(points)), hull)])
         points, index = points[order], index[order]
         polygon = points[: len(hull)]
+        explained = _explained(polygon, centre, size, mask, config.coverage_radius_px)
         closed = (
-            _coverage(polygon, covered) >= config.min_coverage
+            explained >= config.min_explained
+            and _coverage(polygon, covered) >= config.min_coverage
             and _inside(polygon, centre, mask, config.interior_scale) <= config.max_interior
-            and _explained(polygon, centre, size, mask, config.coverage_radius_px)
-            >= config.min_explained
         )
-    return CornerGroup(points, centre, size, bool(closed), index)
+    return CornerGroup(points, centre, size, bool(closed), index, explained)
 
 
 def _inside(polygon: np.ndarray, centre: np.ndarray, mask: np.ndarray, scale: float) -> float:
@@ -280,6 +283,7 @@ def select_group(
     max_extra_corners: int | None = None,
     strict_target: bool = False,
     vertex_radius_px: float = 0.0,
+    min_explained: float = 0.0,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
     groups before open ones.
@@ -302,6 +306,8 @@ def select_group(
             another shape): no group rather than a wrong one, and the search goes on.
         vertex_radius_px: with a target, corners nearer each other than this (single
             linkage) count as one corner (`vertex_count`).
+        min_explained: with ``strict_target``, never choose a group, open or closed, whose
+            hull's sides explain less than this share of the edges around it (a can).
 
     Returns:
         The chosen group, or None when no candidate is left.
@@ -322,7 +328,10 @@ def select_group(
         extra = vertex_count(group.corners, vertex_radius_px) - target.n_corners
         if max_extra_corners is not None and extra > max_extra_corners:
             return False
-        return not strict_target or (outside(group) == 0.0 and (extra == 0 or not group.closed))
+        if not strict_target:
+            return True
+        polygonal = group.explained >= min_explained
+        return polygonal and outside(group) == 0.0 and (extra == 0 or not group.closed)
 
     candidates = [g for g in groups if allowed(g)]
     if not candidates:

@@ -509,6 +509,7 @@ class EventPipeline:
             max_extra_corners=cfg.max_extra_corners,
             strict_target=cfg.strict_target,
             vertex_radius_px=self._vertex_radius_px(),
+            min_explained=cfg.strict_min_explained,
         )
         if chosen is None:
             return peaks[:0], values[:0]
