@@ -13,8 +13,10 @@ from ebvs_gym.perception.config import GroupingConfig
 from ebvs_gym.perception.grouping import (
     CornerGroup,
     TargetPrior,
+    angle_error_deg,
     edge_image,
     group_corners,
+    interior_angles_deg,
     select_group,
     tracked_peaks,
     vertex_count,
@@ -176,6 +178,10 @@ def test_bad_prior_and_config_are_named():
         ValueError, match=r"size_px_range must be 0 < low <= high, got \(30.0, 20.0\)"
     ):
         TargetPrior(3, (30.0, 20.0))
+    with pytest.raises(ValueError, match=r"angles_deg must be one per corner \(4\), got 3"):
+        TargetPrior(4, (10.0, 20.0), (90.0, 90.0, 90.0))
+    with pytest.raises(ConfigError, match="max_angle_error_deg"):
+        GroupingConfig(max_angle_error_deg=-1.0)
     with pytest.raises(ConfigError, match="min_coverage"):
         GroupingConfig(min_coverage=1.5)
     with pytest.raises(TypeError, match="target must be a TargetPrior or None, got str"):
@@ -345,6 +351,49 @@ def test_a_strict_target_takes_no_group_its_sides_do_not_explain():
     assert group_corners(square[:2], can, CONFIG)[0].explained == 1.0  # two: no hull
 
 
+# The kite's angles from its half-diagonals (tip 1, tail 0.8, sides 0.55): 2 atan(0.55 / 1) at
+# the tip, 2 atan(0.55 / 0.8) at the tail, the rest of 360 deg shared by its two sides.
+KITE = np.array([(1.0, 0.0), (0.0, 0.55), (-0.8, 0.0), (0.0, -0.55)])
+TIP, TAIL = 2 * np.degrees(np.arctan(0.55)), 2 * np.degrees(np.arctan(0.55 / 0.8))
+KITE_ANGLES = (TIP, (360.0 - TIP - TAIL) / 2, TAIL, (360.0 - TIP - TAIL) / 2)
+
+
+def test_interior_angles_of_known_polygons():
+    np.testing.assert_allclose(interior_angles_deg(KITE), KITE_ANGLES)
+    np.testing.assert_allclose(interior_angles_deg(regular_polygon(3, 20.0, 0.7)), [60.0] * 3)
+    np.testing.assert_allclose(interior_angles_deg(regular_polygon(5, 9.0)), [108.0] * 5)
+    rectangle = np.array([(0.0, 0.0), (50.0, 0.0), (50.0, 30.0), (0.0, 30.0)])
+    np.testing.assert_allclose(interior_angles_deg(rectangle[::-1]), [90.0] * 4)  # clockwise
+
+
+def test_the_angle_error_is_the_largest_of_the_sorted_angles_differences():
+    kite = 30.0 * KITE + np.array([120.0, 90.0])
+    order = [2, 0, 3, 1]  # any order of corners: the hull orders them
+    assert angle_error_deg(kite[order], (90.0,) * 4) == pytest.approx(90.0 - TIP)
+    assert angle_error_deg(kite, KITE_ANGLES[::-1]) == pytest.approx(0.0, abs=1e-9)
+    assert angle_error_deg(kite, (60.0,) * 3) == 0.0  # another count: cannot tell
+    assert angle_error_deg(kite, ()) == 0.0  # no angles
+    inside = np.vstack([kite[:3], [[120.0, 90.0]]])  # a corner inside the others' hull
+    assert angle_error_deg(inside, (90.0,) * 4) == 0.0
+
+
+def test_a_strict_target_takes_no_group_of_its_count_but_not_its_angles():
+    """A kite for a rectangle: four corners, 58-117 deg against 90."""
+    rectangle = np.array([(95.0, 75.0), (145.0, 75.0), (145.0, 105.0), (95.0, 105.0)])
+    kite = 30.0 * KITE + np.array([120.0, 90.0])
+    make = lambda c: CornerGroup(c, c.mean(axis=0), 29.0, True, np.arange(4))  # noqa: E731
+    square_ones, kites = make(rectangle), make(kite)
+    prior = TargetPrior(4, (25.0, 35.0), (90.0,) * 4)
+    strict = {"strict_target": True, "max_angle_error_deg": 20.0}
+    assert select_group([kites], CENTRE, prior, **strict) is None
+    assert select_group([kites, square_ones], CENTRE, prior, **strict) is square_ones
+    wide = {**strict, "max_angle_error_deg": 90.0 - TIP + 0.1}
+    assert select_group([kites], CENTRE, prior, **wide) is kites
+    assert select_group([kites], CENTRE, prior, max_angle_error_deg=20.0) is kites  # lax
+    unknown = TargetPrior(4, (25.0, 35.0))  # no angles named: any
+    assert select_group([kites], CENTRE, unknown, **strict) is kites
+
+
 # -- on events -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def scene() -> np.ndarray:
@@ -451,7 +500,7 @@ def test_grouping_keeps_a_lone_polygons_corners_and_off_changes_nothing():
 
 
 # -- the env names its target ---------------------------------------------------------------------
-@pytest.mark.parametrize("shape", ["triangle", "pentagon"])
+@pytest.mark.parametrize("shape", ["triangle", "rectangle", "pentagon"])
 def test_the_env_names_the_tasks_shape_at_its_nominal_size(make_env, shape):
     config = {
         "perception": {"grouping": {"enabled": True}},
@@ -464,7 +513,9 @@ def test_the_env_names_the_tasks_shape_at_its_nominal_size(make_env, shape):
     f = env.scene.intrinsics[0]
     depth = env.scene.camera_height_m() - env.config.task.nominal_height_m
     prior = env.perception.target
-    assert prior.n_corners == {"triangle": 3, "pentagon": 5}[shape]
+    n, angle = {"triangle": (3, 60.0), "rectangle": (4, 90.0), "pentagon": (5, 108.0)}[shape]
+    assert prior.n_corners == n
+    np.testing.assert_allclose(prior.angles_deg, [angle] * n)
     np.testing.assert_allclose(prior.size_px_range, (f * 0.05 / depth, f * 0.06 / depth))
     assert depth == pytest.approx(0.45, abs=0.02)  # the working height less the nominal top
 

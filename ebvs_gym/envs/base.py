@@ -46,7 +46,7 @@ from ebvs_gym.envs.sensor import EventSensor
 from ebvs_gym.envs.task import PickAndPlaceTask, Task, shape_choices, signed_alignment_rad
 from ebvs_gym.events import empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion
-from ebvs_gym.perception.grouping import TargetPrior
+from ebvs_gym.perception.grouping import TargetPrior, interior_angles_deg
 from ebvs_gym.sim import Scene
 from ebvs_gym.sim.shapes import PAPER_SHAPES, get_shape, unit_polygon
 
@@ -514,9 +514,9 @@ class EBVSEnv(gym.Env, EzPickle):
         shape = self.task.current_shape
         low, high = get_shape(shape).circumradius_range_m or self.config.task.circumradius_range_m
         scale = self.scene.intrinsics[0] / self._depth_m()
-        self.perception.set_target(
-            TargetPrior(len(unit_polygon(shape)), (low * scale, high * scale))
-        )
+        polygon = unit_polygon(shape, self.config.scene.object.prism(shape).aspect)
+        angles = tuple(float(a) for a in interior_angles_deg(polygon))
+        self.perception.set_target(TargetPrior(len(polygon), (low * scale, high * scale), angles))
 
     def _time_us(self) -> int:
         return round(self.scene.time_s * 1e6)

@@ -282,6 +282,10 @@ class GroupingConfig(Config):
             than this share of the edges around it, open or closed (ours: a can's false
             corners hold about half of its arcs, a prism's seen in part or moving 0.9 and
             more; ``min_explained`` decides closed outlines).
+        max_angle_error_deg: with ``strict_target``, no group of the named target's corner
+            count whose interior angles differ from the shape's by more than this (ours: a
+            kite's are 30-60 deg from a rectangle's, a hexagon missing a corner's 12-48 deg
+            from a pentagon's).
         vertex_share: a named target's corners nearer each other than this share of its least
             size count as one for its corner count (`grouping.vertex_count`; ours: away from
             the view's centre a prism shows its base's vertices beside its top's, 10-15 px
@@ -312,6 +316,7 @@ class GroupingConfig(Config):
     max_extra_corners: int = field(default=1, metadata=bounds(0, 64))
     strict_target: bool = False
     strict_min_explained: float = field(default=0.5, metadata=bounds(0.0, 1.0))
+    max_angle_error_deg: float = field(default=20.0, metadata=bounds(0.0, 180.0))
     vertex_share: float = field(default=0.5, metadata=bounds(0.0, 2.0))
     tracked_margin_px: float = field(default=6.0, metadata=bounds(0.0, 100.0))
 

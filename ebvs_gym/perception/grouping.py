@@ -29,8 +29,10 @@ _SHIFT = 4  # fractional bits of the polygon's vertices given to cv2.polylines
 __all__ = [
     "CornerGroup",
     "TargetPrior",
+    "angle_error_deg",
     "edge_image",
     "group_corners",
+    "interior_angles_deg",
     "select_group",
     "tracked_peaks",
     "vertex_count",
@@ -68,13 +70,17 @@ class TargetPrior:
     Attributes:
         n_corners: the polygon's vertices.
         size_px_range: (low, high) circumradius in pixels.
+        angles_deg: its interior angles, any order; empty: not known. A camera looking
+            straight down sees a top face parallel to the sensor, its angles unchanged.
 
     Raises:
-        ValueError: on fewer than one corner or a range that is not 0 < low <= high.
+        ValueError: on fewer than one corner, a range that is not 0 < low <= high, or angles
+            that are not one per corner.
     """
 
     n_corners: int
     size_px_range: tuple[float, float]
+    angles_deg: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if int(self.n_corners) != self.n_corners or self.n_corners < 1:
@@ -85,6 +91,11 @@ class TargetPrior:
         if not (np.isfinite(low) and np.isfinite(high) and 0 < low <= high):
             raise ValueError(
                 f"TargetPrior.size_px_range must be 0 < low <= high, got {self.size_px_range!r}"
+            )
+        if self.angles_deg and len(self.angles_deg) != self.n_corners:
+            raise ValueError(
+                f"TargetPrior.angles_deg must be one per corner ({self.n_corners}), got "
+                f"{len(self.angles_deg)}"
             )
 
 
@@ -284,6 +295,7 @@ def select_group(
     strict_target: bool = False,
     vertex_radius_px: float = 0.0,
     min_explained: float = 0.0,
+    max_angle_error_deg: float = 180.0,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
     groups before open ones.
@@ -308,6 +320,9 @@ def select_group(
             linkage) count as one corner (`vertex_count`).
         min_explained: with ``strict_target``, never choose a group, open or closed, whose
             hull's sides explain less than this share of the edges around it (a can).
+        max_angle_error_deg: with ``strict_target`` and the target's angles, never choose a
+            group of as many corners, all on its hull, whose interior angles differ from the
+            target's by more than this (`angle_error_deg`: a kite for a rectangle).
 
     Returns:
         The chosen group, or None when no candidate is left.
@@ -331,7 +346,8 @@ def select_group(
         if not strict_target:
             return True
         polygonal = group.explained >= min_explained
-        return polygonal and outside(group) == 0.0 and (extra == 0 or not group.closed)
+        shaped = angle_error_deg(group.corners, target.angles_deg) <= max_angle_error_deg
+        return polygonal and shaped and outside(group) == 0.0 and (extra == 0 or not group.closed)
 
     candidates = [g for g in groups if allowed(g)]
     if not candidates:
@@ -345,6 +361,30 @@ def select_group(
         return (outside(group) > 0.0, not group.closed, miscount, outside(group), distance)
 
     return min(candidates, key=rank)
+
+
+def interior_angles_deg(polygon: np.ndarray) -> np.ndarray:
+    """The interior angles (deg) of a convex polygon's vertices (n, 2), in their order."""
+    polygon = np.asarray(polygon, dtype=np.float64)
+    before, after = np.roll(polygon, 1, axis=0) - polygon, np.roll(polygon, -1, axis=0) - polygon
+    cos = (before * after).sum(axis=1) / (
+        np.hypot(*before.T) * np.hypot(*after.T) + np.finfo(float).tiny
+    )
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def angle_error_deg(corners: np.ndarray, angles_deg: Sequence[float]) -> float:
+    """How far the corners' polygon is from a shape of those interior angles: the largest
+    difference of their angles, both sorted (deg); 0 when it cannot tell (no angles, another
+    corner count, or a corner inside the others' hull)."""
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
+    if not len(angles_deg) or len(corners) != len(angles_deg) or len(corners) < 3:
+        return 0.0
+    hull = cv2.convexHull(corners.astype(np.float32)).reshape(-1, 2).astype(np.float64)
+    if len(hull) != len(corners):
+        return 0.0
+    measured = np.sort(interior_angles_deg(hull))
+    return float(np.abs(measured - np.sort(np.asarray(angles_deg, dtype=np.float64))).max())
 
 
 def vertex_count(corners: np.ndarray, radius_px: float) -> int:

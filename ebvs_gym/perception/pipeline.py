@@ -510,6 +510,7 @@ class EventPipeline:
             strict_target=cfg.strict_target,
             vertex_radius_px=self._vertex_radius_px(),
             min_explained=cfg.strict_min_explained,
+            max_angle_error_deg=cfg.max_angle_error_deg,
         )
         if chosen is None:
             return peaks[:0], values[:0]
