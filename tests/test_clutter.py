@@ -442,3 +442,21 @@ def test_the_first_seed_is_todays_with_and_without_clutter(env_id):
             assert len(scene.distractors) == (0 if config is None else 3)
         finally:
             env.close()
+
+
+# ---------------------------------------------------------------- the controller there
+def test_the_controller_aligns_on_the_named_object_without_losing_it():
+    """Rectangle seed 0 among three distractors: turning slowly over the cuboid, its corners
+    fire a few events per re-check; without velocity-aware tracking (the preset's) they failed
+    their checks, two N_switch and 28 s to grasp instead of 11 s."""
+    from ebvs_gym.train.agents import load_policy
+    from ebvs_gym.train.episodes import run_episode
+
+    env = gym.make("ebvs_gym/EBVSPick-v0", shape="rectangle", obs_mode="features", config="clutter")
+    try:
+        result = run_episode(env, load_policy("ebvs:clutter", env), seed=0)
+    finally:
+        env.close()
+    assert len(env.unwrapped.scene.distractors) >= 2
+    assert result.success and result.failure == ""
+    assert result.n_switch == 0 and result.time_s < 15.0  # servoing (the descent loses it)

@@ -4,7 +4,7 @@
 # each other by 4 cm (scene.clutter, ebvs_gym.sim.distractors). Suction on with a cup on a
 # distractor ends the episode: info["failure"] == "wrong_object". Perception groups the corners
 # into objects and keeps the named shape's (perception.grouping, ebvs_gym.perception.grouping).
-# The controller for it: ebvs-eval --policy ebvs:clutter --config clutter (55 % of Pick-v0's
+# The controller for it: ebvs-eval --policy ebvs:clutter --config clutter (90 % of Pick-v0's
 # 60 seeded episodes: docs/harder_world.md says what fails).
 scene:
   clutter:
@@ -14,3 +14,8 @@ perception:
   grouping:
     enabled: true              # corners grouped into objects, the task's shape chosen
     strict_target: true        # no object rather than one that cannot be the named shape
+  tracking:
+    # The paper's proposed remedy (velocity_aware.yaml): turning slowly over the object in
+    # its alignment, a corner fires a few events per re-check and failed it; lost there, the
+    # controller swept on past the object among the distractors (83 -> 90 %).
+    velocity_aware: true
