@@ -375,6 +375,16 @@ def test_the_angle_error_is_the_largest_of_the_sorted_angles_differences():
     assert angle_error_deg(kite, ()) == 0.0  # no angles
     inside = np.vstack([kite[:3], [[120.0, 90.0]]])  # a corner inside the others' hull
     assert angle_error_deg(inside, (90.0,) * 4) == 0.0
+    # With a spare corner: the least error of the subsets that leave one out.
+    triangle = regular_polygon(3, 30.0, 0.4) + np.array([120.0, 90.0])
+    false = np.vstack([triangle, [[175.0, 95.0]]])  # a false corner beside it, on the hull
+    assert angle_error_deg(false, (60.0,) * 3) == 0.0  # no spare: another count
+    assert angle_error_deg(false, (60.0,) * 3, extra=1) == pytest.approx(0.0, abs=1e-4)
+    part = (regular_polygon(5, 30.0, 0.2) + np.array([120.0, 90.0]))[:4]  # 4 of a pentagon's
+    # Its best three: two 72 deg angles and a 36 (or 36, 36 and 108): 24 deg from 60 at best.
+    assert angle_error_deg(part, (60.0,) * 3, extra=1) == pytest.approx(24.0)
+    assert angle_error_deg(part, (60.0,) * 3, extra=0) == 0.0
+    assert angle_error_deg(np.vstack([part, [[0.0, 0.0]]]), (60.0,) * 3, extra=1) == 0.0
 
 
 def test_a_strict_target_takes_no_group_of_its_count_but_not_its_angles():
@@ -392,6 +402,27 @@ def test_a_strict_target_takes_no_group_of_its_count_but_not_its_angles():
     assert select_group([kites], CENTRE, prior, max_angle_error_deg=20.0) is kites  # lax
     unknown = TargetPrior(4, (25.0, 35.0))  # no angles named: any
     assert select_group([kites], CENTRE, unknown, **strict) is kites
+
+
+def test_a_strict_target_takes_no_open_group_with_a_spare_corner_that_does_not_fit():
+    """A pentagon's four corners in view for a triangle (one corner more, open); the triangle
+    with a false corner beside it is still taken, and a group whose spare corner is a vertex
+    counted twice (its base's beside its top's) is not judged by its angles."""
+    pentagon = regular_polygon(5, 30.0, 0.2) + np.array([120.0, 90.0])
+    triangle = regular_polygon(3, 30.0, 0.4) + np.array([120.0, 90.0])
+
+    def make(corners: np.ndarray) -> CornerGroup:
+        return CornerGroup(corners, corners.mean(axis=0), 30.0, False, np.arange(len(corners)))
+
+    part, false = make(pentagon[:4]), make(np.vstack([triangle, [[175.0, 95.0]]]))
+    prior = TargetPrior(3, (25.0, 35.0), (60.0,) * 3)
+    strict = {"strict_target": True, "max_angle_error_deg": 20.0, "max_extra_corners": 1}
+    assert select_group([part], CENTRE, prior, **strict) is None
+    assert select_group([part], CENTRE, prior, **{**strict, "max_angle_error_deg": 24.1}) is part
+    assert select_group([part, false], CENTRE, prior, **strict) is false
+    doubled = make(np.vstack([pentagon[:3], pentagon[2] + 4.0]))  # 3 of it, one seen twice
+    assert angle_error_deg(doubled.corners, prior.angles_deg, 1) > 20.0
+    assert select_group([doubled], CENTRE, prior, **strict, vertex_radius_px=8.0) is doubled
 
 
 # -- on events -----------------------------------------------------------------------------------

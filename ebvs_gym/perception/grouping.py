@@ -10,12 +10,15 @@ linkage of each other, are one object (corners on no edge group by distance alon
 the edges around it: a prism's sides fire along their whole length around a plain top face,
 while a texture's corners span a hull that no edge follows, or one with marks inside it, and a
 can's false corners one that its round outline bulges out of. :func:`select_group`
-then picks a closed group before an open one, the named target by its corner count and size,
-else the group nearest the view's centre.
+then picks a closed group before an open one, the named target by its corner count, size and
+(strict) interior angles, else the group nearest the view's centre. A tracked object is held
+by its corners instead (:func:`tracked_peaks`): its re-check keeps their group, not a fresh
+choice.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -321,8 +324,10 @@ def select_group(
         min_explained: with ``strict_target``, never choose a group, open or closed, whose
             hull's sides explain less than this share of the edges around it (a can).
         max_angle_error_deg: with ``strict_target`` and the target's angles, never choose a
-            group of as many corners, all on its hull, whose interior angles differ from the
-            target's by more than this (`angle_error_deg`: a kite for a rectangle).
+            group of as many corners (or an open one with extra corners, each a vertex, none of
+            whose subsets of as many fits), all on its hull, whose interior angles differ from
+            the target's by more than this (`angle_error_deg`: a kite for a rectangle, a
+            pentagon's four corners for a triangle).
 
     Returns:
         The chosen group, or None when no candidate is left.
@@ -346,7 +351,9 @@ def select_group(
         if not strict_target:
             return True
         polygonal = group.explained >= min_explained
-        shaped = angle_error_deg(group.corners, target.angles_deg) <= max_angle_error_deg
+        distinct = len(group.corners) - target.n_corners == extra  # no vertex counted once
+        spare = max(extra, 0) if distinct else 0
+        shaped = angle_error_deg(group.corners, target.angles_deg, spare) <= max_angle_error_deg
         return polygonal and shaped and outside(group) == 0.0 and (extra == 0 or not group.closed)
 
     candidates = [g for g in groups if allowed(g)]
@@ -373,18 +380,24 @@ def interior_angles_deg(polygon: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
-def angle_error_deg(corners: np.ndarray, angles_deg: Sequence[float]) -> float:
+def angle_error_deg(corners: np.ndarray, angles_deg: Sequence[float], extra: int = 0) -> float:
     """How far the corners' polygon is from a shape of those interior angles: the largest
-    difference of their angles, both sorted (deg); 0 when it cannot tell (no angles, another
-    corner count, or a corner inside the others' hull)."""
+    difference of their angles, both sorted (deg). With up to ``extra`` corners more than
+    angles, the least such error over the subsets that leave those out (a false corner beside
+    the shape's). 0 when it cannot tell: no angles, fewer corners (a part in view), more than
+    ``extra`` more, or a corner inside the others' hull."""
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
-    if not len(angles_deg) or len(corners) != len(angles_deg) or len(corners) < 3:
+    n = len(angles_deg)
+    if n < 3 or not n <= len(corners) <= n + extra:
         return 0.0
-    hull = cv2.convexHull(corners.astype(np.float32)).reshape(-1, 2).astype(np.float64)
-    if len(hull) != len(corners):
-        return 0.0
-    measured = np.sort(interior_angles_deg(hull))
-    return float(np.abs(measured - np.sort(np.asarray(angles_deg, dtype=np.float64))).max())
+    wanted = np.sort(np.asarray(angles_deg, dtype=np.float64))
+    errors = []
+    for subset in itertools.combinations(range(len(corners)), n):
+        points = corners[list(subset)].astype(np.float32)
+        hull = cv2.convexHull(points).reshape(-1, 2).astype(np.float64)
+        if len(hull) == n:
+            errors.append(np.abs(np.sort(interior_angles_deg(hull)) - wanted).max())
+    return float(min(errors)) if errors else 0.0
 
 
 def vertex_count(corners: np.ndarray, radius_px: float) -> int:
