@@ -17,11 +17,14 @@ from ebvs_gym.perception.grouping import (
     edge_image,
     group_corners,
     interior_angles_deg,
+    outline_contrast,
     select_group,
     tracked_peaks,
     vertex_count,
 )
+from ebvs_gym.perception.motion import ImageMotion
 from ebvs_gym.testing import (
+    Trajectory,
     chunks,
     image_motion,
     polygon_case,
@@ -180,6 +183,10 @@ def test_bad_prior_and_config_are_named():
         TargetPrior(3, (30.0, 20.0))
     with pytest.raises(ValueError, match=r"angles_deg must be one per corner \(4\), got 3"):
         TargetPrior(4, (10.0, 20.0), (90.0, 90.0, 90.0))
+    with pytest.raises(ValueError, match=r"contrast must be -1, 0 or \+1, got 0.5"):
+        TargetPrior(4, (10.0, 20.0), contrast=0.5)
+    with pytest.raises(ConfigError, match="max_contrast_disagreement"):
+        GroupingConfig(max_contrast_disagreement=1.5)
     with pytest.raises(ConfigError, match="max_angle_error_deg"):
         GroupingConfig(max_angle_error_deg=-1.0)
     with pytest.raises(ConfigError, match="min_coverage"):
@@ -425,6 +432,88 @@ def test_a_strict_target_takes_no_open_group_with_a_spare_corner_that_does_not_f
     assert select_group([doubled], CENTRE, prior, **strict, vertex_radius_px=8.0) is doubled
 
 
+def square_outline_polarity(leading: int, shape: tuple[int, int] = (180, 240)) -> np.ndarray:
+    """The polarity image of a 41 px square (x 100-140, y 70-110) moving along +x: its right
+    side fires ``leading``, its left side the other, its top and bottom nothing."""
+    polarity = np.zeros(shape, np.int8)
+    polarity[70:111, 139:142] = leading
+    polarity[70:111, 99:102] = -leading
+    return polarity
+
+
+SQUARE_CORNERS = np.array([(100.0, 70.0), (140.0, 70.0), (140.0, 110.0), (100.0, 110.0)])
+
+
+def test_the_outlines_polarity_against_the_motion_says_darker_or_brighter():
+    right = ImageMotion((50.0, 0.0))
+    # A dark square moving right: its leading (right) side turns the table dark, OFF.
+    votes = 2 * int(0.6 * 40.0)  # the two sides across the motion, 24 points each
+    assert outline_contrast(SQUARE_CORNERS, square_outline_polarity(-1), right) == (-1.0, votes)
+    assert outline_contrast(SQUARE_CORNERS, square_outline_polarity(+1), right) == (1.0, votes)
+    # Moving left, the same events say the other shade; its sides along the motion never vote.
+    left = ImageMotion((-50.0, 0.0))
+    assert outline_contrast(SQUARE_CORNERS, square_outline_polarity(-1), left) == (1.0, votes)
+    assert (
+        outline_contrast(SQUARE_CORNERS, square_outline_polarity(-1), ImageMotion((0.0, 50.0)))[1]
+        == 0
+    )
+    # Slower than the floor across its sides: no vote; one side's events lost: half the votes.
+    slow = outline_contrast(SQUARE_CORNERS, square_outline_polarity(-1), ImageMotion((4.0, 0.0)))
+    assert slow == (0.0, 0)
+    one_side = square_outline_polarity(-1)
+    one_side[:, 99:102] = 0
+    assert outline_contrast(SQUARE_CORNERS, one_side, right) == (-1.0, votes // 2)
+    # The events farther than reach_px from a side are not its.
+    assert outline_contrast(SQUARE_CORNERS, np.roll(one_side, 5, axis=1), right) == (0.0, 0)
+    assert outline_contrast(SQUARE_CORNERS[:2], square_outline_polarity(-1), right) == (0.0, 0)
+
+
+def test_a_strict_target_takes_no_group_of_the_other_shade():
+    def make(contrast: float) -> CornerGroup:
+        return CornerGroup(
+            SQUARE_CORNERS, SQUARE_CORNERS.mean(axis=0), 28.3, True, np.arange(4), contrast=contrast
+        )
+
+    dark = TargetPrior(4, (25.0, 35.0), contrast=-1)
+    strict = {"strict_target": True, "max_contrast_disagreement": 0.5}
+    sheet, prism, unknown = make(0.9), make(-0.3), make(0.0)
+    assert select_group([sheet], CENTRE, dark, **strict) is None
+    assert select_group([make(0.5)], CENTRE, dark, **strict) is not None  # at the bound
+    assert select_group([sheet, prism], CENTRE, dark, **strict) is prism
+    assert select_group([unknown], CENTRE, dark, **strict) is unknown
+    assert select_group([sheet], CENTRE, TargetPrior(4, (25.0, 35.0)), **strict) is sheet
+    assert select_group([sheet], CENTRE, TargetPrior(4, (25.0, 35.0), contrast=1), **strict)
+    assert select_group([sheet], CENTRE, dark, max_contrast_disagreement=0.5) is sheet  # lax
+
+
+@pytest.mark.parametrize("contrast", [-1, 1, 0])
+def test_the_pipeline_keeps_the_square_of_the_named_shade(contrast):
+    """A dark and a bright square of one size on a grey table, translating together: a named
+    shade is chosen by its outline's polarity, an unnamed one by the distance to the centre
+    (the bright one's)."""
+    square = regular_polygon(4, 25.0, np.pi / 4)
+    velocity = (30.0, 12.0)
+    trajectories = {-1: Trajectory((40.0, 80.0), velocity), 1: Trajectory((125.0, 80.0), velocity)}
+    shades = {-1: 0.1, 1: 1.0}
+    events = np.concatenate(
+        [
+            polygon_events(
+                square, trajectories[k], DURATION_S, foreground=shades[k], background=0.4
+            )
+            for k in (-1, 1)
+        ]
+    )
+    events = events[np.argsort(events["t"], kind="stable")]
+    cfg = GroupingConfig(enabled=True, strict_target=True)
+    pipe = EventPipeline(PerceptionConfig(grouping=cfg))
+    pipe.set_target(TargetPrior(4, (22.0, 28.0), (90.0,) * 4, contrast))
+    end = round(DURATION_S * 1e6)
+    for chunk, t in chunks(events, 20_000, end):
+        pipe.process(chunk, until_us=t, motion=image_motion(trajectories[-1], (t - 20_000) * 1e-6))
+    chosen = trajectories[contrast or 1]
+    assert_corners_of(pipe.corners, chosen.vertices(square, DURATION_S), 3.0)
+
+
 # -- on events -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def scene() -> np.ndarray:
@@ -547,8 +636,21 @@ def test_the_env_names_the_tasks_shape_at_its_nominal_size(make_env, shape):
     n, angle = {"triangle": (3, 60.0), "rectangle": (4, 90.0), "pentagon": (5, 108.0)}[shape]
     assert prior.n_corners == n
     np.testing.assert_allclose(prior.angles_deg, [angle] * n)
+    assert prior.contrast == -1  # the dark prisms on the light table
     np.testing.assert_allclose(prior.size_px_range, (f * 0.05 / depth, f * 0.06 / depth))
     assert depth == pytest.approx(0.45, abs=0.02)  # the working height less the nominal top
+
+
+@pytest.mark.parametrize(("grey", "contrast"), [(0.95, 1), (0.8, 0), (0.5, -1)])
+def test_the_env_names_the_objects_shade_against_the_table(make_env, grey, contrast):
+    config = {
+        "perception": {"grouping": {"enabled": True}},
+        "scene": {"object": {"triangle": {"rgba": [grey, grey, grey, 1.0]}}},
+    }
+    env = make_env("ebvs_gym/EBVSReach-v0", shape="triangle", obs_mode="features", config=config)
+    env.unwrapped.reset(seed=1)
+    assert env.unwrapped.config.scene.table.rgba[:3] == (0.8, 0.8, 0.8)
+    assert env.unwrapped.perception.target.contrast == contrast
 
 
 def test_the_env_names_no_target_without_grouping(make_env):

@@ -516,7 +516,14 @@ class EBVSEnv(gym.Env, EzPickle):
         scale = self.scene.intrinsics[0] / self._depth_m()
         polygon = unit_polygon(shape, self.config.scene.object.prism(shape).aspect)
         angles = tuple(float(a) for a in interior_angles_deg(polygon))
-        self.perception.set_target(TargetPrior(len(polygon), (low * scale, high * scale), angles))
+        size = (low * scale, high * scale)
+        self.perception.set_target(TargetPrior(len(polygon), size, angles, self._contrast()))
+
+    def _contrast(self) -> int:
+        """The object against the table: +1 the brighter, -1 the darker (mean of RGB), 0 alike."""
+        scene = self.scene
+        shade = float(np.mean(scene.model.geom_rgba[scene.object.geom_id][:3]))
+        return int(np.sign(round(shade - float(np.mean(self.config.scene.table.rgba[:3])), 6)))
 
     def _time_us(self) -> int:
         return round(self.scene.time_s * 1e6)

@@ -283,9 +283,18 @@ class GroupingConfig(Config):
             corners hold about half of its arcs, a prism's seen in part or moving 0.9 and
             more; ``min_explained`` decides closed outlines).
         max_angle_error_deg: with ``strict_target``, no group of the named target's corner
-            count whose interior angles differ from the shape's by more than this (ours: a
-            kite's are 30-60 deg from a rectangle's, a hexagon missing a corner's 12-48 deg
-            from a pentagon's).
+            count (or an open one with a spare corner, none of whose subsets fits) whose
+            interior angles differ from the shape's by more than this (ours: a kite's are
+            30-60 deg from a rectangle's, a hexagon missing a corner's 12-48 deg from a
+            pentagon's, a pentagon's four corners 24 deg and more from a triangle's).
+        min_contrast_votes: with ``strict_target`` and a named target's contrast, a group's
+            contrast is judged from this many of its sides' points moving across them at
+            least (`grouping.outline_contrast`; fewer: not judged. Ours: a group seen whole
+            and moving gives 20-45, one seen in part often under 20; 20 let a white sheet
+            through, 93 % against 95 % at 10).
+        max_contrast_disagreement: with ``strict_target``, no group whose contrast is the
+            other way from the target's by more than this (ours: a white sheet of the
+            cuboid's size measures +0.8 to +1, the dark prisms -0.1 to -1).
         vertex_share: a named target's corners nearer each other than this share of its least
             size count as one for its corner count (`grouping.vertex_count`; ours: away from
             the view's centre a prism shows its base's vertices beside its top's, 10-15 px
@@ -317,6 +326,8 @@ class GroupingConfig(Config):
     strict_target: bool = False
     strict_min_explained: float = field(default=0.5, metadata=bounds(0.0, 1.0))
     max_angle_error_deg: float = field(default=20.0, metadata=bounds(0.0, 180.0))
+    min_contrast_votes: int = field(default=10, metadata=bounds(1, 100_000))
+    max_contrast_disagreement: float = field(default=0.5, metadata=bounds(0.0, 1.0))
     vertex_share: float = field(default=0.5, metadata=bounds(0.0, 2.0))
     tracked_margin_px: float = field(default=6.0, metadata=bounds(0.0, 100.0))
 

@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 
 from ebvs_gym.perception.config import GroupingConfig
+from ebvs_gym.perception.motion import ImageMotion
 
 _SHIFT = 4  # fractional bits of the polygon's vertices given to cv2.polylines
 
@@ -36,6 +37,7 @@ __all__ = [
     "edge_image",
     "group_corners",
     "interior_angles_deg",
+    "outline_contrast",
     "select_group",
     "tracked_peaks",
     "vertex_count",
@@ -56,6 +58,8 @@ class CornerGroup:
         index: (k,) the rows of these corners in the array grouped.
         explained: the share of the edges around it that its hull's sides hold (a polygon's
             outline lies along them, a can's arcs bulge out); 1 with fewer than three corners.
+        contrast: brighter (up to +1) or darker (down to -1) than what lies about it, from
+            its outline's polarity (`outline_contrast`); 0: not known.
     """
 
     corners: np.ndarray
@@ -64,6 +68,7 @@ class CornerGroup:
     closed: bool
     index: np.ndarray
     explained: float = 1.0
+    contrast: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -75,15 +80,17 @@ class TargetPrior:
         size_px_range: (low, high) circumradius in pixels.
         angles_deg: its interior angles, any order; empty: not known. A camera looking
             straight down sees a top face parallel to the sensor, its angles unchanged.
+        contrast: +1 brighter than the table, -1 darker, 0 not known.
 
     Raises:
-        ValueError: on fewer than one corner, a range that is not 0 < low <= high, or angles
-            that are not one per corner.
+        ValueError: on fewer than one corner, a range that is not 0 < low <= high, angles
+            that are not one per corner, or a contrast that is not -1, 0 or +1.
     """
 
     n_corners: int
     size_px_range: tuple[float, float]
     angles_deg: tuple[float, ...] = ()
+    contrast: int = 0
 
     def __post_init__(self) -> None:
         if int(self.n_corners) != self.n_corners or self.n_corners < 1:
@@ -100,6 +107,8 @@ class TargetPrior:
                 f"TargetPrior.angles_deg must be one per corner ({self.n_corners}), got "
                 f"{len(self.angles_deg)}"
             )
+        if self.contrast not in (-1, 0, 1):
+            raise ValueError(f"TargetPrior.contrast must be -1, 0 or +1, got {self.contrast!r}")
 
 
 def edge_image(latest_us: np.ndarray, t_us: int, window_us: float) -> np.ndarray:
@@ -299,6 +308,7 @@ def select_group(
     vertex_radius_px: float = 0.0,
     min_explained: float = 0.0,
     max_angle_error_deg: float = 180.0,
+    max_contrast_disagreement: float = 1.0,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
     groups before open ones.
@@ -328,6 +338,9 @@ def select_group(
             whose subsets of as many fits), all on its hull, whose interior angles differ from
             the target's by more than this (`angle_error_deg`: a kite for a rectangle, a
             pentagon's four corners for a triangle).
+        max_contrast_disagreement: with ``strict_target`` and the target's contrast, never
+            choose a group whose contrast is the other way by more than this (a white sheet
+            for a dark cuboid of its size).
 
     Returns:
         The chosen group, or None when no candidate is left.
@@ -354,7 +367,9 @@ def select_group(
         distinct = len(group.corners) - target.n_corners == extra  # no vertex counted once
         spare = max(extra, 0) if distinct else 0
         shaped = angle_error_deg(group.corners, target.angles_deg, spare) <= max_angle_error_deg
-        return polygonal and shaped and outside(group) == 0.0 and (extra == 0 or not group.closed)
+        shaded = group.contrast * target.contrast >= -max_contrast_disagreement
+        fits = polygonal and shaped and shaded and outside(group) == 0.0
+        return fits and (extra == 0 or not group.closed)
 
     candidates = [g for g in groups if allowed(g)]
     if not candidates:
@@ -398,6 +413,64 @@ def angle_error_deg(corners: np.ndarray, angles_deg: Sequence[float], extra: int
         if len(hull) == n:
             errors.append(np.abs(np.sort(interior_angles_deg(hull)) - wanted).max())
     return float(min(errors)) if errors else 0.0
+
+
+def outline_contrast(
+    corners: np.ndarray,
+    polarity: np.ndarray,
+    motion: ImageMotion,
+    reach_px: int = 3,
+    min_speed_px_per_s: float = 5.0,
+) -> tuple[float, int]:
+    """Whether the object the corners outline is brighter or darker than what lies about it,
+    from its sides' latest events against the image motion: a side moving outward (along its
+    outward normal) covers the background, so it fires ON where the object is the brighter
+    and OFF where it is the darker; a side moving inward the other way round.
+
+    Args:
+        corners: (k, 2) px; their convex hull is the outline (fewer than 3 vertices: none).
+        polarity: (H, W) +1 where a pixel's latest recent event was ON, -1 OFF, 0 none.
+        motion: the image motion (px/s).
+        reach_px: the events within this of a side, across it, are the side's.
+        min_speed_px_per_s: a side's point moving across it slower than this does not vote.
+
+    Returns:
+        (contrast, votes): the mean of the voting side points' votes in [-1, 1] (+1: brighter
+        than about it, -1 darker; 0 without votes) and their number.
+    """
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
+    hull = cv2.convexHull(corners.astype(np.float32)).reshape(-1, 2).astype(np.float64)
+    if len(hull) < 3:
+        return 0.0, 0
+    centre = hull.mean(axis=0)
+    points, normals = [], []
+    for a, b in zip(hull, np.roll(hull, -1, axis=0), strict=True):
+        side = b - a
+        length = float(np.hypot(*side))
+        if length < 1.0:
+            continue
+        normal = np.array([side[1], -side[0]]) / length
+        if normal @ ((a + b) / 2 - centre) < 0:
+            normal = -normal
+        # Away from the corners, where two sides' events meet.
+        t = np.linspace(0.2, 0.8, max(int(0.6 * length), 1))
+        points.append(a + t[:, None] * side)
+        normals.append(np.broadcast_to(normal, (len(t), 2)))
+    if not points:
+        return 0.0, 0
+    points, normals = np.vstack(points), np.vstack(normals)
+    across = np.einsum("ij,ij->i", motion.velocity(points), normals)
+    offsets = np.arange(-reach_px, reach_px + 1)
+    samples = np.rint(points[:, None, :] + offsets[None, :, None] * normals[:, None, :])
+    height, width = polarity.shape
+    x = np.clip(samples[..., 0].astype(np.int64), 0, width - 1)
+    y = np.clip(samples[..., 1].astype(np.int64), 0, height - 1)
+    fired = np.sign(polarity[y, x].sum(axis=1))
+    voting = (np.abs(across) >= min_speed_px_per_s) & (fired != 0)
+    votes = int(voting.sum())
+    if votes == 0:
+        return 0.0, 0
+    return float((fired[voting] * np.sign(across[voting])).mean()), votes
 
 
 def vertex_count(corners: np.ndarray, radius_px: float) -> int:

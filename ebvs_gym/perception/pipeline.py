@@ -21,7 +21,7 @@ names it).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -32,9 +32,11 @@ from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.perception.detectors import CornerDetector, make_detector
 from ebvs_gym.perception.filters import NoiseFilter
 from ebvs_gym.perception.grouping import (
+    CornerGroup,
     TargetPrior,
     edge_image,
     group_corners,
+    outline_contrast,
     select_group,
     tracked_peaks,
 )
@@ -500,6 +502,8 @@ class EventPipeline:
         groups = group_corners(peaks, edges, cfg, values, together)
         if together is not None:  # the tracked object's group is the one candidate
             groups = [g for g in groups if together[g.index].any()]
+        if cfg.strict_target and self._target is not None and self._target.contrast:
+            groups = self._with_contrast(groups, edges)
         chosen = select_group(
             groups,
             ((self.width - 1) / 2, (self.height - 1) / 2),
@@ -511,10 +515,26 @@ class EventPipeline:
             vertex_radius_px=self._vertex_radius_px(),
             min_explained=cfg.strict_min_explained,
             max_angle_error_deg=cfg.max_angle_error_deg,
+            max_contrast_disagreement=cfg.max_contrast_disagreement,
         )
         if chosen is None:
             return peaks[:0], values[:0]
         return chosen.corners, values[chosen.index]
+
+    def _with_contrast(self, groups: list[CornerGroup], edges: np.ndarray) -> list[CornerGroup]:
+        """The groups with their outline's contrast where enough of it votes
+        (`outline_contrast` on the edges' latest polarity); without a motion hint as they are."""
+        motion = self._latest_motion
+        if motion is None or not groups:
+            return groups
+        on = self.sae.per_polarity[1] >= self.sae.per_polarity[0]
+        polarity = np.where(edges != 0, np.where(on, 1, -1), 0).astype(np.int8)
+        judged = []
+        for group in groups:
+            contrast, votes = outline_contrast(group.corners, polarity, motion)
+            enough = votes >= self.config.grouping.min_contrast_votes
+            judged.append(replace(group, contrast=contrast) if enough else group)
+        return judged
 
     def _vertex_radius_px(self) -> float:
         """Corners nearer than this are one vertex of the named target (none: 0)."""
