@@ -122,6 +122,13 @@ def test_presets_over_v0_and_v1(base) -> None:
     )
     both = load_env_config(None, base=(base or "paper", "textured", "flicker"))
     assert both.scene.table.texture.kind == "noise" and both.scene.render.flicker_depth == 0.3
+    # Among distractors on the texture the grouping keeps clutter's rules but refuses no
+    # outline for its shade (the texture's events mix both polarities along it).
+    clutter = load_env_config("clutter", base=base).perception
+    mixed = load_env_config("textured+clutter", base=base).perception
+    assert clutter.grouping.max_contrast_disagreement == 0.5
+    assert mixed.grouping == clutter.grouping.replace(max_contrast_disagreement=1.0)
+    assert mixed.heatmap.peak_threshold == 1.4 and mixed.tracking.velocity_aware
 
 
 @pytest.mark.parametrize(

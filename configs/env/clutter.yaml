@@ -4,7 +4,7 @@
 # each other by 4 cm (scene.clutter, ebvs_gym.sim.distractors). Suction on with a cup on a
 # distractor ends the episode: info["failure"] == "wrong_object". Perception groups the corners
 # into objects and keeps the named shape's (perception.grouping, ebvs_gym.perception.grouping).
-# The controller for it: ebvs-eval --policy ebvs:clutter --config clutter (90 % of Pick-v0's
+# The controller for it: ebvs-eval --policy ebvs:clutter --config clutter (95 % of Pick-v0's
 # 60 seeded episodes: docs/harder_world.md says what fails).
 scene:
   clutter:

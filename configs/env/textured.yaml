@@ -19,3 +19,8 @@ sampling:
 perception:
   heatmap:
     peak_threshold: 1.4
+  # With clutter's grouping (textured+clutter): the texture fires both polarities along an
+  # object's sides, so its outline's polarity tells no shade; no group is refused for it (the
+  # white sheets still pass: 83 % refusing, 88 % not).
+  grouping:
+    max_contrast_disagreement: 1.0
