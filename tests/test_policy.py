@@ -57,11 +57,16 @@ def seen(centroid_px, contiguity, desired_px=(120 + 243 * 0.06 / 0.35, 90.0), **
     )  # fmt: skip
 
 
-@pytest.fixture
-def policy():
+def make_policy(config: EBVSPolicyConfig | None = None) -> EBVSPolicy:
+    """The controller on v0's features and 5-D actions, with ``config``."""
     space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
     action_space = spaces.Box(-1, 1, (5,), np.float32)
-    return EBVSPolicy(space, action_space, EBVSPolicyConfig(), GEOMETRY)
+    return EBVSPolicy(space, action_space, config or EBVSPolicyConfig(), GEOMETRY, LAYOUT)
+
+
+@pytest.fixture
+def policy():
+    return make_policy()
 
 
 def act(policy, vec):
@@ -89,12 +94,9 @@ def test_explores_until_contiguity_reaches_threshold(policy):
 def test_the_policys_contiguity_threshold_decides_against_the_envs_count():
     """The features carry the count over the env's C_th (3); a policy asking for 5 waits
     at a count of 4, where the env's own threshold would start the reach."""
-    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
-    action_space = spaces.Box(-1, 1, (5,), np.float32)
     phases = {}
     for threshold in (3, 5):
-        config = EBVSPolicyConfig(contiguity_threshold=threshold)
-        strict = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+        strict = make_policy(EBVSPolicyConfig(contiguity_threshold=threshold))
         act(strict, seen((60, 50), contiguity=4))
         phases[threshold] = strict.phase()
         act(strict, seen((60, 50), contiguity=5))
@@ -352,10 +354,8 @@ def test_a_v1_space_without_its_layout_is_told_to_use_from_env():
 
 @pytest.mark.parametrize("resume", [False, True])
 def test_once_lost_the_sweep_starts_anew_where_the_camera_is_or_goes_on(resume):
-    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
-    action_space = spaces.Box(-1, 1, (5,), np.float32)
     config = EBVSPolicyConfig(resume_sweep=resume)
-    policy = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+    policy = make_policy(config)
     act(policy, features())
     first = policy.explore_target()
     act(policy, seen((60, 50), contiguity=3))
@@ -370,17 +370,15 @@ def test_once_lost_the_sweep_starts_anew_where_the_camera_is_or_goes_on(resume):
     act(policy, features(**moved))
     again = policy.explore_target()
     assert np.array_equal(again, first) == resume
-    fresh = EBVSPolicy(space, action_space, EBVSPolicyConfig(), GEOMETRY, LAYOUT)
+    fresh = make_policy()
     act(fresh, features(**moved))
     assert np.array_equal(again, fresh.explore_target()) != resume
 
 
 @pytest.mark.parametrize("sweep_on_s", [0.0, 0.5])
 def test_once_lost_the_sweep_goes_on_for_a_while_before_the_next_reach(sweep_on_s):
-    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
-    action_space = spaces.Box(-1, 1, (5,), np.float32)
     config = EBVSPolicyConfig(resume_sweep=True, sweep_on_after_loss_s=sweep_on_s)
-    policy = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+    policy = make_policy(config)
     act(policy, seen((60, 50), contiguity=3))
     assert policy.phase() == Phase.REACH
     dt = GEOMETRY.control_period_s
@@ -402,10 +400,8 @@ def test_once_lost_the_sweep_goes_on_for_a_while_before_the_next_reach(sweep_on_
 
 @pytest.mark.parametrize("coast", [False, True])
 def test_an_object_out_of_sight_in_a_reach_stops_the_camera_or_keeps_its_twist(coast):
-    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
-    action_space = spaces.Box(-1, 1, (5,), np.float32)
     config = EBVSPolicyConfig(coast_while_unseen=coast)
-    policy = EBVSPolicy(space, action_space, config, GEOMETRY, LAYOUT)
+    policy = make_policy(config)
     act(policy, seen((200, 150), contiguity=3))
     first = act(policy, seen((200, 150), contiguity=3))
     last = act(policy, seen((180, 60), contiguity=3))  # another error: another twist
