@@ -6,6 +6,7 @@ in their docstrings; everything they share lives here.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, ClassVar
@@ -171,6 +172,7 @@ class EBVSEnv(gym.Env, EzPickle):
         self.sensor = EventSensor(self.scene, cfg.dvs, cfg.sampling)
         width, height = self.sensor.width, self.sensor.height
         self.perception = EventPipeline(cfg.perception, width=width, height=height)
+        self._shape_prior: TargetPrior | None = None  # the task's shape's, named at reset
         self.task = self.task_class(cfg.task, self.scene, shape, reward_mode)
         if cfg.observation.place_target and not isinstance(self.task, PickAndPlaceTask):
             raise ValueError(
@@ -237,7 +239,7 @@ class EBVSEnv(gym.Env, EzPickle):
         self.task.reset()
         self.scene.step(round(SETTLE_S / self.scene.model.opt.timestep))
         self.perception.reset()
-        self._name_target()
+        self._name_target(reset=True)
         self.goal_estimator.reset()
         self.search.reset()
         self._last_twist = np.zeros(6)
@@ -506,18 +508,21 @@ class EBVSEnv(gym.Env, EzPickle):
             offset = rotation.T @ (self.scene.gripper.center() - centre)
         return desired_point_px(np.asarray(offset), self._depth_m(), f, np.array([cx, cy]))
 
-    def _name_target(self) -> None:
-        """With ``perception.grouping``, name the task's shape to perception: its corner count
-        and its size range (the task's, not the drawn size) in pixels at the current depth."""
+    def _name_target(self, reset: bool = False) -> None:
+        """With ``perception.grouping``, name the task's shape to perception: its corner count,
+        interior angles and shade against the table (found at ``reset``, once an episode) and
+        its size range (the task's, not the drawn size) in pixels at the current depth."""
         if not self.config.perception.grouping.enabled:
             return
         shape = self.task.current_shape
+        if reset:
+            polygon = unit_polygon(shape, self.config.scene.object.prism(shape).aspect)
+            angles = tuple(float(a) for a in interior_angles_deg(polygon))
+            self._shape_prior = TargetPrior(len(polygon), (1.0, 1.0), angles, self._contrast())
         low, high = get_shape(shape).circumradius_range_m or self.config.task.circumradius_range_m
         scale = self.scene.intrinsics[0] / self._depth_m()
-        polygon = unit_polygon(shape, self.config.scene.object.prism(shape).aspect)
-        angles = tuple(float(a) for a in interior_angles_deg(polygon))
         size = (low * scale, high * scale)
-        self.perception.set_target(TargetPrior(len(polygon), size, angles, self._contrast()))
+        self.perception.set_target(dataclasses.replace(self._shape_prior, size_px_range=size))
 
     def _contrast(self) -> int:
         """The object against the table: +1 the brighter, -1 the darker (mean of RGB), 0 alike."""

@@ -353,12 +353,18 @@ def select_group(
     def outside(group: CornerGroup) -> float:
         return max(low - group.size_px, group.size_px - high, 0.0)
 
+    # Each group's vertices beyond the target's (corners nearer than the radius count once).
+    extras = {
+        id(g): vertex_count(g.corners, vertex_radius_px) - target.n_corners
+        for g in (groups if target is not None else ())
+    }
+
     def allowed(group: CornerGroup) -> bool:
         if reject_open and not group.closed:
             return False
         if target is None:
             return True
-        extra = vertex_count(group.corners, vertex_radius_px) - target.n_corners
+        extra = extras[id(group)]
         if max_extra_corners is not None and extra > max_extra_corners:
             return False
         if not strict_target:
@@ -379,7 +385,7 @@ def select_group(
         distance = float(np.hypot(*(group.centre - centre)))
         if target is None:
             return (not group.closed, distance)
-        miscount = abs(vertex_count(group.corners, vertex_radius_px) - target.n_corners)
+        miscount = abs(extras[id(group)])
         return (outside(group) > 0.0, not group.closed, miscount, outside(group), distance)
 
     return min(candidates, key=rank)
