@@ -432,6 +432,31 @@ def test_a_strict_target_takes_no_open_group_with_a_spare_corner_that_does_not_f
     assert select_group([doubled], CENTRE, prior, **strict, vertex_radius_px=8.0) is doubled
 
 
+def test_a_spare_corner_beyond_the_subsets_outline_is_another_polygons_vertex():
+    """A hexagon's five corners in view hold a rectangle (its vertices 0, 1, 3, 4; 1 : sqrt 3)
+    whose angles fit a rectangle's; its fifth corner lies half its size outside it. A false
+    corner on a rectangle's side lies on its outline."""
+    hexagon = regular_polygon(6, 30.0) + np.array([120.0, 90.0])
+    five = hexagon[:5]
+    rectangle = (90.0,) * 4
+    assert angle_error_deg(five, rectangle, extra=1) == pytest.approx(0.0, abs=1e-4)
+    assert angle_error_deg(five, rectangle, 1, max_spare_offset=0.55) == pytest.approx(0, abs=1e-4)
+    # Leaving vertex 1 out: it lies 0.5 of the radius outside, 0.4 of that subset's size
+    # (1.25 radii), whose angles are 60-120 deg; the rectangle's spare lies 0.5 of its size out.
+    assert angle_error_deg(five, rectangle, 1, max_spare_offset=0.45) == pytest.approx(30.0)
+    assert angle_error_deg(five, rectangle, 1, max_spare_offset=0.35) == 180.0
+    corners = np.array([(95.0, 75.0), (145.0, 75.0), (145.0, 105.0), (95.0, 105.0)])
+    false = np.vstack([corners, [[120.0, 74.0]]])  # 1 px out of the top side's middle
+    size = np.hypot(25.0, 15.0)  # the rectangle's corners from their mean
+    assert angle_error_deg(false, rectangle, 1, max_spare_offset=1.1 / size) < 1e-4
+    assert angle_error_deg(false, rectangle, 1, max_spare_offset=0.9 / size) == 180.0
+    group = CornerGroup(five, five.mean(axis=0), 30.0, False, np.arange(5))
+    prior = TargetPrior(4, (25.0, 35.0), rectangle)
+    strict = {"strict_target": True, "max_angle_error_deg": 20.0, "max_extra_corners": 1}
+    assert select_group([group], CENTRE, prior, **strict) is group
+    assert select_group([group], CENTRE, prior, **strict, max_spare_offset=0.25) is None
+
+
 def square_outline_polarity(leading: int, shape: tuple[int, int] = (180, 240)) -> np.ndarray:
     """The polarity image of a 41 px square (x 100-140, y 70-110) moving along +x: its right
     side fires ``leading``, its left side the other, its top and bottom nothing."""

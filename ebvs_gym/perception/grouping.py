@@ -308,6 +308,7 @@ def select_group(
     vertex_radius_px: float = 0.0,
     min_explained: float = 0.0,
     max_angle_error_deg: float = 180.0,
+    max_spare_offset: float = np.inf,
     max_contrast_disagreement: float = 1.0,
 ) -> CornerGroup | None:
     """The object to servo on: the named target, else the group nearest ``centre_px``; closed
@@ -338,6 +339,8 @@ def select_group(
             whose subsets of as many fits), all on its hull, whose interior angles differ from
             the target's by more than this (`angle_error_deg`: a kite for a rectangle, a
             pentagon's four corners for a triangle).
+        max_spare_offset: with that angle test, a spare corner lies no farther outside the
+            subset's polygon than this share of its size (`angle_error_deg`).
         max_contrast_disagreement: with ``strict_target`` and the target's contrast, never
             choose a group whose contrast is the other way by more than this (a white sheet
             for a dark cuboid of its size).
@@ -372,7 +375,8 @@ def select_group(
         polygonal = group.explained >= min_explained
         distinct = len(group.corners) - target.n_corners == extra  # no vertex counted once
         spare = max(extra, 0) if distinct else 0
-        shaped = angle_error_deg(group.corners, target.angles_deg, spare) <= max_angle_error_deg
+        error = angle_error_deg(group.corners, target.angles_deg, spare, max_spare_offset)
+        shaped = error <= max_angle_error_deg
         shaded = group.contrast * target.contrast >= -max_contrast_disagreement
         fits = polygonal and shaped and shaded and outside(group) == 0.0
         return fits and (extra == 0 or not group.closed)
@@ -401,24 +405,44 @@ def interior_angles_deg(polygon: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
-def angle_error_deg(corners: np.ndarray, angles_deg: Sequence[float], extra: int = 0) -> float:
+def angle_error_deg(
+    corners: np.ndarray,
+    angles_deg: Sequence[float],
+    extra: int = 0,
+    max_spare_offset: float = np.inf,
+) -> float:
     """How far the corners' polygon is from a shape of those interior angles: the largest
     difference of their angles, both sorted (deg). With up to ``extra`` corners more than
     angles, the least such error over the subsets that leave those out (a false corner beside
-    the shape's). 0 when it cannot tell: no angles, fewer corners (a part in view), more than
-    ``extra`` more, or a corner inside the others' hull."""
+    the shape's) and lie no farther outside the subset's polygon than ``max_spare_offset`` of
+    its size (its largest distance from its corners' mean): a false corner lies by the shape's
+    outline, another polygon's vertex beyond it (a hexagon's fifth corner outside the
+    rectangle of four of them); 180 when no subset leaves its spares that near. 0 when it
+    cannot tell: no angles, fewer corners (a part in view), more than ``extra`` more, or a
+    corner inside the others' hull."""
     corners = np.asarray(corners, dtype=np.float64).reshape(-1, 2)
     n = len(angles_deg)
     if n < 3 or not n <= len(corners) <= n + extra:
         return 0.0
     wanted = np.sort(np.asarray(angles_deg, dtype=np.float64))
-    errors = []
+    errors, too_far = [], False
     for subset in itertools.combinations(range(len(corners)), n):
         points = corners[list(subset)].astype(np.float32)
-        hull = cv2.convexHull(points).reshape(-1, 2).astype(np.float64)
-        if len(hull) == n:
-            errors.append(np.abs(np.sort(interior_angles_deg(hull)) - wanted).max())
-    return float(min(errors)) if errors else 0.0
+        hull = cv2.convexHull(points)
+        if len(hull) != n:
+            continue
+        spares = np.delete(corners, subset, axis=0)
+        if len(spares) and np.isfinite(max_spare_offset):
+            size = np.hypot(*(points - points.mean(axis=0)).T).max()
+            outside = [-cv2.pointPolygonTest(hull, (float(x), float(y)), True) for x, y in spares]
+            if max(outside) > max_spare_offset * size:
+                too_far = True
+                continue
+        polygon = hull.reshape(-1, 2).astype(np.float64)
+        errors.append(np.abs(np.sort(interior_angles_deg(polygon)) - wanted).max())
+    if errors:
+        return float(min(errors))
+    return 180.0 if too_far else 0.0
 
 
 def outline_contrast(
