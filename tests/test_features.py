@@ -9,7 +9,6 @@ from ebvs_gym.policies import ServoGeometry
 
 from ebvs_gym.envs.features import (
     GOAL,
-    HELD,
     MOTION,
     PROPRIOCEPTION,
     SEARCH,
@@ -105,9 +104,6 @@ def test_the_names_are_head_corners_mask_tail_proprioception_then_the_optional_b
     both = FeatureLayout(2, goal=True, place_target=True)
     assert both.names == layout.names + GOAL + MOTION + SEARCH + TARGET
     assert both.index("target_dy_fine") == both.size - 1
-    held = FeatureLayout(2, goal=True, place_target=True, held_height=True)
-    assert held.names == both.names + HELD and held.size == both.size + 2
-    assert FeatureLayout(2, held_height=True).names == layout.names + HELD
     assert both.index("centroid_x") == 0 and both.index("corner1_valid") == 11
     assert layout.corners_slice() == slice(6, 10) and layout.mask_slice() == slice(10, 12)
     assert FeatureLayout().corners_slice() == slice(6, 22)
@@ -118,19 +114,18 @@ def test_the_names_are_head_corners_mask_tail_proprioception_then_the_optional_b
 
 def test_the_layout_of_a_config_reads_k_the_blocks_and_c_th():
     config = SimpleNamespace(
-        observation=SimpleNamespace(max_corners=5, goal=True, place_target=True, held_height=True),
+        observation=SimpleNamespace(max_corners=5, goal=True, place_target=True),
         perception=SimpleNamespace(save=SimpleNamespace(contiguity_threshold=7)),
     )
     layout = FeatureLayout.of(config)
-    assert layout == FeatureLayout(5, True, 7, place_target=True, held_height=True)
+    assert layout == FeatureLayout(5, goal=True, contiguity_scale=7, place_target=True)
     assert FeatureLayout().contiguity_scale == 3 and FeatureLayout().max_corners == 8
     assert not FeatureLayout().goal and not FeatureLayout().place_target
-    assert not FeatureLayout().held_height
 
 
 @pytest.mark.parametrize("goal", [False, True])
 def test_each_named_entry_packs_at_its_index_alone_and_reads_back_there(goal):
-    layout = FeatureLayout(3, goal=goal, place_target=True, held_height=True)
+    layout = FeatureLayout(3, goal=goal, place_target=True)
     names = [n for n in layout.names if not n.startswith("corner") or n == "corner_age"]
     for name in names:
         vector = layout.pack({name: 0.7}, np.empty((0, 2)))
@@ -225,8 +220,6 @@ def test_proprioception_is_the_arms_entries_of_each_block():
     assert goal.proprioception_names == PROPRIOCEPTION + MOTION + SEARCH
     assert FeatureLayout(2, place_target=True).proprioception_names == PROPRIOCEPTION + TARGET
     assert place.proprioception_names == PROPRIOCEPTION + MOTION + SEARCH + TARGET
-    held = FeatureLayout(2, goal=True, place_target=True, held_height=True)
-    assert held.proprioception_names == place.proprioception_names + HELD
     indices = place.proprioception_indices()
     assert [place.names[i] for i in indices] == list(place.proprioception_names)
     assert indices[0] == 6 + 4 + 2 + 3  # after the head, corners, mask and tail

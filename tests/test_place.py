@@ -12,7 +12,6 @@ from ebvs_gym.policies import EBVSPolicy, Phase
 from gymnasium.utils.env_checker import check_env, data_equivalence
 
 from ebvs_gym.envs.base import STATE_NAMES_PLACE
-from ebvs_gym.envs.features import HELD
 from ebvs_gym.envs.goal_conditioned import GoalConditionedEnv
 from ebvs_gym.envs.place import EBVSPickAndPlaceV1Env
 from ebvs_gym.envs.render import TARGET_COLOUR
@@ -78,35 +77,6 @@ def entries_target(entries):
 def test_pick_refuses_the_place_target():
     with pytest.raises(ValueError, match="EBVSPickAndPlace-v1"):
         gym.make(PICK_V1, config={"observation": {"place_target": True}})
-
-
-def test_the_held_block_is_the_cups_height_over_their_attach_height(make_env):
-    """configs/env/held_height.yaml: zeros until the cups attach, then the cups' height over
-    theirs at the attach step; every other entry as without it, the controller's actions too."""
-    held = make_env(PLACE, shape="triangle", obs_mode="dict", config="held_height")
-    plain = make_env(PLACE, shape="triangle", obs_mode="dict")
-    layout = held.unwrapped.layout
-    assert layout.names[-2:] == layout.proprioception_names[-2:] == HELD
-    assert layout.size == plain.unwrapped.layout.size + 2
-    policies = EBVSPolicy.from_env(held), EBVSPolicy.from_env(plain)
-    (obs, _), (obs_plain, _) = held.reset(seed=1), plain.reset(seed=1)
-    gripper, attach_z, heights = held.unwrapped.scene.gripper, None, []
-    for _ in range(140):  # through the grasp and the lift
-        np.testing.assert_array_equal(obs["features"][:-2], obs_plain["features"])
-        np.testing.assert_array_equal(obs["proprioception"][-2:], obs["features"][-2:])
-        z = gripper.center()[2]
-        attach_z = (attach_z if attach_z is not None else z) if gripper.attached() else None
-        rise = 0.0 if attach_z is None else z - attach_z
-        expected = [rise / 0.2, np.tanh(rise / 0.01)] if attach_z is not None else [0, 0]
-        np.testing.assert_allclose(obs["features"][-2:], expected, atol=1e-6)
-        heights.append(rise if attach_z is not None else None)
-        (action, _), (action_plain, _) = policies[0].predict(obs), policies[1].predict(obs_plain)
-        np.testing.assert_array_equal(action, action_plain)
-        obs, *_ = held.step(action)
-        obs_plain, *_ = plain.step(action_plain)
-    attached = [h for h in heights if h is not None]
-    assert attached[0] == 0.0 and max(attached) > 0.05  # attached at 0, then lifted
-    assert heights[0] is None  # nothing held at the reset
 
 
 # ---------------------------------------------------------------- release and place error

@@ -18,7 +18,6 @@ FAST = ["max_episode_steps=24", "n_envs=1", "vec_env=dummy", "checkpoint_freq_st
         "eval.freq_steps=100", "eval.episodes=1"]  # fmt: skip
 SHORT = {  # a few hundred steps of each (cloning: two epochs on one short demonstration)
     "bc_place_v1_features": ["pretrain.epochs=2"],
-    "bc_place_v1_features_held": ["pretrain.epochs=2"],
     "sac_her_place_v1_state": ["total_steps=300", "algo_kwargs.learning_starts=100",
                                "algo_kwargs.buffer_size=1000", "budget_minutes=null"],
 }  # fmt: skip
@@ -32,7 +31,7 @@ def test_place_config_trains_saves_reloads_and_is_evaluated_by_ebvs_eval(name, t
     cfg = load_train_config(CONFIGS / f"{name}.yaml")
     if cfg.pretrain is not None:  # one short expert episode to clone
         record("ebvs", PLACE, 1, cfg.obs_mode, "ebvs/test-place-v0", max_episode_steps=24,
-               config=cfg.env_preset, data_path=tmp_path / "data", progress=False)  # fmt: skip
+               data_path=tmp_path / "data", progress=False)  # fmt: skip
         overrides += ["pretrain.dataset=ebvs/test-place-v0", f"pretrain.data_path={tmp_path}/data"]
     cfg = load_train_config(CONFIGS / f"{name}.yaml", overrides)
     model = train(cfg, progress=False)

@@ -30,12 +30,10 @@ from ebvs_gym.envs.estimate import (
     GoalEstimator,
     desired_point_px,
     goal_block,
-    held_block,
     target_block,
 )
 from ebvs_gym.envs.features import (
     GOAL,
-    HELD,
     MOTION,
     PROPRIOCEPTION,
     SEARCH,
@@ -197,7 +195,6 @@ class EBVSEnv(gym.Env, EzPickle):
         self._goal = GoalEstimate(False, False, 0.0, np.zeros(2), 0.0)
         self._waypoint = np.zeros(2)
         self._last_twist = np.zeros(6)
-        self._attach_height_m: float | None = None  # the cups' height when they attached
         self._nominal_height_m = cfg.task.nominal_height_m  # read every step (_depth_m)
         self._free = np.array([AXES.index(a) for a in cfg.action.free_axes])
         self._scales = np.array(cfg.action.scales)
@@ -246,7 +243,6 @@ class EBVSEnv(gym.Env, EzPickle):
         self.goal_estimator.reset()
         self.search.reset()
         self._last_twist = np.zeros(6)
-        self._remember_attach()
         if self.senses:
             self.sensor.reset(seed=int(self._sensor_rng.integers(2**63)))
             self.perception.process(self.sensor.collect(), until_us=self._time_us())
@@ -262,7 +258,6 @@ class EBVSEnv(gym.Env, EzPickle):
         self.scene.arm.command_twist(twist, reference=self.config.action.reference)
         self.scene.gripper.set_suction(suction)
         events = self._simulate(twist)
-        self._remember_attach()
         self._perceive(events, twist)
         status = self.task.evaluate(self.config.control_period_s)
         terminated = status.success or status.failure is not None
@@ -434,8 +429,6 @@ class EBVSEnv(gym.Env, EzPickle):
             entries |= dict(zip(GOAL + MOTION + SEARCH, blocks, strict=True))
         if self.layout.place_target:
             entries |= dict(zip(TARGET, self._target(), strict=True))
-        if self.layout.held_height:
-            entries |= dict(zip(HELD, held_block(self._held_height_m()), strict=True))
         corners = pixels_to_entries(corners[: self.layout.max_corners], size)
         vec = self.layout.pack(entries, corners)
         # p_cc leaves the sensor close to contact and the gripper may leave the workspace:
@@ -455,19 +448,6 @@ class EBVSEnv(gym.Env, EzPickle):
             float(gripper.suction), float(contacts[0]), float(contacts[1]),
             float(gripper.attached()),
         ])  # fmt: skip
-
-    def _remember_attach(self) -> None:
-        """The cups' height at the step they attached, kept while they hold (the held block)."""
-        if not self.scene.gripper.attached():
-            self._attach_height_m = None
-        elif self._attach_height_m is None:
-            self._attach_height_m = float(self.scene.gripper.center()[2])
-
-    def _held_height_m(self) -> float | None:
-        """The cups' height over their height when they attached; None while nothing is held."""
-        if self._attach_height_m is None:
-            return None
-        return float(self.scene.gripper.center()[2]) - self._attach_height_m
 
     def _motion(self) -> np.ndarray:
         """The previous action's twist over each axis' maximum speed, and the elapsed time."""

@@ -105,10 +105,6 @@ class ObservationConfig(Config):
     # (`ebvs_gym.envs.features.TARGET`). The robot knows it, as the paper's did: it is no
     # estimate. Only an env whose task has a place target takes it.
     place_target: bool = False
-    # The held block (`ebvs_gym.envs.features.HELD`): how far the cups are above their height
-    # when they attached, while they hold the object: the held object's bottom over the
-    # table, from the arm's own memory of the grasp (the scripted controller's place test).
-    held_height: bool = False
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,6 @@ MIN_CORNERS = 3  # a polygon has at least three
 OFFSET_SCALE_M = 0.5  # goal_dx/_dy: offset over this
 FINE_SCALE_M = 0.01  # goal_dx/_dy_fine: tanh(offset over this)
 TARGET_SCALE_M = 1.5  # target_dx/_dy: offset over this (the workspace's diagonal fits)
-HELD_SCALE_M = 0.2  # held_height: height over this (twice the scripted carry's height)
 
 
 @dataclass(frozen=True)
@@ -89,14 +88,6 @@ def target_block(offset_m: np.ndarray) -> np.ndarray:
         dx / TARGET_SCALE_M, dy / TARGET_SCALE_M,
         np.tanh(dx / FINE_SCALE_M), np.tanh(dy / FINE_SCALE_M),
     ])  # fmt: skip
-
-
-def held_block(height_m: float | None) -> np.ndarray:
-    """The observation entries of ``features.HELD``: the cups' height over their height when
-    they attached (m), coarse and fine; zeros while nothing is held (``None``)."""
-    if height_m is None:
-        return np.zeros(2)
-    return np.array([height_m / HELD_SCALE_M, np.tanh(height_m / FINE_SCALE_M)])
 
 
 def target_offset_m(entries: Mapping[str, float]) -> np.ndarray:

@@ -60,16 +60,6 @@ target_dx_fine/    the same, tanh(offset / 1 cm): millimetres near the target
 target_dy_fine
 =================  =======================================================================
 
-With ``held_height=True`` (`configs/env/held_height.yaml`) the held block follows. It comes from
-the arm's memory of its own grasp, no estimate and no ground truth about the object.
-
-=================  =======================================================================
-held_height        while the cups hold the object: their height over their height when
-                   they attached (m) over 0.2 m (the object's bottom over the table when it
-                   was grasped there); 0 while nothing is held
-held_height_fine   the same, tanh(height / 1 cm): millimetres near touching down
-=================  =======================================================================
-
 The goal block is perception's estimate: the centre of the circle through the corners (or
 their mean when none fits) back-projected at the nominal object depth, and the far-corner
 rotation of the paper's alignment (`ebvs_gym.perception.polygon`).
@@ -89,7 +79,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "GOAL",
-    "HELD",
     "MOTION",
     "PROPRIOCEPTION",
     "SEARCH",
@@ -115,7 +104,6 @@ GOAL = (
 MOTION = ("last_vx", "last_vy", "last_vz", "last_wz", "elapsed")
 SEARCH = ("search_dx", "search_dy", "search_distance")
 TARGET = ("target_dx", "target_dy", "target_dx_fine", "target_dy_fine")
-HELD = ("held_height", "held_height_fine")
 PROPRIOCEPTION = (
     "gripper_x", "gripper_y", "gripper_z", "camera_yaw_sin", "camera_yaw_cos",
     "suction", "cup1_contact", "cup2_contact", "attached",
@@ -143,7 +131,6 @@ class FeatureLayout:
     goal: bool = False  # the v1 blocks: goal estimate and motion
     contiguity_scale: int = 3  # C_th of the env's perception: ``contiguity`` is count / it
     place_target: bool = False  # the target block (EBVSPickAndPlace-v1)
-    held_height: bool = False  # the held block
 
     @classmethod
     def of(cls, config: EnvConfig) -> FeatureLayout:
@@ -153,7 +140,6 @@ class FeatureLayout:
             config.observation.goal,
             config.perception.save.contiguity_threshold,
             config.observation.place_target,
-            config.observation.held_height,
         )
 
     @cached_property
@@ -162,7 +148,6 @@ class FeatureLayout:
         mask = tuple(f"corner{i}_valid" for i in range(self.max_corners))
         extra = GOAL + MOTION + SEARCH if self.goal else ()
         extra += TARGET if self.place_target else ()
-        extra += HELD if self.held_height else ()
         return PERCEPTION_HEAD + corners + mask + PERCEPTION_TAIL + PROPRIOCEPTION + extra
 
     @property
@@ -211,7 +196,6 @@ class FeatureLayout:
             PROPRIOCEPTION
             + (MOTION + SEARCH if self.goal else ())
             + (TARGET if self.place_target else ())
-            + (HELD if self.held_height else ())
         )
 
     def proprioception_indices(self) -> np.ndarray:
