@@ -457,6 +457,24 @@ def test_a_spare_corner_beyond_the_subsets_outline_is_another_polygons_vertex():
     assert select_group([group], CENTRE, prior, **strict, max_spare_offset=0.25) is None
 
 
+def test_a_closed_group_is_held_to_the_closer_bound():
+    """A hexagon missing a corner, seen whole (closed): angles 90, 90 and three of 120 deg,
+    18 from a pentagon's 108; seen in part (open) the looser bound takes it."""
+    five = (regular_polygon(6, 30.0) + np.array([120.0, 90.0]))[:5]
+    pentagon = (108.0,) * 5
+    assert angle_error_deg(five, pentagon) == pytest.approx(18.0)
+    make = lambda closed: CornerGroup(five, five.mean(axis=0), 30.0, closed, np.arange(5))  # noqa: E731
+    closed, open_ = make(True), make(False)
+    prior = TargetPrior(5, (25.0, 35.0), pentagon)
+    strict = {"strict_target": True, "max_angle_error_deg": 20.0}
+    assert select_group([closed], CENTRE, prior, **strict) is closed
+    assert select_group([closed], CENTRE, prior, **strict, max_closed_angle_error_deg=14.0) is None
+    assert select_group([open_], CENTRE, prior, **strict, max_closed_angle_error_deg=14.0) is open_
+    assert (
+        select_group([closed], CENTRE, prior, **strict, max_closed_angle_error_deg=18.1) is closed
+    )
+
+
 def square_outline_polarity(leading: int, shape: tuple[int, int] = (180, 240)) -> np.ndarray:
     """The polarity image of a 41 px square (x 100-140, y 70-110) moving along +x: its right
     side fires ``leading``, its left side the other, its top and bottom nothing."""

@@ -515,6 +515,7 @@ class EventPipeline:
             vertex_radius_px=self._vertex_radius_px(),
             min_explained=cfg.strict_min_explained,
             max_angle_error_deg=cfg.max_angle_error_deg,
+            max_closed_angle_error_deg=cfg.max_closed_angle_error_deg,
             max_spare_offset=cfg.max_spare_offset_share,
             max_contrast_disagreement=cfg.max_contrast_disagreement,
         )
