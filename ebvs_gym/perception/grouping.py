@@ -340,8 +340,9 @@ def select_group(
             whose subsets of as many fits), all on its hull, whose interior angles differ from
             the target's by more than this (`angle_error_deg`: a kite for a rectangle, a
             pentagon's four corners for a triangle).
-        max_closed_angle_error_deg: the same bound for a closed group, seen whole, whose
-            corners are measured best (a hexagon missing a corner: 18 deg from a pentagon's).
+        max_closed_angle_error_deg: a closer bound for a closed group, seen whole, whose
+            corners are measured best (a hexagon missing a corner: 18 deg from a pentagon's);
+            never looser than ``max_angle_error_deg``.
         max_spare_offset: with that angle test, a spare corner lies no farther outside the
             subset's polygon than this share of its size (`angle_error_deg`).
         max_contrast_disagreement: with ``strict_target`` and the target's contrast, never
@@ -379,7 +380,8 @@ def select_group(
         distinct = len(group.corners) - target.n_corners == extra  # no vertex counted once
         spare = max(extra, 0) if distinct else 0
         error = angle_error_deg(group.corners, target.angles_deg, spare, max_spare_offset)
-        shaped = error <= (max_closed_angle_error_deg if group.closed else max_angle_error_deg)
+        closer = min(max_closed_angle_error_deg, max_angle_error_deg)
+        shaped = error <= (closer if group.closed else max_angle_error_deg)
         shaded = group.contrast * target.contrast >= -max_contrast_disagreement
         fits = polygonal and shaped and shaded and outside(group) == 0.0
         return fits and (extra == 0 or not group.closed)
