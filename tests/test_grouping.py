@@ -473,6 +473,8 @@ def test_a_closed_group_is_held_to_the_closer_bound():
     assert (
         select_group([closed], CENTRE, prior, **strict, max_closed_angle_error_deg=18.1) is closed
     )
+    looser = {**strict, "max_closed_angle_error_deg": 30.0, "max_angle_error_deg": 17.0}
+    assert select_group([closed], CENTRE, prior, **looser) is None  # never looser than open
 
 
 def square_outline_polarity(leading: int, shape: tuple[int, int] = (180, 240)) -> np.ndarray:
@@ -602,6 +604,39 @@ def test_the_pipeline_reports_the_named_objects_corners_only(scene, prior, polyg
     assert pipe.tracking
     assert_corners_of(pipe.corners, at_end(polygon), 3.0)
     np.testing.assert_allclose(pipe.centroid, at_end(polygon).mean(axis=0), atol=1.5)
+
+
+def test_the_pipeline_hands_its_grouping_bounds_to_the_choice(scene, monkeypatch):
+    """Each bound of the config reaches `select_group`, not a default of its own."""
+    import ebvs_gym.perception.pipeline as pipeline
+
+    seen = []
+
+    def spy(groups, centre, target=None, **bounds):
+        seen.append(bounds)
+        return select_group(groups, centre, target, **bounds)
+
+    monkeypatch.setattr(pipeline, "select_group", spy)
+    cfg = GroupingConfig(
+        enabled=True,
+        strict_target=True,
+        max_angle_error_deg=23.0,
+        max_closed_angle_error_deg=11.5,
+        max_spare_offset_share=0.3,
+        max_contrast_disagreement=0.7,
+        strict_min_explained=0.45,
+    )
+    pipe = EventPipeline(PerceptionConfig(grouping=cfg))
+    pipe.set_target(TargetPrior(4, (28.0, 36.0), (90.0,) * 4))
+    pipe.process(scene, until_us=round(DURATION_S * 1e6))
+    assert seen
+    for bounds in seen:
+        assert bounds["max_angle_error_deg"] == 23.0
+        assert bounds["max_closed_angle_error_deg"] == 11.5
+        assert bounds["max_spare_offset"] == 0.3
+        assert bounds["max_contrast_disagreement"] == 0.7
+        assert bounds["min_explained"] == 0.45
+        assert bounds["strict_target"] is True
 
 
 def test_the_heat_maps_peaks_can_be_read_at_another_threshold(scene):
