@@ -287,9 +287,10 @@ class GroupingConfig(Config):
             interior angles differ from the shape's by more than this (ours: a kite's are
             30-60 deg from a rectangle's, a hexagon missing a corner's 12-48 deg from a
             pentagon's, a pentagon's four corners 24 deg and more from a triangle's).
-        max_closed_angle_error_deg: the same for a closed group, seen whole (ours: the
-            pentagon's closed outlines 2-8 deg from its angles, 10.5 at most, over four dev
-            episodes; a hexagon missing a corner, closed, 17-18.5 deg).
+        max_closed_angle_error_deg: a closer bound for a closed group, seen whole, never
+            looser than ``max_angle_error_deg`` (ours: the pentagon's closed outlines 2-8 deg
+            from its angles, 10.5 at most, over four dev episodes; a hexagon missing a
+            corner, closed, 17-18.5 deg).
         max_spare_offset_share: with that test, an open group's spare corner lies no farther
             outside the polygon of the others than this share of its size (ours: a false
             corner lies on the outline, 0-0.03 of it; a hexagon's fifth corner in view lies

@@ -366,6 +366,8 @@ def select_group(
         for g in (groups if target is not None else ())
     }
 
+    closed_bound = min(max_closed_angle_error_deg, max_angle_error_deg)
+
     def allowed(group: CornerGroup) -> bool:
         if reject_open and not group.closed:
             return False
@@ -376,15 +378,18 @@ def select_group(
             return False
         if not strict_target:
             return True
-        polygonal = group.explained >= min_explained
+        if (
+            (extra != 0 and group.closed)
+            or outside(group) > 0.0
+            or group.explained < min_explained
+            or group.contrast * target.contrast < -max_contrast_disagreement
+        ):
+            return False
+        # The angles last, the one test that searches (a subset per spare corner).
         distinct = len(group.corners) - target.n_corners == extra  # no vertex counted once
         spare = max(extra, 0) if distinct else 0
         error = angle_error_deg(group.corners, target.angles_deg, spare, max_spare_offset)
-        closer = min(max_closed_angle_error_deg, max_angle_error_deg)
-        shaped = error <= (closer if group.closed else max_angle_error_deg)
-        shaded = group.contrast * target.contrast >= -max_contrast_disagreement
-        fits = polygonal and shaped and shaded and outside(group) == 0.0
-        return fits and (extra == 0 or not group.closed)
+        return error <= (closed_bound if group.closed else max_angle_error_deg)
 
     candidates = [g for g in groups if allowed(g)]
     if not candidates:
