@@ -67,6 +67,10 @@ class EBVSPolicyConfig(Config):
     pixel_origin: str = field(default="principal_point", metadata=choices(*PIXEL_ORIGINS))
     explore_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     explore_slow_speed_m_s: float = field(default=0.04, metadata=bounds(0.0, 1.0))
+    # How far the view's edge passes the region's border at the sweep's lane ends (ours: 0,
+    # the published sweep, whose view just reaches it; configs/policy/clutter.yaml: an
+    # object centred at the border is otherwise seen cut, a corner at a time).
+    sweep_past_border_m: float = field(default=0.0, metadata=bounds(0.0, 1.0))
     target_reached_m: float = field(default=0.03, metadata=bounds(0.0, 1.0))
     contiguity_threshold: int = field(default=3, metadata=bounds(1, 100))  # C_th, paper
     # Reach: V = -λ L⁺ e (paper), saturated; centred within 1.5 px (impl: 3 px, which is
@@ -252,7 +256,7 @@ class EBVSPolicy:
                 f"action space {action_space.shape} does not match the free axes "
                 f"{self.geometry.free_axes} plus suction"
             )
-        self._sweep = SweepPlan(*self.geometry.explore_region)
+        self._sweep = SweepPlan(*self.geometry.explore_region, self.config.sweep_past_border_m)
         self._states: list[_EpisodeState] = []
 
     @classmethod

@@ -18,13 +18,18 @@ class SweepPlan:
 
     Args:
         low, high: corners of the region (m, world xy) the view's centre must cover.
+        past_border_m: how far the view's edge passes the region's border at the lane ends
+            (0: it just reaches it), so that an object centred at the border is seen whole.
     """
 
-    def __init__(self, low: np.ndarray, high: np.ndarray):
+    def __init__(self, low: np.ndarray, high: np.ndarray, past_border_m: float = 0.0):
         self.low = np.asarray(low, dtype=np.float64)
         self.high = np.asarray(high, dtype=np.float64)
         if self.low.shape != (2,) or np.any(self.high <= self.low):
             raise ValueError(f"need 2-D corners with low < high, got {low} and {high}")
+        if not np.isfinite(past_border_m) or past_border_m < 0:
+            raise ValueError(f"past_border_m must be finite and >= 0, got {past_border_m}")
+        self.past_border_m = float(past_border_m)
 
     def waypoints(
         self, start_xy: np.ndarray, yaw_rad: float, half_extent_m: np.ndarray
@@ -69,7 +74,8 @@ class SweepPlan:
         v = min(
             (a - u * ca) / sa if sa > 1e-9 else np.inf, (b - u * sa) / ca if ca > 1e-9 else np.inf
         )
-        lo, hi = self.low[along] + v, self.high[along] - v
+        lo = self.low[along] + v - self.past_border_m
+        hi = self.high[along] - v + self.past_border_m
         if lo > hi:
             lo = hi = (self.low[along] + self.high[along]) / 2.0
         ends = []
