@@ -3,6 +3,8 @@ pipeline."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import cv2
 import numpy as np
 import pytest
@@ -17,6 +19,7 @@ from ebvs_gym.perception.grouping import (
     edge_image,
     group_corners,
     interior_angles_deg,
+    open_group_allowed,
     outline_contrast,
     select_group,
     tracked_peaks,
@@ -557,6 +560,78 @@ def test_the_pipeline_keeps_the_square_of_the_named_shade(contrast):
         pipe.process(chunk, until_us=t, motion=image_motion(trajectories[-1], (t - 20_000) * 1e-6))
     chosen = trajectories[contrast or 1]
     assert_corners_of(pipe.corners, chosen.vertices(square, DURATION_S), 3.0)
+
+
+def test_an_open_group_is_allowed_where_the_border_may_cut_it_or_on_the_confirmed_object():
+    view, reach = (240, 180), 40.0  # the centre is "inside" on [40, 199] x [40, 139]
+    inside = group((120.0, 90.0), 2, 30.0, closed=False)
+    assert not open_group_allowed(inside, view, reach)
+    for centre in ((39.9, 90.0), (200.1, 90.0), (120.0, 39.9), (120.0, 139.1)):  # each border
+        assert open_group_allowed(group(centre, 2, 30.0, closed=False), view, reach), centre
+    for centre in ((40.0, 90.0), (199.0, 90.0), (120.0, 40.0), (120.0, 139.0)):  # just inside
+        assert not open_group_allowed(group(centre, 2, 30.0, closed=False), view, reach), centre
+    seen = (np.array([120.0, 120.0]), 25.0)  # the object last chosen closed, 30 px away
+    assert open_group_allowed(inside, view, reach, seen, near_px=5.0)  # 30 <= 25 + 5
+    assert not open_group_allowed(inside, view, reach, seen, near_px=4.9)
+
+
+def square_pipeline(margin: float, tracking: bool = True) -> EventPipeline:
+    cfg = GroupingConfig(enabled=True, strict_target=True, confirm_margin_px=margin)
+    pipe = EventPipeline(PerceptionConfig(grouping=cfg).merged({"tracking": {"enabled": tracking}}))
+    pipe.set_target(TargetPrior(4, (25.0, 35.0), (90.0,) * 4))
+    return pipe
+
+
+def feed(
+    pipe: EventPipeline, events: np.ndarray, trajectory: Trajectory, end_us: int, start_us: int = 0
+) -> None:
+    for chunk, t in chunks(events, 20_000, end_us):
+        if t > start_us:
+            pipe.process(chunk, until_us=t, motion=image_motion(trajectory, (t - 20_000) * 1e-6))
+
+
+@pytest.mark.parametrize(("y", "kept"), [(90.0, False), (38.0, True)])
+def test_a_part_in_full_view_is_not_the_target_unless_the_border_may_cut_it(y, kept):
+    """A square sliding along its horizontal sides fires only its vertical ones: an open
+    outline, two corners of one side. In mid-view it cannot be a part the border cuts (the
+    target's circle about it fits), and with the confirmation it is not taken; by the top
+    border it is, as without the confirmation."""
+    square = regular_polygon(4, 30.0, np.pi / 4)  # sides along x and y
+    trajectory = Trajectory((80.0, y), (40.0, 0.0))
+    events = polygon_events(square, trajectory, 1.0, foreground=0.1, background=0.4)
+    off, on = square_pipeline(0.0), square_pipeline(5.0)
+    for pipe in (off, on):
+        feed(pipe, events, trajectory, 1_000_000)
+    assert len(off.corners) == 2  # one vertical side's ends
+    assert len(on.corners) == (2 if kept else 0)
+
+
+def test_an_object_seen_closed_stays_the_target_when_its_outline_opens(monkeypatch):
+    """A square seen closed, then (the grouping made to judge every outline open) still
+    taken where it moves with the image (40 px in the open half: farther than its own circle
+    and the margin, 36 px); one never seen closed is not."""
+    import ebvs_gym.perception.pipeline as pipeline
+
+    square = regular_polygon(4, 30.0, np.pi / 4)
+    trajectory = Trajectory((60.0, 60.0), (64.0, 48.0))
+    events = polygon_events(square, trajectory, 1.0, foreground=0.1, background=0.4)
+    grouped, opened = pipeline.group_corners, {"from_us": 500_000}
+
+    def opening(*args, **kwargs):
+        groups = grouped(*args, **kwargs)
+        late = pipe.time_us is not None and pipe.time_us >= opened["from_us"]
+        return [replace(g, closed=False) for g in groups] if late else groups
+
+    monkeypatch.setattr(pipeline, "group_corners", opening)
+    pipe = square_pipeline(5.0, tracking=False)  # each update chooses afresh
+    feed(pipe, events[events["t"] < 500_000], trajectory, 500_000)
+    assert len(pipe.corners) == 4
+    feed(pipe, events[events["t"] >= 500_000], trajectory, 1_000_000, start_us=500_000)
+    assert_corners_of(pipe.corners, trajectory.vertices(square, 1.0), 3.0)
+    opened["from_us"] = 0  # open from the start: never confirmed
+    pipe = square_pipeline(5.0, tracking=False)
+    feed(pipe, events, trajectory, 1_000_000)
+    assert len(pipe.corners) == 0
 
 
 # -- on events -----------------------------------------------------------------------------------

@@ -14,6 +14,10 @@ perception:
   grouping:
     enabled: true              # corners grouped into objects, the task's shape chosen
     strict_target: true        # no object rather than one that cannot be the named shape
+    # An open group in full view (a kite's or a pentagon's four corners of five: a distractor's
+    # part that never closes) only on the object last seen closed (dev seeds 2000: 90 -> 95 %,
+    # its 4 wrong objects gone; docs/harder_world.md).
+    confirm_margin_px: 5
   tracking:
     # The paper's proposed remedy (velocity_aware.yaml): turning slowly over the object in
     # its alignment, a corner fires a few events per re-check and failed it; lost there, the

@@ -313,6 +313,13 @@ class GroupingConfig(Config):
             target, instead of grouping them by their outline (ours: the corners' motion
             between re-checks and the peaks' lag, well inside the 4 cm the distractors keep
             from the object).
+        confirm_margin_px: with ``strict_target``, an open group whose centre lies so far
+            inside the view that the target's largest circle about it, widened by this,
+            fits in it (the whole object would be in view, and its outline is not closed) is
+            kept only on the object last chosen closed, moved with the image motion, while
+            that stays in view; 0: off (ours, configs/env/clutter.yaml: a distractor's part
+            in full view, a kite's or a pentagon's four corners of five, never closes, while
+            the target's closes within 0.4 s of coming into full view on the dev seeds).
     """
 
     enabled: bool = False
@@ -340,6 +347,7 @@ class GroupingConfig(Config):
     max_contrast_disagreement: float = field(default=0.5, metadata=bounds(0.0, 1.0))
     vertex_share: float = field(default=0.5, metadata=bounds(0.0, 2.0))
     tracked_margin_px: float = field(default=6.0, metadata=bounds(0.0, 100.0))
+    confirm_margin_px: float = field(default=0.0, metadata=bounds(0.0, 1000.0))
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,7 @@ __all__ = [
     "edge_image",
     "group_corners",
     "interior_angles_deg",
+    "open_group_allowed",
     "outline_contrast",
     "select_group",
     "tracked_peaks",
@@ -522,6 +523,38 @@ def vertex_count(corners: np.ndarray, radius_px: float) -> int:
         return len(corners)
     distance = np.hypot(*(corners[:, None] - corners[None]).transpose(2, 0, 1))
     return _components(distance < radius_px)[0]
+
+
+def open_group_allowed(
+    group: CornerGroup,
+    view_size: tuple[int, int],
+    reach_px: float,
+    confirmed: tuple[np.ndarray, float] | None = None,
+    near_px: float = 0.0,
+) -> bool:
+    """Whether an open ``group`` may be a named target no larger than ``reach_px``.
+
+    An object in full view closes its outline (its sides fire as the camera moves); one the
+    view's border cuts does not. So an open group may be the target where the circle of
+    ``reach_px`` about its centre does not fit in the view (the border may cut it), or where
+    its centre lies within ``near_px`` of the ``confirmed`` circle (centre (2,) px, radius
+    px): the object last chosen closed, seen now in part (its outline broken by the motion).
+
+    Args:
+        group: the candidate.
+        view_size: (width, height) px.
+        reach_px: the target's largest circumradius, with any margin.
+        confirmed: the object last chosen closed, or None.
+        near_px: how far beyond the confirmed circle the centre may lie.
+    """
+    (x, y), (width, height) = group.centre, view_size
+    inside = reach_px <= x <= width - 1 - reach_px and reach_px <= y <= height - 1 - reach_px
+    if not inside:
+        return True
+    if confirmed is None:
+        return False
+    centre, radius = confirmed
+    return bool(np.hypot(*(group.centre - centre)) <= radius + near_px)
 
 
 def tracked_peaks(peaks: np.ndarray, tracked: np.ndarray, margin_px: float) -> np.ndarray:

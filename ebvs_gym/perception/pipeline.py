@@ -36,6 +36,7 @@ from ebvs_gym.perception.grouping import (
     TargetPrior,
     edge_image,
     group_corners,
+    open_group_allowed,
     outline_contrast,
     select_group,
     tracked_peaks,
@@ -104,6 +105,11 @@ def _events_ok(ts, xs, ys, ps, width, height, t_min, t_max):  # pragma: no cover
             return False
         previous = ts[i]
     return previous <= t_max
+
+
+def _moved(point: np.ndarray, affine: np.ndarray) -> np.ndarray:
+    """``point`` (x, y) px under the (2, 3) image motion ``affine``."""
+    return affine[:, :2] @ point + affine[:, 2]
 
 
 class EventPipeline:
@@ -180,6 +186,8 @@ class EventPipeline:
         self._last_corner_us: int | None = None
         self.corner_events = empty_events()
         self.recheck_log: list[tuple[int, CheckOutcome]] = []
+        # The last object chosen closed: its centre (px, as of the stored frame) and size.
+        self._confirmed: tuple[np.ndarray, float] | None = None
         self._cache: dict[str, object] = {}
         if start_us is not None:
             self._start(int(start_us))
@@ -484,12 +492,18 @@ class EventPipeline:
         return self._flows[dt_us]
 
     def _peaks(
-        self, t_us: int, affine: np.ndarray | None = None, tracked: np.ndarray | None = None
+        self,
+        t_us: int,
+        affine: np.ndarray | None = None,
+        tracked: np.ndarray | None = None,
+        remember: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """The heat-map's peaks at ``t_us`` and their values; with ``grouping.enabled`` only
         the chosen object's (`ebvs_gym.perception.grouping`), none when none is chosen; given
         the ``tracked`` corners (a re-check), the group of the peaks about them is the one
-        candidate (`tracked_peaks`), kept if it passes as the target."""
+        candidate (`tracked_peaks`), kept if it passes as the target. ``remember`` (the
+        updates, not the reads between them): a group chosen closed confirms its object
+        (``grouping.confirm_margin_px``)."""
         cfg = self.config.grouping
         if not cfg.enabled:
             return self.heatmap.peaks(t_us, affine)
@@ -504,6 +518,19 @@ class EventPipeline:
             groups = [g for g in groups if together[g.index].any()]
         if cfg.strict_target and self._target is not None and self._target.contrast:
             groups = self._with_contrast(groups, edges)
+        if cfg.strict_target and self._target is not None and cfg.confirm_margin_px > 0:
+            reach = self._target.size_px_range[1] * (1 + cfg.size_tolerance) + cfg.confirm_margin_px
+            confirmed = self._confirmed
+            if confirmed is not None and affine is not None:  # a read: the motion since
+                confirmed = (_moved(confirmed[0], affine), confirmed[1])
+            groups = [
+                g
+                for g in groups
+                if g.closed
+                or open_group_allowed(
+                    g, (self.width, self.height), reach, confirmed, cfg.tracked_margin_px
+                )
+            ]
         chosen = select_group(
             groups,
             ((self.width - 1) / 2, (self.height - 1) / 2),
@@ -521,7 +548,14 @@ class EventPipeline:
         )
         if chosen is None:
             return peaks[:0], values[:0]
+        if remember and chosen.closed:
+            self._confirmed = (chosen.centre.copy(), chosen.size_px)
         return chosen.corners, values[chosen.index]
+
+    def _in_view(self, point: np.ndarray) -> bool:
+        """Whether ``point`` (x, y) px lies in the view."""
+        x, y = point
+        return bool(0 <= x <= self.width - 1 and 0 <= y <= self.height - 1)
 
     def _with_contrast(self, groups: list[CornerGroup], edges: np.ndarray) -> list[CornerGroup]:
         """The groups with their outline's contrast where enough of it votes
@@ -586,6 +620,10 @@ class EventPipeline:
         if affine is not None:
             self.heatmap.shift(t_us, affine)
             self.tracker.transform(affine)
+            if self._confirmed is not None:
+                self._confirmed = (_moved(self._confirmed[0], affine), self._confirmed[1])
+        if self._confirmed is not None and not self._in_view(self._confirmed[0]):
+            self._confirmed = None  # the confirmed object left the view
         self._frame_us = t_us
         self._segments = [s for s in self._segments if s.stop_us > t_us]
         for seg in self._segments:
@@ -595,7 +633,7 @@ class EventPipeline:
         checked = None  # the peaks a re-check read: a reversion detects on them
         if tracker.active and t_us >= tracker.next_check_us:
             tracker.next_check_us += cfg.tracking.recheck_period_us
-            checked = self._peaks(t_us, tracked=tracker.corners)
+            checked = self._peaks(t_us, tracked=tracker.corners, remember=True)
             unreliable = self._unreliable(tracker.corners)
             outcome = tracker.check(*checked, self._hint_speed(tracker.corners), unreliable)
             self.recheck_log.append((t_us, outcome))
@@ -607,7 +645,7 @@ class EventPipeline:
         if tracker.active:
             corners = tracker.corners
         else:
-            peaks = (self._peaks(t_us) if checked is None else checked)[0]
+            peaks = (self._peaks(t_us, remember=True) if checked is None else checked)[0]
             corners = peaks
         centroid = corners.mean(axis=0) if len(corners) else None
         count = self.contiguity_counter.update(centroid, affine)
