@@ -460,3 +460,27 @@ def test_the_controller_aligns_on_the_named_object_without_losing_it():
     assert len(env.unwrapped.scene.distractors) >= 2
     assert result.success and result.failure == ""
     assert result.n_switch == 0 and result.time_s < 15.0  # servoing (the descent loses it)
+
+
+@pytest.mark.parametrize(
+    ("shape", "seed", "why"),
+    [
+        # A pentagon's four corners in full view, never closed, were taken for the cuboid's
+        # part and grasped (grouping.confirm_margin_px).
+        ("rectangle", 2000, "a distractor's part in full view"),
+        # The triangle at the region's border (y = -0.50 m) was seen a corner at a time at the
+        # lane ends and never chosen (sweep_past_border_m).
+        ("triangle", 1001, "an object at the region's border"),
+    ],
+)
+def test_the_clutter_controller_picks_the_named_object(shape, seed, why):
+    from ebvs_gym.train.agents import load_policy
+    from ebvs_gym.train.episodes import run_episode
+
+    env = gym.make("ebvs_gym/EBVSPick-v0", shape=shape, obs_mode="features", config="clutter")
+    try:
+        result = run_episode(env, load_policy("ebvs:clutter", env), seed=seed)
+    finally:
+        env.close()
+    assert result.success and result.failure == "", why
+    assert result.grasp_error_mm < 5.0, why
