@@ -299,3 +299,18 @@ def test_frames_are_never_closer_than_the_min_frame_interval():
     # 25 substeps, more than a control step: the stop's closing frame waits for it too
     # (50 + 10 substeps at the end of the first still step are too soon).
     assert frames(min_frame_interval_us=50_000) == [25, 50, 80]
+
+
+def test_the_search_blocks_sweep_passes_the_border_as_configured(make_env):
+    """The first waypoint, a lane end, lies 6 cm farther out with the clutter preset's
+    ``observation.search_past_border_m``: the search block says so."""
+    offsets = []
+    for past in (0.0, 0.06):
+        env = make_env(
+            PICK_V1, obs_mode="features", config={"observation": {"search_past_border_m": past}}
+        )
+        named = env.unwrapped.layout.unpack(env.reset(seed=0)[0])
+        direction = np.array([named["search_dx"], named["search_dy"]])
+        offsets.append(direction * named["search_distance"] * 1.5)
+    assert np.linalg.norm(offsets[1] - offsets[0]) == pytest.approx(0.06, abs=1e-5)
+    assert np.linalg.norm(offsets[1]) > np.linalg.norm(offsets[0])

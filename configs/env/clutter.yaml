@@ -23,3 +23,8 @@ perception:
     # its alignment, a corner fires a few events per re-check and failed it; lost there, the
     # controller swept on past the object among the distractors (83 -> 90 %).
     velocity_aware: true
+observation:
+  # v1's search block: its sweep's view passes the objects' region by 6 cm at the lane ends, as
+  # the v0 controller's does (configs/policy/clutter.yaml): an object centred at the border is
+  # seen whole (Pick-v1 seeds 1 and 8 timed out there).
+  search_past_border_m: 0.06

@@ -190,7 +190,11 @@ class EBVSEnv(gym.Env, EzPickle):
         self.goal_estimator = GoalEstimator(f, axis_angle - np.pi / 2)
         region = self.scene.sampling_region
         self.search = SweepProgress(
-            SweepPlan((region.x_min, region.y_min), (region.x_max, region.y_max))
+            SweepPlan(
+                (region.x_min, region.y_min),
+                (region.x_max, region.y_max),
+                cfg.observation.search_past_border_m,
+            )
         )
         self._goal = GoalEstimate(False, False, 0.0, np.zeros(2), 0.0)
         self._waypoint = np.zeros(2)

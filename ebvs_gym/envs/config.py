@@ -105,6 +105,10 @@ class ObservationConfig(Config):
     # (`ebvs_gym.envs.features.TARGET`). The robot knows it, as the paper's did: it is no
     # estimate. Only an env whose task has a place target takes it.
     place_target: bool = False
+    # The search block's sweep (`ebvs_gym.envs.search`): how far the view's edge passes the
+    # objects' region at its lane ends (m). 0: it just reaches the border (v1); the clutter
+    # preset's 0.06 shows an object centred at the border whole, not a corner at a time.
+    search_past_border_m: float = field(default=0.0, metadata=bounds(0.0, 1.0))
 
 
 @dataclass(frozen=True)
