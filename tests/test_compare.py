@@ -59,7 +59,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
 
 
 ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder
-    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH'"),
+    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs', 'ebvs:POLICY.yaml', 'ALGO:PATH'"),
     (["--policy", "ppo:{tmp}/missing.zip"], "no trained model at {tmp}/missing.zip"),
     (["--config", "nonsense"], "neither a YAML file nor a preset; presets: clutter, dim"),
     (["--episodes", "0"], "argument --episodes: must be at least 1 (an integer), got '0'"),

@@ -113,7 +113,7 @@ def test_the_saving_algorithm_is_read_from_the_zip(tmp_path):
 
 
 ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder, {zip}: PPO's
-    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH'"),
+    (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs', 'ebvs:POLICY.yaml', 'ALGO:PATH'"),
     (["--policy", "ebvs:{tmp}/bad.yaml"], "ebvs:{tmp}/bad.yaml: unknown key(s) 'scene' in"),
     (["--policy", "ebvs:{tmp}/no.yaml"], "ebvs:{tmp}/no.yaml: config file {tmp}/no.yaml does not"),
     (["--policy", "nope:x.zip"], "unknown algorithm 'nope'; known: a2c"),

@@ -157,7 +157,7 @@ def cli(tmp_path, *extra: str, **options: str) -> list[str]:
 
 def test_cli_user_errors_are_one_line_with_exit_status_2(tmp_path, capsys):
     err = _one_line_error(capsys, cli(tmp_path, policy="ppo"))
-    assert "'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH'" in err
+    assert "'ebvs', 'ebvs:POLICY.yaml', 'ALGO:PATH'" in err
     err = _one_line_error(capsys, cli(tmp_path, policy=f"ppo:{tmp_path}/missing.zip"))
     assert "no trained model at" in err
     assert "unknown algorithm 'nope'" in _one_line_error(capsys, cli(tmp_path, policy="nope:x"))

@@ -29,10 +29,13 @@ if TYPE_CHECKING:
 __all__ = [
     "FrameStack",
     "FrameStackedPolicy",
+    "MeanPolicy",
     "NormalizedPolicy",
     "PolicyError",
     "PolicyPredictor",
     "algorithm_class",
+    "ensemble_members",
+    "is_ensemble",
     "is_scripted",
     "load_policy",
     "normalizer_path",
@@ -47,7 +50,11 @@ T = TypeVar("T")
 Obs = np.ndarray | dict[str, np.ndarray]
 MODEL_HINT = "a .zip saved by ebvs-train, e.g. runs/NAME/best_model.zip"
 SCRIPTED = "ebvs"  # the scripted controller: "ebvs", or "ebvs:YAML" with its config
-SPEC_FORMS = "'ebvs', 'ebvs:POLICY.yaml' or 'ALGO:PATH' (e.g. ppo:runs/x/best_model.zip)"
+ENSEMBLE = "ensemble"  # "ensemble:YAML": the mean action of the trained agents it lists
+SPEC_FORMS = (
+    "'ebvs', 'ebvs:POLICY.yaml', 'ALGO:PATH' (e.g. ppo:runs/x/best_model.zip) or "
+    "'ensemble:MEMBERS.yaml'"
+)
 
 
 class PolicyError(ValueError):
@@ -103,6 +110,45 @@ def is_scripted(spec: str) -> bool:
     return spec == SCRIPTED or spec.startswith(f"{SCRIPTED}:")
 
 
+def is_ensemble(spec: str) -> bool:
+    """Whether ``spec`` names an ensemble of trained agents: ``ensemble:MEMBERS.yaml``."""
+    return spec.startswith(f"{ENSEMBLE}:")
+
+
+def ensemble_members(spec: str) -> list[str]:
+    """The ``ALGO:PATH`` specs an ``ensemble:MEMBERS.yaml`` lists under ``members`` (two or
+    more; each PATH relative to the YAML's folder unless absolute).
+
+    Raises:
+        PolicyError: no such file, not a mapping with only ``members``, or a member that is not
+            ``ALGO:PATH`` (the scripted controller and ensembles are no members).
+    """
+    import yaml
+
+    path = Path(spec.split(":", 1)[1])
+    if not path.is_file():
+        raise PolicyError(f"--policy {spec}: no ensemble file at {path}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise PolicyError(f"--policy {spec}: {path} is not YAML: {exc}") from None
+    members = data.get("members") if isinstance(data, dict) else None
+    if set(data or {}) != {"members"} or not isinstance(members, list) or len(members) < 2:
+        raise PolicyError(
+            f"--policy {spec}: {path} must be a mapping with one key, members: a list of two "
+            "or more ALGO:PATH agents"
+        )
+    specs = []
+    for member in members:
+        if not isinstance(member, str) or ":" not in member:
+            raise PolicyError(f"--policy {spec}: member {member!r} is not ALGO:PATH")
+        if is_scripted(member) or is_ensemble(member):
+            raise PolicyError(f"--policy {spec}: member {member!r} is not a trained agent")
+        algo, model = member.split(":", 1)
+        specs.append(f"{algo}:{path.parent / model}")
+    return specs
+
+
 def scripted_config(spec: str) -> EBVSPolicyConfig:
     """The controller's gains and speeds: the defaults for ``ebvs``, the YAML's for
     ``ebvs:POLICY.yaml`` (laid over the defaults, e.g. ``configs/policy/exact_pixels.yaml``).
@@ -121,9 +167,12 @@ def scripted_config(spec: str) -> EBVSPolicyConfig:
 
 
 def _run_config(spec: str) -> dict[str, Any] | None:
-    """The ``config.yaml`` that ebvs-train wrote beside an agent's model, or None."""
+    """The ``config.yaml`` that ebvs-train wrote beside an agent's model (an ensemble's first
+    member's: `load_policy` checks that the others' agree), or None."""
     if is_scripted(spec):
         return None
+    if is_ensemble(spec):
+        return _run_config(ensemble_members(spec)[0])
     _, path = _split(spec)
     run_config = Path(path).parent / "config.yaml"
     if not run_config.exists():
@@ -196,8 +245,9 @@ def policy_obs_mode(spec: str) -> str | None:
 
 
 def load_policy(spec: str, env: gym.Env, trust_pickle: bool = False) -> PolicyPredictor:
-    """The policy named by ``spec``: ``ebvs`` (``ebvs:POLICY.yaml``: with that config) or
-    ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``).
+    """The policy named by ``spec``: ``ebvs`` (``ebvs:POLICY.yaml``: with that config),
+    ``ALGO:PATH`` (``ppo:runs/x/best_model.zip``) or ``ensemble:MEMBERS.yaml`` (`MeanPolicy`
+    of the agents it lists, which must have learnt on the same obs mode and env config).
 
     An agent whose run stacked frames (``frame_stack`` in its ``config.yaml``) stacks
     ``env``'s observations itself (`FrameStackedPolicy`), before any normalisation. Nothing
@@ -227,6 +277,19 @@ def load_policy(spec: str, env: gym.Env, trust_pickle: bool = False) -> PolicyPr
                 f"dict, not {obs_mode}"
             )
         return EBVSPolicy.from_env(env, scripted_config(spec))
+    if is_ensemble(spec):
+        members = ensemble_members(spec)
+        policies = [load_policy(m, env, trust_pickle) for m in members]  # each one's errors
+        first = _run_config(members[0]) or {}
+        for member in members[1:]:
+            other = _run_config(member) or {}
+            for key in ("obs_mode", "env_id", "env_config", "frame_stack"):
+                if other.get(key) != first.get(key):
+                    raise PolicyError(
+                        f"--policy {spec}: {member} learnt with {key} {other.get(key)!r}, "
+                        f"{members[0]} with {first.get(key)!r}: members must see the same env"
+                    )
+        return MeanPolicy(policies)
     algo_name, path = _split(spec)
     try:
         algo = algorithm_class(algo_name)
@@ -358,6 +421,26 @@ class _ObservationPolicy:
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         seen = self.view(observation, episode_start)
         return self.policy.predict(seen, state, episode_start, deterministic)
+
+
+class MeanPolicy:
+    """The mean of several policies' actions (SB3's PolicyPredictor protocol): an ensemble of
+    agents cloned alike with different seeds averages out where each one errs alone."""
+
+    def __init__(self, policies: list[PolicyPredictor]):
+        self.policies = policies
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, None]:
+        actions = [
+            p.predict(observation, None, episode_start, deterministic)[0] for p in self.policies
+        ]
+        return np.mean(actions, axis=0, dtype=np.float64).astype(actions[0].dtype), None
 
 
 class NormalizedPolicy(_ObservationPolicy):

@@ -20,7 +20,14 @@ import re
 import textwrap
 from pathlib import Path
 
-from ebvs_gym.train.agents import SCRIPTED, SPEC_FORMS, is_scripted
+from ebvs_gym.train.agents import (
+    ENSEMBLE,
+    SCRIPTED,
+    SPEC_FORMS,
+    ensemble_members,
+    is_ensemble,
+    is_scripted,
+)
 from ebvs_gym.train.artifacts import add_trust_pickle_option
 from ebvs_gym.train.cli import (
     EvaluationError,
@@ -72,6 +79,12 @@ def training(spec: str) -> tuple[str, str]:
     """
     if is_scripted(spec):
         return "0 (scripted)", "-"
+    if is_ensemble(spec):  # its members' runs together
+        figures = [training(member) for member in ensemble_members(spec)]
+        if any(steps == "?" for steps, _ in figures):
+            return "?", "?"
+        steps = sum(int(steps.replace(",", "")) for steps, _ in figures)
+        return f"{steps:,}", f"{sum(float(wall) for _, wall in figures):.1f}"
     summary = _algo_and_run(spec)[1] / "summary.json"
     if not summary.exists():
         return "?", "?"
@@ -92,6 +105,8 @@ def policy_label(spec: str) -> str:
         return spec
     if is_scripted(spec):
         return f"{SCRIPTED} {Path(spec.split(':', 1)[1]).stem}"
+    if is_ensemble(spec):
+        return f"{ENSEMBLE} {Path(spec.split(':', 1)[1]).stem}"
     algo, run = _algo_and_run(spec)
     return f"{algo} {run.name}"
 

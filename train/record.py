@@ -31,6 +31,8 @@ from ebvs_gym.train.agents import (
     SPEC_FORMS,
     PolicyPredictor,
     algorithm_class,
+    ensemble_members,
+    is_ensemble,
     is_scripted,
     load_policy,
     policy_obs_mode,
@@ -202,8 +204,11 @@ def _policy_mode(policy_spec: str, obs_mode: str) -> str:
     """The obs mode the policy is fed; checks the spec (and the model file) on the way."""
     try:
         needed = policy_obs_mode(policy_spec)
-        if not is_scripted(policy_spec):
-            algo, path = policy_spec.split(":", 1)
+        agents = [] if is_scripted(policy_spec) else [policy_spec]
+        if is_ensemble(policy_spec):
+            agents = ensemble_members(policy_spec)
+        for agent in agents:
+            algo, path = agent.split(":", 1)
             algorithm_class(algo)
             if not Path(path).is_file():
                 raise FileNotFoundError(f"no trained model at {path} (from --policy {policy_spec})")
