@@ -425,7 +425,8 @@ class _ObservationPolicy:
 
 class MeanPolicy:
     """The mean of several policies' actions (SB3's PolicyPredictor protocol): an ensemble of
-    agents cloned alike with different seeds averages out where each one errs alone."""
+    agents cloned alike with different seeds averages out where each one errs alone. The
+    members act on the observation alone (a recurrent member's state is not kept)."""
 
     def __init__(self, policies: list[PolicyPredictor]):
         self.policies = policies
