@@ -60,7 +60,7 @@ def test_the_shipped_ensemble_names_the_shipped_seeds():
     spec = f"ensemble:{AGENTS / 'bc_place_v1_features_ensemble' / 'members.yaml'}"
     resolved = [Path(m.split(":", 1)[1]).resolve() for m in ensemble_members(spec)]
     assert resolved == [Path(s.split(":", 1)[1]).resolve() for s in (SEED2, SEED0, SEED1)]
-    assert policy_label(spec) == "ensemble members"
+    assert policy_label(spec) == "ensemble bc_place_v1_features_ensemble"
 
 
 def test_an_ensembles_training_is_its_members_together(tmp_path):

@@ -99,14 +99,14 @@ def training(spec: str) -> tuple[str, str]:
 
 
 def policy_label(spec: str) -> str:
-    """A short name for a plot: 'ebvs' (with its YAML's stem), or the algorithm and the run's
-    folder."""
+    """A short name for a plot: 'ebvs' (with its YAML's stem), the algorithm and the run's
+    folder, or 'ensemble' and its YAML's folder."""
     if spec == SCRIPTED:
         return spec
     if is_scripted(spec):
         return f"{SCRIPTED} {Path(spec.split(':', 1)[1]).stem}"
-    if is_ensemble(spec):
-        return f"{ENSEMBLE} {Path(spec.split(':', 1)[1]).stem}"
+    if is_ensemble(spec):  # its folder, as an agent's run
+        return f"{ENSEMBLE} {Path(spec.split(':', 1)[1]).parent.name}"
     algo, run = _algo_and_run(spec)
     return f"{algo} {run.name}"
 
