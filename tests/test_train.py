@@ -1,6 +1,8 @@
 """Training: every shipped config trains, saves, reloads and evaluates; resume; bad configs."""
 
+import struct
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -134,7 +136,15 @@ def test_resume_passes_over_a_checkpoint_cut_short(tmp_path):
     train(cfg.replace(total_steps=64), progress=False)
     newest = latest_checkpoint(cfg.run_dir)
     assert newest.name == "model_64_steps.zip"
-    newest.write_bytes(newest.read_bytes()[:100])  # cut short, as a kill mid-write leaves it
+    whole = newest.read_bytes()
+    with zipfile.ZipFile(newest) as archive:  # cut after its last entry, before the directory
+        last = max(archive.infolist(), key=lambda info: info.header_offset)
+    name_length, extra_length = struct.unpack_from("<HH", whole, last.header_offset + 26)
+    ends = last.header_offset + 30 + name_length + extra_length + last.compress_size
+    newest.write_bytes(whole[:ends])
+    assert zipfile.is_zipfile(newest)  # the last entry, a .pth, is a zip of its own
+    assert latest_checkpoint(cfg.run_dir).name == "model_32_steps.zip"
+    newest.write_bytes(whole[:100])  # cut short, as a kill mid-write leaves it
     assert latest_checkpoint(cfg.run_dir).name == "model_32_steps.zip"
     assert train(cfg, resume=True, progress=False).num_timesteps >= 128  # from 32, by rollouts
 

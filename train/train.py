@@ -278,7 +278,18 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
         for p in (run_dir / "checkpoints").glob("model_*_steps.zip")
         if (m := re.search(r"_(\d+)_steps", p.name))
     )
-    return next((p for _, p in reversed(found) if zipfile.is_zipfile(p)), None)
+    return next((p for _, p in reversed(found) if _whole_model_zip(p)), None)
+
+
+def _whole_model_zip(path: Path) -> bool:
+    """Whether ``path`` is a whole SB3 zip: its directory reads and names the ``data`` entry.
+    A zip cut short after one of its ``.pth`` entries (themselves zips, stored as they are)
+    ends with that entry's directory, which `zipfile.is_zipfile` takes for the file's."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return "data" in archive.namelist()
+    except (zipfile.BadZipFile, OSError):
+        return False
 
 
 def build_model(cfg: TrainConfig, algo: type, envs, resume: bool):
