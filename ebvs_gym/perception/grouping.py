@@ -39,6 +39,7 @@ __all__ = [
     "interior_angles_deg",
     "open_group_allowed",
     "outline_contrast",
+    "point_in_view",
     "select_group",
     "tracked_peaks",
     "vertex_count",
@@ -525,6 +526,13 @@ def vertex_count(corners: np.ndarray, radius_px: float) -> int:
     return _components(distance < radius_px)[0]
 
 
+def point_in_view(point: np.ndarray, view_size: tuple[int, int], inset: float = 0.0) -> bool:
+    """Whether ``point`` (x, y) px lies at least ``inset`` px inside a view of ``view_size``
+    (width, height)."""
+    (x, y), (width, height) = point, view_size
+    return bool(inset <= x <= width - 1 - inset and inset <= y <= height - 1 - inset)
+
+
 def open_group_allowed(
     group: CornerGroup,
     view_size: tuple[int, int],
@@ -547,9 +555,7 @@ def open_group_allowed(
         confirmed: the object last chosen closed, or None.
         near_px: how far beyond the confirmed circle the centre may lie.
     """
-    (x, y), (width, height) = group.centre, view_size
-    inside = reach_px <= x <= width - 1 - reach_px and reach_px <= y <= height - 1 - reach_px
-    if not inside:
+    if not point_in_view(group.centre, view_size, reach_px):
         return True
     if confirmed is None:
         return False

@@ -38,6 +38,7 @@ from ebvs_gym.perception.grouping import (
     group_corners,
     open_group_allowed,
     outline_contrast,
+    point_in_view,
     select_group,
     tracked_peaks,
 )
@@ -548,14 +549,9 @@ class EventPipeline:
         )
         if chosen is None:
             return peaks[:0], values[:0]
-        if remember and chosen.closed:
+        if remember and chosen.closed and cfg.confirm_margin_px > 0:
             self._confirmed = (chosen.centre.copy(), chosen.size_px)
         return chosen.corners, values[chosen.index]
-
-    def _in_view(self, point: np.ndarray) -> bool:
-        """Whether ``point`` (x, y) px lies in the view."""
-        x, y = point
-        return bool(0 <= x <= self.width - 1 and 0 <= y <= self.height - 1)
 
     def _with_contrast(self, groups: list[CornerGroup], edges: np.ndarray) -> list[CornerGroup]:
         """The groups with their outline's contrast where enough of it votes
@@ -622,7 +618,8 @@ class EventPipeline:
             self.tracker.transform(affine)
             if self._confirmed is not None:
                 self._confirmed = (_moved(self._confirmed[0], affine), self._confirmed[1])
-        if self._confirmed is not None and not self._in_view(self._confirmed[0]):
+        view = (self.width, self.height)
+        if self._confirmed is not None and not point_in_view(self._confirmed[0], view):
             self._confirmed = None  # the confirmed object left the view
         self._frame_us = t_us
         self._segments = [s for s in self._segments if s.stop_us > t_us]
