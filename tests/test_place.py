@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from ebvs_gym.policies import EBVSPolicy, Phase
+from ebvs_gym.train.agents import scripted_config
 from gymnasium.utils.env_checker import check_env, data_equivalence
 
 from ebvs_gym.envs.base import STATE_NAMES_PLACE
@@ -144,6 +145,29 @@ def test_the_controller_picks_and_places_a_seeded_episode(controller_episode):
     assert ["place_error_mm" in i for *_, i in steps].index(True) == len(steps) - 1
     grasped = ["grasp_error_mm" in i for *_, i in steps].index(True)
     assert 0 < grasped < len(steps) - 20
+
+
+@pytest.mark.parametrize(
+    ("preset", "handover_mm"), [(None, (0.0, 1.0)), ("place_teacher", (1.0, 10.0))]
+)
+def test_the_teacher_lowers_from_within_10_mm_and_places_as_well(make_env, preset, handover_mm):
+    """configs/policy/place_teacher.yaml hands the carry over to the lowering within 10 mm of
+    the target (the default within 1 mm), and still sets the object down on it."""
+    env = make_env(PLACE, shape="rectangle", obs_mode="features")
+    config = scripted_config(f"ebvs:{preset}") if preset else None
+    policy = EBVSPolicy.from_env(env, config)
+    obs, info = env.reset(seed=3)
+    task, gripper, handover = env.unwrapped.task, env.unwrapped.scene.gripper, None
+    for _ in range(500):
+        before = policy.phase()
+        action, _ = policy.predict(obs)
+        if before == Phase.CARRY and policy.phase() == Phase.PLACE:
+            handover = 1000.0 * np.linalg.norm(task.target_xy - gripper.center()[:2])
+        obs, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    assert handover is not None and handover_mm[0] <= handover < handover_mm[1]
+    assert info["is_success"] and info["place_error_mm"] < 5.0
 
 
 def test_batched_compute_reward_equals_the_step_rewards(controller_episode):
