@@ -6,6 +6,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 from ebvs_gym.train.agents import PolicyError, ensemble_members, load_policy
 from ebvs_gym.train.compare import policy_label, training
 
@@ -61,6 +62,21 @@ def test_the_shipped_ensemble_names_the_shipped_seeds():
     resolved = [Path(m.split(":", 1)[1]).resolve() for m in ensemble_members(spec)]
     assert resolved == [Path(s.split(":", 1)[1]).resolve() for s in (SEED2, SEED0, SEED1)]
     assert policy_label(spec) == "ensemble bc_place_v1_features_ensemble"
+
+
+@pytest.mark.parametrize(
+    ("suffix", "seeds"), [("", {0, 1, 2}), ("_3to5", {3, 4, 5}), ("_6to8", {6, 7, 8})]
+)
+def test_each_shipped_six_student_ensemble_is_its_seeds_of_both_demonstration_sets(suffix, seeds):
+    """docs/learning.md's three seeds of the six-student ensemble: each holds its three seeds
+    cloned on the controller's demonstrations and the same three on the teacher's."""
+    spec = f"ensemble:{AGENTS / f'bc_place_v1_features_ensemble6{suffix}' / 'members.yaml'}"
+    runs = []
+    for member in ensemble_members(spec):
+        config = yaml.safe_load((Path(member.split(":", 1)[1]).parent / "config.yaml").read_text())
+        runs.append((config["pretrain"]["dataset"], config["seed"]))
+    datasets = {"ebvs/place-v1-mixed-features-v0", "ebvs/place-v1-teacher-mixed-features-v0"}
+    assert sorted(runs) == sorted((d, s) for d in datasets for s in seeds)
 
 
 def test_an_ensembles_training_is_its_members_together(tmp_path):
