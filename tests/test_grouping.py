@@ -634,6 +634,41 @@ def test_an_object_seen_closed_stays_the_target_when_its_outline_opens(monkeypat
     assert len(pipe.corners) == 0
 
 
+@pytest.mark.parametrize("forget", [True, False])
+def test_the_confirmation_is_forgotten_once_the_object_leaves_the_view(monkeypatch, forget):
+    """A square seen closed slides out of the right border and back, its outline judged open
+    from the time it is out: back in full view it is no longer the confirmed object, so it is
+    not taken; with the forgetting disabled the memory, moved with the image, would take it."""
+    import ebvs_gym.perception.pipeline as pipeline
+
+    square = regular_polygon(4, 30.0, np.pi / 4)
+    out_s, back_s = 1.0, 1.6  # out of view from about 0.95 s; back in full view by 1.6 s
+    trajectory = Trajectory(
+        (50.0, 50.0),
+        (200.0, 75.0),
+        phases=((out_s, (-200.0, -75.0), 0.0), (back_s, (60.0, 45.0), 0.0)),
+    )
+    events = polygon_events(square, trajectory, 2.2, foreground=0.1, background=0.4)
+    grouped = pipeline.group_corners
+
+    def opening(*args, **kwargs):
+        groups = grouped(*args, **kwargs)
+        late = pipe.time_us is not None and pipe.time_us >= out_s * 1e6
+        return [replace(g, closed=False) for g in groups] if late else groups
+
+    monkeypatch.setattr(pipeline, "group_corners", opening)
+    if not forget:
+        monkeypatch.setattr(pipeline, "point_in_view", lambda *args, **kwargs: True)
+    pipe = square_pipeline(5.0, tracking=False)
+    feed(pipe, events[events["t"] < 500_000], trajectory, 500_000)
+    assert len(pipe.corners) == 4  # seen closed in mid-view
+    feed(pipe, events[events["t"] >= 500_000], trajectory, 2_200_000, start_us=500_000)
+    if forget:
+        assert len(pipe.corners) == 0
+    else:
+        assert_corners_of(pipe.corners, trajectory.vertices(square, 2.2), 3.0)
+
+
 # -- on events -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def scene() -> np.ndarray:
