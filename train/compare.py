@@ -71,26 +71,36 @@ def _algo_and_run(spec: str) -> tuple[str, Path]:
 
 def training(spec: str) -> tuple[str, str]:
     """Env steps and wall minutes a trained agent's run took (its run's summary.json: RL steps;
-    an imitation run's minutes cover cloning and its evaluations, not the demonstrations);
-    ``("0 (scripted)", "-")`` for the script, ``("?", "?")`` with no summary beside the model.
+    an imitation run's minutes cover cloning and its evaluations, not the demonstrations), an
+    ensemble's its members' together; ``("0 (scripted)", "-")`` for the script, ``("?", "?")``
+    with no summary beside a model.
 
     Raises:
         EvaluationError: a summary.json that is not a run's (no ``env_steps`` and ``wall_s``).
     """
     if is_scripted(spec):
         return "0 (scripted)", "-"
-    if is_ensemble(spec):  # its members' runs together
-        figures = [training(member) for member in ensemble_members(spec)]
-        if any(steps == "?" for steps, _ in figures):
-            return "?", "?"
-        steps = sum(int(steps.replace(",", "")) for steps, _ in figures)
-        return f"{steps:,}", f"{sum(float(wall) for _, wall in figures):.1f}"
+    figures = _run_cost(spec)
+    if figures is None:
+        return "?", "?"
+    steps, minutes = figures
+    return f"{steps:,}", f"{minutes:.1f}"
+
+
+def _run_cost(spec: str) -> tuple[int, float] | None:
+    """(env steps, wall minutes to the tenth) of an agent's run, summed over an ensemble's
+    members; None where a summary.json is missing."""
+    if is_ensemble(spec):
+        members = [_run_cost(member) for member in ensemble_members(spec)]
+        if any(member is None for member in members):
+            return None
+        return sum(steps for steps, _ in members), sum(minutes for _, minutes in members)
     summary = _algo_and_run(spec)[1] / "summary.json"
     if not summary.exists():
-        return "?", "?"
+        return None
     try:
         data = json.loads(summary.read_text())
-        return f"{data['env_steps']:,}", f"{data['wall_s'] / 60:.1f}"
+        return int(data["env_steps"]), round(data["wall_s"] / 60, 1)
     except (ValueError, KeyError, TypeError):
         raise EvaluationError(
             f"{summary} (beside --policy {spec}) is not a run's summary.json with env_steps "
