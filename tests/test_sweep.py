@@ -153,3 +153,28 @@ def test_imitation_runs_are_plotted_over_their_cloning_rounds(tmp_path):
     plot_curves(tmp_path, {"bc": groups["bc"]}, tmp_path / "bc.png")
     plot_curves(tmp_path, groups, tmp_path / "both.png")
     assert (tmp_path / "bc.png").stat().st_size > 0 and (tmp_path / "both.png").stat().st_size > 0
+
+
+def test_cloning_alone_is_plotted_over_its_epochs(tmp_path, monkeypatch):
+    """Runs with no DAgger round have one evaluation each: their validation action error per
+    epoch (pretrain.csv) is the curve."""
+    import numpy as np
+    from ebvs_gym.train import sweep
+
+    for seed, errors in enumerate(([0.3, 0.02, 0.011], [0.3, 0.03, 0.012])):
+        _fake_run(tmp_path / f"bc-seed{seed}", [0], [0.8], rounds=[])
+        rows = "".join(f"0,{e},1.0,1.0,{m}\n" for e, m in enumerate(errors))
+        header = "round,epoch,train_loss,val_loss,val_action_mse\n"
+        (tmp_path / f"bc-seed{seed}" / "pretrain" / "pretrain.csv").write_text(header + rows)
+    epochs, errors = sweep._cloning_curve(tmp_path / "bc-seed1")
+    np.testing.assert_array_equal(epochs, [0, 1, 2])
+    np.testing.assert_allclose(errors, [0.3, 0.03, 0.012])
+    assert sweep._cloning_curve(tmp_path / "none") is None
+    read = []
+    monkeypatch.setattr(sweep, "_cloning_curve", lambda d: read.append(d.name) or (epochs, errors))
+    sweep.plot_curves(tmp_path, {"bc": trials("bc", [0, 1], [])}, tmp_path / "bc.png")
+    assert read == ["bc-seed0", "bc-seed1"] and (tmp_path / "bc.png").stat().st_size > 0
+    read.clear()  # with a DAgger round, the rounds are the curve
+    _fake_run(tmp_path / "dagger-seed0", [0], [0.9], rounds=[0.5])
+    sweep.plot_curves(tmp_path, {"d": trials("dagger", [0], [])}, tmp_path / "d.png")
+    assert read == []

@@ -215,9 +215,20 @@ def _rounds_curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
     return np.arange(len(success)), np.array(success)
 
 
+def _cloning_curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """A cloning run's validation action error (MSE) after each epoch, from its
+    pretrain.csv; None without one."""
+    log = run_dir / "pretrain" / "pretrain.csv"
+    if not log.exists():
+        return None
+    table = np.genfromtxt(log, delimiter=",", names=True, ndmin=1)
+    return table["epoch"], table["val_action_mse"]
+
+
 def plot_curves(runs_dir: Path, groups: dict[str, list[Trial]], path: Path) -> None:
     """Evaluation success against env steps, every seed of every combination; for runs that
-    only imitate, against the cloning rounds (DAgger's rollouts, then the final evaluation)."""
+    only imitate, against the cloning rounds (DAgger's rollouts, then the final evaluation),
+    or, with no DAgger round, the validation action error over the cloning epochs."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -226,16 +237,26 @@ def plot_curves(runs_dir: Path, groups: dict[str, list[Trial]], path: Path) -> N
     trials = [(group, trial) for group, members in groups.items() for trial in members]
     rounds = {t.name: _rounds_curve(runs_dir / t.name) for _, t in trials}
     by_round = all(curve is not None for curve in rounds.values())
+    # Cloning alone, no DAgger round: one evaluation each, so its epochs are the curve.
+    by_epoch = by_round and all(len(curve[0]) == 1 for curve in rounds.values())
     fig, ax = plt.subplots(figsize=(7, 4))
     for colour, (group, members) in enumerate(groups.items()):
         for k, trial in enumerate(members):
-            curve = rounds[trial.name] if by_round else _curve(runs_dir / trial.name)
+            run_dir = runs_dir / trial.name
+            if by_epoch:
+                curve = _cloning_curve(run_dir)
+            else:
+                curve = rounds[trial.name] if by_round else _curve(run_dir)
             if curve is not None:
                 label = group if k == 0 else None
-                ax.plot(*curve, "o-", ms=3, color=f"C{colour}", alpha=0.8, label=label)
-    xlabel = "after cloning (0) and after each DAgger round; the last: the final evaluation"
-    ax.set(xlabel=xlabel if by_round else "env steps", ylabel="evaluation success rate")
-    ax.set_ylim(-0.05, 1.05)
+                style = "-" if by_epoch else "o-"
+                ax.plot(*curve, style, ms=3, color=f"C{colour}", alpha=0.8, label=label)
+    if by_epoch:
+        ax.set(xlabel="cloning epoch", ylabel="validation action error (MSE)", yscale="log")
+    else:
+        xlabel = "after cloning (0) and after each DAgger round; the last: the final evaluation"
+        ax.set(xlabel=xlabel if by_round else "env steps", ylabel="evaluation success rate")
+        ax.set_ylim(-0.05, 1.05)
     if by_round:
         ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_title("one line per training seed", fontsize=9)
