@@ -437,8 +437,12 @@ def test_camera_cups_geometry(scene: Scene) -> None:
             & (pix[:, 1] <= scene.config.camera.height - 0.5)
         )
         assert not inside.any()
-    # Points behind the camera do not project.
-    assert np.isnan(scene.project(centre + np.array([0.0, 0.0, 0.1]))).all()
+    # Points behind the camera do not project; in a batch, only their rows are NaN.
+    behind = centre + np.array([0.0, 0.0, 0.1])
+    assert np.isnan(scene.project(behind)).all()
+    batch = scene.project(np.stack([behind, below, behind]))
+    assert np.isnan(batch[[0, 2]]).all()
+    np.testing.assert_array_equal(batch[1], scene.project(below))
 
 
 def test_render_matches_projection_after_a_resize(scene: Scene) -> None:

@@ -14,6 +14,7 @@ Conventions: OpenCV camera frame (x right, y down, z along the optical axis), SI
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -198,14 +199,24 @@ def footprint_on_plane(
         The corners, or None when a ray does not meet the plane in front of the camera (the
         view reaches the horizon).
     """
-    cx, cy = principal_point_px
-    u = np.array([-margin_px, width - 1 + margin_px, width - 1 + margin_px, -margin_px])
-    v = np.array([-margin_px, -margin_px, height - 1 + margin_px, height - 1 + margin_px])
-    rays = np.column_stack([(u - cx) / focal_px, (v - cy) / focal_px, np.ones(4)]) @ rotation_wc.T
+    rays = _corner_rays(focal_px, *principal_point_px, width, height, margin_px) @ rotation_wc.T
     drop = plane_z - centre_w[2]
     if drop >= 0.0 or np.any(rays[:, 2] >= 0.0):  # above the plane, every ray going down
         return None
     return centre_w[:2] + rays[:, :2] * (drop / rays[:, 2:3])
+
+
+@functools.lru_cache(maxsize=16)
+def _corner_rays(
+    focal_px: float, cx: float, cy: float, width: int, height: int, margin_px: float
+) -> np.ndarray:
+    """The rays (4, 3) through the sensor's corners widened by ``margin_px``, camera frame
+    (z = 1): a sensor's few widenings, asked for at every frame, made once."""
+    u = np.array([-margin_px, width - 1 + margin_px, width - 1 + margin_px, -margin_px])
+    v = np.array([-margin_px, -margin_px, height - 1 + margin_px, height - 1 + margin_px])
+    rays = np.column_stack([(u - cx) / focal_px, (v - cy) / focal_px, np.ones(4)])
+    rays.flags.writeable = False
+    return rays
 
 
 def frames_for_interval(

@@ -24,6 +24,7 @@ from ebvs_gym.sim.config import ClutterConfig
 from ebvs_gym.sim.model import (
     DISTRACTOR_PARK_Z_M,
     distractor_geom_keys,
+    prism_corners,
     prism_inertia,
     prism_polygon,
 )
@@ -104,6 +105,7 @@ class Distractors:
             {k: model.geom(f"distractor_{i}_{k}").id for k in keys} for i in range(config.slots)
         ]
         self.placed: tuple[Distractor, ...] = ()
+        self._corners: list[np.ndarray] = []  # each placed one's, in its body's frame
         self.geom_ids = np.zeros(0, dtype=np.int64)
         self._rest_qpos = np.zeros((config.slots, 7))
         for geoms in self._geoms:  # parked (compiled colliding, for the meshes' hull graphs)
@@ -149,6 +151,7 @@ class Distractors:
                     math.sin(half_yaw),
                 )
         self.placed = tuple(distractors)
+        self._corners = [self._local_corners(d) for d in self.placed]
         self.geom_ids = np.array(
             [self._geoms[i][d.key] for i, d in enumerate(self.placed)], dtype=np.int64
         )
@@ -170,21 +173,9 @@ class Distractors:
     def corners(self, i: int) -> np.ndarray:
         """Points (m, 3), world, whose convex hull holds placed distractor ``i`` where it is:
         a prism's corners, a can's or a sheet's bounding box's."""
-        d = self.placed[i]
-        if d.kind == "prism":
-            polygon = prism_polygon(d.shape, d.size_m[0], self._aspects[d.shape])
-        else:
-            a, b = (
-                (d.size_m[0], d.size_m[0]) if d.kind == "cylinder" else np.divide(d.size_m[:2], 2)
-            )
-            polygon = np.array([[a, b], [-a, b], [-a, -b], [a, -b]])
-        half = d.height_m / 2
-        local = np.concatenate(
-            [np.column_stack([polygon, np.full(len(polygon), z)]) for z in (half, -half)]
-        )
         body = self._bodies[i]
         rotation = self.data.xmat[body].reshape(3, 3)
-        return local @ rotation.T + self.data.xpos[body]
+        return self._corners[i] @ rotation.T + self.data.xpos[body]
 
     def velocity(self, i: int) -> np.ndarray:
         """(3,): the linear velocity of placed distractor ``i``'s centre, world."""
@@ -196,6 +187,17 @@ class Distractors:
         return self.data.xpos[self._bodies[i]].copy()
 
     # ------------------------------------------------------------------ internals
+    def _local_corners(self, d: Distractor) -> np.ndarray:
+        """`corners` of ``d`` in its body's frame."""
+        if d.kind == "prism":
+            polygon = prism_polygon(d.shape, d.size_m[0], self._aspects[d.shape])
+        else:
+            a, b = (
+                (d.size_m[0], d.size_m[0]) if d.kind == "cylinder" else np.divide(d.size_m[:2], 2)
+            )
+            polygon = np.array([[a, b], [-a, b], [-a, -b], [a, -b]])
+        return prism_corners(polygon, d.height_m)
+
     def _resize(self, i: int, d: Distractor) -> None:
         """The slot's mass and inertia for ``d``; the can's or the sheet's size in place."""
         model, mass = self.model, self.config.mass_kg

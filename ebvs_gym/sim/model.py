@@ -171,6 +171,15 @@ def prism_polygon(shape: str, circumradius_m: float, aspect: float | None = None
     return circumradius_m * unit_polygon(shape, aspect)
 
 
+def prism_corners(polygon: np.ndarray, height_m: float) -> np.ndarray:
+    """A prism's corners (2n, 3) in its own frame, centred: the top face's n, then the
+    bottom face's (a centroid-centred polygon (n, 2) extruded by ``height_m``)."""
+    half = height_m / 2
+    return np.concatenate(
+        [np.column_stack([polygon, np.full(len(polygon), z)]) for z in (half, -half)]
+    )
+
+
 def prism_inertia(polygon: np.ndarray, height_m: float, mass_kg: float) -> np.ndarray:
     """Inertia tensor (3, 3) about the centroid of a uniform prism with a centred polygon base.
 

@@ -28,7 +28,13 @@ from ebvs_gym.sim.config import (
     ObjectConfig,
 )
 from ebvs_gym.sim.meshes import PrismMeshes
-from ebvs_gym.sim.model import HIDDEN_GEOM_GROUP, WORLD_CONTACT_BITS, prism_inertia, prism_polygon
+from ebvs_gym.sim.model import (
+    HIDDEN_GEOM_GROUP,
+    WORLD_CONTACT_BITS,
+    prism_corners,
+    prism_inertia,
+    prism_polygon,
+)
 from ebvs_gym.sim.region import Region
 
 __all__ = ["PrismObject", "refresh_constants", "set_body_inertia", "show_geom"]
@@ -77,7 +83,7 @@ class PrismObject:
         self.circumradius_m = 0.0
         self.height_m = 0.0
         self.mass_kg = 0.0
-        self._polygon = np.zeros((0, 2))
+        self._corners = np.zeros((0, 3))  # in the body's frame (prism_corners)
         self._rest_qpos = np.zeros(7)
 
     @property
@@ -135,7 +141,7 @@ class PrismObject:
         self.circumradius_m = radius
         self.height_m = height
         self.mass_kg = mass
-        self._polygon = polygon
+        self._corners = prism_corners(polygon, height)
         self._rest_qpos = np.array(
             [xy[0], xy[1], height / 2, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
         )
@@ -178,13 +184,8 @@ class PrismObject:
 
     def corners(self) -> np.ndarray:
         """The prism's corners (2n, 3), world: the top face's n, then the bottom face's."""
-        polygon = self._polygon
-        half = self.height_m / 2
-        local = np.concatenate(
-            [np.column_stack([polygon, np.full(len(polygon), z)]) for z in (half, -half)]
-        )
         rotation = self.data.xmat[self._body].reshape(3, 3)
-        return local @ rotation.T + self.data.xpos[self._body]
+        return self._corners @ rotation.T + self.data.xpos[self._body]
 
     def toppled(self) -> bool:
         """The prism's axis tilts more than ObjectConfig.toppled_tilt_deg from vertical."""

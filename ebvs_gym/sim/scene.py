@@ -234,9 +234,11 @@ class Scene:
         rotation, centre = self.sensor_pose()
         cam = (points - centre) @ rotation
         f, cx, cy = self.intrinsics
-        with np.errstate(divide="ignore", invalid="ignore"):
-            pixels = f * cam[:, :2] / cam[:, 2:3] + (cx, cy)
-        pixels[cam[:, 2] <= 0] = np.nan
+        in_front = cam[:, 2:3] > 0
+        pixels = np.divide(
+            f * cam[:, :2], cam[:, 2:3], out=np.full((len(cam), 2), np.nan), where=in_front
+        )
+        pixels += (cx, cy)
         return pixels[0] if single else pixels
 
     def arm_touches_table(self, cups_included: bool = True) -> bool:
