@@ -139,6 +139,16 @@ def test_time_surface_is_exponential_in_the_age():
     assert u8[3, 2] == round(255 * np.exp(-1.0)) and u8.dtype == np.uint8 and u8[0, 0] == 0
 
 
+def test_time_surface_u8_is_the_surface_times_255_rounded_at_every_age():
+    sae = SurfaceOfActiveEvents(W, H)
+    times = np.arange(0, 9000, 150)  # a row of pixels fired 150 us apart
+    sae.update(events([(int(t), int(k), 7, 1) for k, t in enumerate(times)]))
+    row = sae.time_surface(9000, 2000.0)[7, : len(times)]
+    u8 = sae.time_surface_u8(9000, 2000.0)[7, : len(times)]
+    np.testing.assert_array_equal(u8, np.rint(255.0 * row.astype(np.float64)))
+    assert u8.min() == 3 and u8.max() == 237  # 4.5 to 0.075 time constants old
+
+
 # -- eHarris ------------------------------------------------------------------------------------
 def _reference_score(patch, k=0.04):
     """Direct 5 x 5 Sobel correlation, Gaussian window, det - k tr^2, as the paper writes it."""
@@ -511,3 +521,12 @@ def test_save_image_levels_and_trail():
     assert (img[9:12, 49:52] == CORNER_LEVEL).all()
     assert img[40, 24] == CENTROID_LEVEL and 0 < img[40, 15] < CENTROID_LEVEL
     assert img[40, 14] == 0 and len(s.events(190_000)) == 10  # older than the trail
+    # The desired point is a 9-pixel cross one pixel thick: 17 pixels, none farther than 4.
+    cross = np.argwhere(img == DESIRED_LEVEL)
+    assert img.dtype == np.uint8 and len(cross) == 17
+    assert set(map(tuple, cross)) == {(24, 28 + k) for k in range(9)} | {
+        (20 + k, 32) for k in range(9)
+    }
+    # A desired point far outside the sensor (close to contact) draws nothing, on any side.
+    for far in ([-1e12, 24.0], [32.0, 1e12]):
+        assert not (s.image(190_000, np.array(far), np.zeros((0, 2))) == DESIRED_LEVEL).any()

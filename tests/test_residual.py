@@ -127,6 +127,74 @@ def test_a_residual_needs_a_vector_observation_and_a_unit_action_box():
         ResidualEnv(Recorder(), Zero(), 0.5, mode="gain")
 
 
+def test_the_wrapper_declares_exactly_what_it_takes_and_records_its_arguments():
+    """The spaces a learner is built from, and the arguments Gymnasium's spec records (what
+    SB3 and `gym.make` need to rebuild it)."""
+    wrapped = ResidualEnv(Recorder(), Zero(), scale=0.9, mode="speed")
+    assert wrapped.action_space == spaces.Box(-1.0, 1.0, (1,), np.float32)
+    low = np.concatenate([np.full(6, -100.0), -np.ones(5)]).astype(np.float32)
+    assert wrapped.observation_space == spaces.Box(low, -low, dtype=np.float32)
+    assert wrapped._saved_kwargs == {"scale": 0.9, "mode": "speed"}
+    additive = ResidualEnv(Recorder(), Zero(), scale=0.0)  # a scale of 0 is the base alone
+    assert additive.action_space == Recorder.action_space
+    assert additive._saved_kwargs == {"scale": 0.0, "mode": "additive"}
+
+    class HalfWide(Recorder):  # [-1, 2]: the low bound alone is right
+        action_space = spaces.Box(-1.0, 2.0, (5,), np.float32)
+
+    with pytest.raises(ValueError, match=r"needs actions in \[-1, 1\]"):
+        ResidualEnv(HalfWide(), Zero(), 0.5)
+
+
+def test_the_base_is_asked_deterministically_with_the_episode_start_as_a_bool_array():
+    class Asked(ObsBase):
+        def predict(self, obs, state=None, episode_start=None, deterministic=False):
+            self.asked = (episode_start.dtype, episode_start.tolist(), deterministic)
+            return np.full(5, 0.1), None  # float64: the wrapper hands float32 on
+
+    env, base = Recorder(), Asked()
+    wrapped = ResidualEnv(env, base, scale=0.5)
+    obs, _ = wrapped.reset(options={"x": 1})
+    assert base.asked == (np.dtype(bool), [True], True) and obs.dtype == np.float32
+    obs, *_ = wrapped.step(np.zeros(5, np.float32))
+    assert base.asked == (np.dtype(bool), [False], True) and obs.dtype == np.float32
+
+
+def test_the_executed_action_is_computed_in_float32_as_the_env_declares():
+    """A float64 residual is cast before it is scaled: the env receives float32 numbers, the
+    same bits as float32 arithmetic gives."""
+    env, base = Recorder(), ObsBase()
+    wrapped = ResidualEnv(env, base, scale=0.3)
+    wrapped.reset()
+    wrapped.step(np.zeros(5, np.float32))  # to obs 1, where the base is the direction
+    residual = np.array([0.1, -0.7, 0.33, 0.9, -0.2])  # float64, none exact in float32
+    wrapped.step(residual)
+    expected = base.direction + np.float32(0.3) * residual.astype(np.float32)
+    assert env.executed[1].dtype == np.float32
+    np.testing.assert_array_equal(env.executed[1], np.clip(expected, -1.0, 1.0))
+
+
+def test_a_bad_residual_is_named_by_its_values_and_stepping_before_a_reset_is_refused():
+    wrapped = ResidualEnv(Recorder(), Zero(), scale=0.5)
+    with pytest.raises(gym.error.ResetNeeded):
+        ResidualEnv(gym.wrappers.OrderEnforcing(Recorder()), Zero(), 0.5).step(np.zeros(5))
+    wrapped.reset()
+    with pytest.raises(ValueError, match=r"got \[0.5, nan, 0.0\]"):
+        wrapped.step([0.5, np.nan, 0.0])
+
+
+class OptionsSeen(Recorder):
+    def reset(self, *, seed=None, options=None):
+        self.options = options
+        return super().reset(seed=seed, options=options)
+
+
+def test_reset_options_reach_the_env():
+    env = OptionsSeen()
+    ResidualEnv(env, Zero(), scale=0.5).reset(seed=3, options={"start": "above"})
+    assert env.options == {"start": "above"}
+
+
 @pytest.mark.parametrize("mode", ["additive", "multiplicative", "speed"])
 def test_a_zero_residual_is_the_controller_to_the_digit(make_env, mode):
     """The same seeded Pick-v1 episode, step by step: the controller alone, and a zero
