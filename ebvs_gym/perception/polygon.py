@@ -6,6 +6,7 @@ corners this way, so a learner and the controller see one estimate.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from ebvs_gym.geometry import polygon_area_centroid
@@ -63,31 +64,12 @@ def polygon_centroid(points: np.ndarray) -> np.ndarray | None:
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     if len(points) < 3:
         return None
-    hull = _convex_hull(points)
+    hull = cv2.convexHull(points.astype(np.float32), returnPoints=False).ravel()
     if len(hull) < 3:
         return None
-    centroid, area = polygon_area_centroid(hull)
+    centroid, area = polygon_area_centroid(points[hull])  # the corners as given, not float32
     spread = np.ptp(points, axis=0).max()
-    return centroid if area > 1e-6 * spread**2 else None
-
-
-def _convex_hull(points: np.ndarray) -> np.ndarray:
-    """Counter-clockwise convex hull (Andrew's monotone chain), collinear points dropped."""
-    ordered = points[np.lexsort((points[:, 1], points[:, 0]))]
-
-    def chain(seq: np.ndarray) -> list[np.ndarray]:
-        out: list[np.ndarray] = []
-        for p in seq:
-            while len(out) >= 2:
-                (ax, ay), (bx, by) = out[-2], out[-1]
-                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > 0:
-                    break
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = chain(ordered), chain(ordered[::-1])
-    return np.array(lower[:-1] + upper[:-1])
+    return centroid if abs(area) > 1e-6 * spread**2 else None
 
 
 def rotation_to_far_corner(
