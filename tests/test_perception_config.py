@@ -69,8 +69,17 @@ def test_from_twist_is_the_interaction_matrix():
     assert m.translation_px_per_s == (-f * 0.1 / z, f * 0.05 / z)
 
 
-def test_flow_integrates_the_ode():
-    m = ImageMotion((30.0, -12.0), ((0.4, 1.5), (-1.5, 0.4)), (120.0, 90.0))
+@pytest.mark.parametrize(
+    "matrix",
+    [
+        ((0.4, 1.5), (-1.5, 0.4)),  # a twist's: zoom and turn, the closed form
+        ((1e-7, 2e-7), (-2e-7, 1e-7)),  # the closed form's series near zero
+        ((0.3, 0.2), (-0.1, -0.4)),  # any other: the exponential's series alone
+        ((5.0, 2.0), (-1.0, -3.0)),  # and with its scaling and squaring (|A| dt = 1.4)
+    ],
+)
+def test_flow_integrates_the_ode(matrix):
+    m = ImageMotion((30.0, -12.0), matrix, (120.0, 90.0))
     p = np.array([60.0, 40.0])
     q, h = p.copy(), 1e-4  # RK4 over 0.2 s
     for _ in range(2000):
@@ -82,7 +91,7 @@ def test_flow_integrates_the_ode():
     a = m.flow(0.2)
     np.testing.assert_allclose(a[:, :2] @ p + a[:, 2], q, atol=1e-8)
     np.testing.assert_allclose(compose_affine(m.flow(0.05), m.flow(0.15)), a, atol=1e-12)
-    np.testing.assert_allclose(compose_affine(m.flow(-0.2), a), np.eye(3)[:2], atol=1e-12)
+    np.testing.assert_allclose(compose_affine(m.flow(-0.2), a), np.eye(3)[:2], atol=1e-11)
 
 
 def test_hints_compare_by_value_and_reject_bad_input():

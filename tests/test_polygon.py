@@ -61,8 +61,10 @@ def test_polygon_centroid_of_corners_spanning_no_area_is_none(corners) -> None:
 
 
 def test_polygon_centroid_of_a_thin_triangle_over_the_threshold_is_its_centroid() -> None:
-    thin = np.array([[0.0, 0.0], [100.0, 0.0], [50.0, 0.1]])  # area 5, 5e-4 of 100 px squared
-    np.testing.assert_allclose(polygon_centroid(thin), [50.0, 0.1 / 3])
+    """Area 0.5 against 1e-6 of its spread squared: the spread is the larger side of its
+    bounding box (100 px), whatever its place on the sensor."""
+    thin = np.array([[1000.0, 0.0], [1100.0, 0.0], [1050.0, 0.01]])
+    np.testing.assert_allclose(polygon_centroid(thin), [1050.0, 0.01 / 3])
 
 
 def test_the_align_turns_onto_the_nearest_far_corner_modulo_a_half_turn() -> None:
