@@ -94,6 +94,16 @@ def test_flow_integrates_the_ode(matrix):
     np.testing.assert_allclose(compose_affine(m.flow(-0.2), a), np.eye(3)[:2], atol=1e-11)
 
 
+def test_from_twist_keeps_the_constant_part_of_a_tilt_and_takes_any_positive_focal_length():
+    f, z = 243.0, 0.5
+    m = ImageMotion.from_twist(np.array([0.0, 0.0, 0.0, 0.2, -0.3, 0.0]), z, f, (120.0, 90.0))
+    # At the principal point (x = y = 0) the interaction matrix gives (-wy, wx) x f.
+    assert m.translation_px_per_s == (f * 0.3, f * 0.2)
+    np.testing.assert_allclose(m.velocity(np.array([120.0, 90.0])), [[f * 0.3, f * 0.2]])
+    small = ImageMotion.from_twist(np.array([0.1, 0, 0, 0, 0, 0.0]), z, 0.5, (0.0, 0.0))
+    assert small.translation_px_per_s == (-0.5 * 0.1 / z, 0.0)
+
+
 def test_hints_compare_by_value_and_reject_bad_input():
     assert ImageMotion(np.array([1.0, 2.0])) == ImageMotion((1, 2))
     assert ImageMotion((0, 0)).is_zero and not ImageMotion((0, 1e-9)).is_zero
@@ -101,8 +111,10 @@ def test_hints_compare_by_value_and_reject_bad_input():
         ImageMotion((1.0, 2.0, 3.0))
     with pytest.raises(ValueError, match="finite"):
         ImageMotion((np.nan, 0.0))
-    with pytest.raises(ValueError, match="6 finite"):
+    with pytest.raises(ValueError, match=r"6 finite numbers, got \[0.0, 0.0, 0.0, 0.0, 0.0\]"):
         ImageMotion.from_twist(np.zeros(5), 0.5, 243.0, (120, 90))
+    with pytest.raises(ValueError, match=r"focal_px must be positive, got 0\.0"):
+        ImageMotion.from_twist(np.zeros(6), 0.5, 0.0, (120, 90))
     with pytest.raises(ValueError, match="depth_m"):
         ImageMotion.from_twist(np.zeros(6), 0.0, 243.0, (120, 90))
     with pytest.raises(ValueError, match="focal_px"):

@@ -139,3 +139,15 @@ def test_progress_drops_a_waypoint_only_once_the_view_is_nearer_than_reached_m()
     np.testing.assert_array_equal(
         progress.next_waypoint(np.array([1.0, 0.5]), 0.0, VIEW), [0.875, 0.4375]
     )
+
+
+@pytest.mark.parametrize(("yaw_deg", "across"), [(0.0, 0), (0.0, 1), (20.0, 0), (20.0, 1)])
+def test_the_path_each_lane_set_is_judged_by_is_its_boustrophedon_s_length(yaw_deg, across):
+    """What picks the lanes' direction (`_lanes`' first value) is the length of the path
+    through them: every lane end to end, and from each lane's end to the next one's."""
+    yaw = np.radians(yaw_deg)
+    c, s = abs(np.cos(yaw)), abs(np.sin(yaw))
+    length, ends = SweepPlan(LOW, HIGH)._lanes(across, *VIEW, c, s)
+    path = np.concatenate([pair if i % 2 == 0 else pair[::-1] for i, pair in enumerate(ends)])
+    assert length == pytest.approx(np.linalg.norm(np.diff(path, axis=0), axis=1).sum(), abs=1e-12)
+    assert len(ends) > 1  # transitions between lanes count
