@@ -104,6 +104,21 @@ def test_from_twist_keeps_the_constant_part_of_a_tilt_and_takes_any_positive_foc
     assert small.translation_px_per_s == (-0.5 * 0.1 / z, 0.0)
 
 
+def test_a_hint_stores_plain_float_tuples_and_names_the_field_that_is_wrong():
+    m = ImageMotion(np.array([1, 2]), np.array([[0.5, 0.2], [-0.2, 0.5]]), np.array([120, 90]))
+    assert m.translation_px_per_s == (1.0, 2.0) and m.center_px == (120.0, 90.0)
+    assert m.matrix_per_s == ((0.5, 0.2), (-0.2, 0.5))
+    for field in (m.translation_px_per_s, m.center_px, *m.matrix_per_s):
+        assert type(field) is tuple and all(type(v) is float for v in field)
+    for kwargs, name in (
+        ({"translation_px_per_s": (1.0,)}, "translation_px_per_s"),
+        ({"translation_px_per_s": (0, 0), "matrix_per_s": ((1.0, 0.0),)}, "matrix_per_s"),
+        ({"translation_px_per_s": (0, 0), "center_px": (1.0, np.inf)}, "center_px"),
+    ):
+        with pytest.raises(ValueError, match=rf"^ImageMotion\.{name} must"):
+            ImageMotion(**kwargs)
+
+
 def test_hints_compare_by_value_and_reject_bad_input():
     assert ImageMotion(np.array([1.0, 2.0])) == ImageMotion((1, 2))
     assert ImageMotion((0, 0)).is_zero and not ImageMotion((0, 1e-9)).is_zero

@@ -512,6 +512,17 @@ def test_contiguity_counts_steps_within_the_radius():
     assert moving == [1, 2, 3]  # 5 px per update, as the flow predicts
 
 
+def test_save_keeps_the_last_virtual_events_in_order_in_its_ring():
+    s = SaveSurface(W, H, trail_us=30_000, period_us=10_000)  # room for 4
+    for k in range(7):
+        s.add(k * 10_000, np.array([float(k), 2.0 * k]))
+    expected = [[k * 10_000, float(k), 2.0 * k] for k in (4, 5, 6)]  # younger than 30 ms at 60
+    np.testing.assert_array_equal(s.events(60_000), expected)
+    np.testing.assert_array_equal(s.events(59_999), [[30_000, 3.0, 6.0], *expected])
+    s.reset()
+    assert s.events(60_000).shape == (0, 3)
+
+
 def test_save_image_levels_and_trail():
     s = SaveSurface(W, H, trail_us=100_000, period_us=10_000)
     for k in range(20):
