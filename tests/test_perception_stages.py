@@ -121,6 +121,24 @@ def test_filter_state_is_exact_across_long_gaps_and_its_rebases(epoch_us):
     assert 0 < cut < stream.size and one[cut:].any() and one[:cut].any()
 
 
+def test_filter_hot_pixel_windows_lie_at_fixed_multiples_of_their_length():
+    """60 events in each of [0.5, 0.9) s and [1.0, 1.4) s at a limit of 100 a window: within the
+    windows [0, 1) and [1, 2) s never hot, though 120 fall within one window's length."""
+    cfg = FilterConfig(hot_pixel_rate_hz=100.0, hot_pixel_window_us=1_000_000, min_support=1)
+    t = np.concatenate([500_000 + np.arange(60) * 6_000, 1_000_000 + np.arange(60) * 6_000])
+    f = NoiseFilter(cfg, W, H)
+    keep = f.apply(events([(ti, 20, 20, 1) for ti in t]))
+    # Each batch's first event lacks support (its pixel quiet for over 20 ms), no event is hot.
+    assert keep.dtype == np.bool_ and f.n_hot_events == 0
+    np.testing.assert_array_equal(np.flatnonzero(~keep), [0, 60])
+
+
+def test_filter_drops_a_lone_event_alone_and_remembers_it():
+    f = NoiseFilter(FilterConfig(min_support=1), W, H)
+    assert f.apply(events([(1_000, 40, 30, 1)])).tolist() == [False]  # nothing fired before
+    assert f.apply(events([(1_500, 41, 30, 1)])).tolist() == [True]  # the first supports it
+
+
 def test_filter_off_passes_everything():
     f = NoiseFilter(FilterConfig(enabled=False), W, H)
     assert f.apply(events([(1, 3, 3, 0), (2, 40, 30, 1)])).all()
