@@ -149,6 +149,7 @@ def test_time_surface_is_exponential_in_the_age():
     sae = SurfaceOfActiveEvents(W, H)
     sae.update(events([(1000, 2, 3, 1), (4000, 5, 6, 0), (7000, 2, 3, 0)]))
     ts = sae.time_surface(10_000, tau_us=3000.0)
+    assert ts.dtype == np.float32 and ts.shape == (H, W)
     np.testing.assert_allclose(ts[3, 2], np.exp(-1.0), rtol=1e-6)
     np.testing.assert_allclose(ts[6, 5], np.exp(-2.0), rtol=1e-6)
     assert ts[0, 0] < 1e-37 and np.count_nonzero(ts > 1e-37) == 2  # never fired
@@ -528,6 +529,8 @@ def test_contiguity_counts_steps_within_the_radius():
     shift = np.array([[1.0, 0.0, 5.0], [0.0, 1.0, 0.0]])
     moving = [c.update(np.array([17.0 + 5 * k, 12.0]), shift) for k in range(1, 4)]
     assert moving == [1, 2, 3]  # 5 px per update, as the flow predicts
+    c.update(None)
+    assert c.count == 0 and c.previous is None  # lost: what the observation reads
 
 
 def test_save_keeps_the_last_virtual_events_in_order_in_its_ring():
@@ -538,7 +541,7 @@ def test_save_keeps_the_last_virtual_events_in_order_in_its_ring():
     np.testing.assert_array_equal(s.events(60_000), expected)
     np.testing.assert_array_equal(s.events(59_999), [[30_000, 3.0, 6.0], *expected])
     s.reset()
-    assert s.events(60_000).shape == (0, 3)
+    assert s.events(60_000).shape == (0, 3) and s.events(10_000).shape == (0, 3)
 
 
 def test_save_image_levels_and_trail():
