@@ -67,8 +67,30 @@ def test_filter_masks_configured_and_fast_pixels():
     assert keep[1:40].all() and not keep[-100:].any()  # the first has no support yet
     assert f.hot_mask[20, 20] and f.hot_mask[20, 21] and f.hot_mask[5, 5]
     assert not f.apply(events([(3_000_000, 5, 5, 1), (3_000_001, 5, 5, 1)])).any()
-    with pytest.raises(ValueError, match="outside"):
-        NoiseFilter(FilterConfig(hot_pixels=((W, 0),)), W, H)
+    for pixel in ((W, 0), (0, H)):
+        with pytest.raises(ValueError, match=rf"hot_pixels has \({pixel[0]}, {pixel[1]}\) outside"):
+            NoiseFilter(FilterConfig(hot_pixels=(pixel,)), W, H)
+    NoiseFilter(FilterConfig(hot_pixels=((W - 1, H - 1),)), W, H)  # the last pixel is on it
+
+
+def test_filter_counts_hot_events_over_calls_and_forgets_them_on_reset():
+    cfg = FilterConfig(hot_pixel_rate_hz=50.0, hot_pixel_window_us=1_000_000, min_support=1)
+    f = NoiseFilter(cfg, W, H)
+    assert f.n_hot_events == 0
+    t = np.arange(80) * 1000  # 80 events in 80 ms: the 51st on are hot
+    f.apply(events([(ti, 7, 9, 0) for ti in t[:60]]))
+    f.apply(events([(ti, 7, 9, 0) for ti in t[60:]]))
+    assert f.n_hot_events == 30
+    f.reset()
+    assert f.n_hot_events == 0 and not f.hot_mask[9, 7]
+
+
+def test_filter_supports_events_at_the_sensor_s_last_column_and_row():
+    f = NoiseFilter(FilterConfig(min_support=2), W, H)
+    corner = [(1_000, W - 1, H - 1, 1), (1_100, W - 2, H - 1, 1), (1_200, W - 1, H - 2, 1)]
+    corner += [(1_300, W - 1, H - 1, 1), (1_400, 0, 0, 1)]
+    # The third has two supporters, the fourth its own pixel and both others; (0, 0) none.
+    assert f.apply(events(corner)).tolist() == [False, False, True, True, False]
 
 
 def test_filter_hot_pixel_is_released_once_a_quiet_window_has_passed():
