@@ -75,7 +75,11 @@ def test_from_twist_is_the_interaction_matrix():
         ((0.4, 1.5), (-1.5, 0.4)),  # a twist's: zoom and turn, the closed form
         ((1e-7, 2e-7), (-2e-7, 1e-7)),  # the closed form's series near zero
         ((0.3, 0.2), (-0.1, -0.4)),  # any other: the exponential's series alone
-        ((5.0, 2.0), (-1.0, -3.0)),  # and with its scaling and squaring (|A| dt = 1.4)
+        ((0.3, 0.2), (-0.2, -0.4)),  # a turn's off-diagonal but no zoom: not the closed form
+        ((0.3, 0.2), (-0.1, 0.3)),  # a zoom's diagonal but no turn: nor this
+        ((0.3, 0.2), (0.2, 0.3)),  # nor a symmetric one
+        ((5.0, 2.0), (-1.0, -3.0)),  # the series after squarings (|A| dt = 1.4)
+        ((60.0, 25.0), (-15.0, -45.0)),  # |A| dt = 17: no series of 17 terms alone converges
     ],
 )
 def test_flow_integrates_the_ode(matrix):
@@ -89,9 +93,14 @@ def test_flow_integrates_the_ode(matrix):
         k4 = m.velocity(q + h * k3)[0]
         q = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     a = m.flow(0.2)
-    np.testing.assert_allclose(a[:, :2] @ p + a[:, 2], q, atol=1e-8)
-    np.testing.assert_allclose(compose_affine(m.flow(0.05), m.flow(0.15)), a, atol=1e-12)
-    np.testing.assert_allclose(compose_affine(m.flow(-0.2), a), np.eye(3)[:2], atol=1e-11)
+    np.testing.assert_allclose(a[:, :2] @ p + a[:, 2], q, rtol=1e-9, atol=1e-8)
+    scale = np.abs(a).max()  # the large matrix's map grows by e^12
+    composed = compose_affine(m.flow(0.05), m.flow(0.15))
+    np.testing.assert_allclose(composed, a, rtol=0, atol=1e-12 * max(scale, 1.0))
+    back = m.flow(-0.2)  # inverting loses digits as the product of both maps' sizes
+    inverse = compose_affine(back, a)
+    cond = max(scale * np.abs(back).max(), 1.0)
+    np.testing.assert_allclose(inverse, np.eye(3)[:2], rtol=0, atol=1e-13 * cond)
 
 
 def test_from_twist_keeps_the_constant_part_of_a_tilt_and_takes_any_positive_focal_length():

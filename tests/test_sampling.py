@@ -145,13 +145,14 @@ def test_the_principal_point_and_the_region_set_where_the_bound_is_taken() -> No
     assert bound(region_px=(-50.0, -10.0, 10.0, 20.0)) == bound(region_px=(0.0, 0.0, 10.0, 20.0))
     assert bound(region_px=(10.0, 20.0, -50.0, -10.0)) == bound(region_px=(10.0, 20.0, 0.0, 0.0))
     assert bound(region_px=(W + 5.0, W + 9.0, 0.0, 1.0)) == bound(region_px=(W, W, 0.0, 1.0))
-    # With the principal point off to that side, the column (or row) past it would count.
+    # With the principal point off to that side, the border column (or row) is 50 px from
+    # it: under the turn the bound is 0.5 rad/s times the farthest corner's distance.
     left, above = {"principal_point_px": (-50.0, 90.0)}, {"principal_point_px": (120.0, -50.0)}
-    assert bound(region_px=(-50.0, -10.0, 10.0, 20.0), **left) == bound(
-        region_px=(0.0, 0.0, 10.0, 20.0), **left
+    assert bound(region_px=(-50.0, -10.0, 10.0, 20.0), **left) == pytest.approx(
+        0.5 * np.hypot(50.0, 80.0), rel=1e-12
     )
-    assert bound(region_px=(10.0, 20.0, -50.0, -10.0), **above) == bound(
-        region_px=(10.0, 20.0, 0.0, 0.0), **above
+    assert bound(region_px=(10.0, 20.0, -50.0, -10.0), **above) == pytest.approx(
+        0.5 * np.hypot(110.0, 50.0), rel=1e-12
     )
 
 
