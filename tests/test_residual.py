@@ -154,7 +154,7 @@ def test_the_base_is_asked_deterministically_with_the_episode_start_as_a_bool_ar
 
     env, base = Recorder(), Asked()
     wrapped = ResidualEnv(env, base, scale=0.5)
-    obs, _ = wrapped.reset(options={"x": 1})
+    obs, _ = wrapped.reset()
     assert base.asked == (np.dtype(bool), [True], True) and obs.dtype == np.float32
     obs, *_ = wrapped.step(np.zeros(5, np.float32))
     assert base.asked == (np.dtype(bool), [False], True) and obs.dtype == np.float32
