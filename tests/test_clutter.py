@@ -267,6 +267,18 @@ def test_suction_never_holds_a_distractor(scene: Scene):
     assert scene.distractors.position(0)[2] == pytest.approx(z0, abs=1e-3)
 
 
+@pytest.mark.parametrize(("cup", "expected"), [(0, (True, False)), (1, (False, True))])
+def test_a_distractor_under_one_cup_is_felt_by_that_cup_alone(scene: Scene, cup, expected):
+    """A narrow can under one cup's lip: that cup's contact sensor alone reports it."""
+    scene.reset()
+    scene.object.set("triangle", 0.05, 0.04, _under_cups(scene, 0.25), 0.0)
+    site = scene.model.site(("cup_left_site", "cup_right_site")[cup]).id
+    xy = scene.data.site_xpos[site][:2].copy()
+    scene.distractors.place([Distractor("cylinder", tuple(xy), 0.0, (0.012, 0.04))])
+    _descend(scene, 0.04)
+    assert scene.gripper.touches() == expected and not any(scene.gripper.contacts())
+
+
 def test_the_target_still_grasps_among_distractors(scene: Scene):
     scene.reset()
     xy = _under_cups(scene)

@@ -129,6 +129,7 @@ def test_a_new_gripper_starts_off_and_drives_only_the_suction_actuators(scene):
     fresh = SuctionGripper(scene.model, scene.data, scene.object)
     assert fresh.suction is False
     assert fresh.contacts() == (True, True) and not fresh.attached()
+    assert fresh.touches() == (True, True) and not fresh.on_distractor()  # none to feel
     fresh.adhere()
     np.testing.assert_array_equal(scene.data.ctrl[ids], [0.0, 0.0])
     fresh.set_suction(True)
