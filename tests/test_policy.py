@@ -1,7 +1,6 @@
 """The scripted controller's phase machine on scripted feature sequences."""
 
 import dataclasses
-import itertools
 
 import numpy as np
 import pytest
@@ -10,7 +9,6 @@ from gymnasium import spaces
 
 from ebvs_gym.envs.estimate import GoalEstimate, goal_block
 from ebvs_gym.envs.features import GOAL, FeatureLayout
-from ebvs_gym.envs.search import SweepPlan
 from ebvs_gym.perception.polygon import circumcentre
 
 LAYOUT = FeatureLayout(8)
@@ -206,49 +204,6 @@ def test_rejects_observations_without_features():
         EBVSPolicy(
             spaces.Box(0, 255, (3, 36, 36), np.uint8), spaces.Box(-1, 1, (5,)), geometry=GEOMETRY
         )
-
-
-@pytest.mark.parametrize("yaw", [0.0, 0.4, np.pi / 2, 2.5])
-def test_the_sweep_brings_every_point_of_the_region_into_view(yaw):
-    low, high = np.array([0.33, -0.52]), np.array([1.12, 0.52])
-    half = np.array([0.222, 0.167])  # the view of the table at the working height
-    start = np.array([0.7, 0.0])
-    points = SweepPlan(low, high).waypoints(start, yaw, half)
-    path = np.concatenate(
-        [np.linspace(p, q, 200) for p, q in zip([start, *points[:-1]], points, strict=True)]
-    )
-    axes = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
-    targets = np.random.default_rng(0).uniform(low, high, (2000, 2))
-    local = np.abs((targets[:, None] - path[None]) @ axes.T)  # (targets, path, 2)
-    seen = np.all(local <= half + 1e-9, axis=2).any(axis=1)
-    assert seen.all(), f"{(~seen).sum()} points never in view"
-    if yaw == 0.0:  # the view is 0.44 m wide: two lanes along y cover the 0.79 m
-        assert len(points) == 4 and np.allclose(np.abs(points[0]), [0.5275, 0.353])
-        assert np.linalg.norm(np.diff(np.array(points), axis=0), axis=1).sum() < 1.85
-
-
-def test_the_sweep_past_the_border_shows_an_object_there_whole():
-    """Discs centred on the lanes' end borders: cut at every point of the published sweep,
-    whole in view once the lane ends pass the border by the disc's radius; the lanes stay."""
-    low, high = np.array([0.33, -0.52]), np.array([1.12, 0.52])
-    half, radius = np.array([0.222, 0.167]), 0.05
-    start = np.array([0.7, 0.0])
-    plain = np.array(SweepPlan(low, high).waypoints(start, 0.0, half))
-    past = np.array(SweepPlan(low, high, past_border_m=radius).waypoints(start, 0.0, half))
-    assert np.allclose(past[:, 0], plain[:, 0])  # the same lanes, across x
-    assert np.allclose(np.abs(past[:, 1]), np.abs(plain[:, 1]) + radius)  # ends 5 cm out
-    lanes = np.unique(plain[:, 0])  # discs on each lane's line, at both borders
-    discs = np.array([(x, y) for x in lanes for y in (low[1], high[1])])
-
-    def whole_somewhere(points: np.ndarray) -> np.ndarray:
-        path = np.concatenate([np.linspace(p, q, 400) for p, q in itertools.pairwise(points)])
-        local = np.abs(discs[:, None] - path[None])
-        return np.all(local <= half - radius + 1e-9, axis=2).any(axis=1)
-
-    assert not whole_somewhere(plain).any() and whole_somewhere(past).all()
-    for bad in (-0.01, np.nan):
-        with pytest.raises(ValueError, match="past_border_m"):
-            SweepPlan(low, high, past_border_m=bad)
 
 
 def test_circumcentre_of_part_of_a_regular_polygon_is_its_centre():

@@ -55,17 +55,15 @@ def test_the_sweep_takes_the_lanes_of_the_shorter_path() -> None:
     np.testing.assert_allclose(points, expected, rtol=0, atol=1e-12)
 
 
-def covered(points: np.ndarray, yaw: float, half: np.ndarray, region: np.ndarray) -> np.ndarray:
-    """Which region points the view (half extents ``half``, turned by ``yaw``) covers at some
-    point of the path through ``points`` (followed in steps of 1 mm)."""
-    path = [
-        np.linspace(p, q, max(2, int(np.linalg.norm(q - p) / 1e-3)))
-        for p, q in itertools.pairwise(points)
-    ]
-    centres = np.concatenate(path)
+def in_view(
+    points: np.ndarray, yaw: float, half: np.ndarray, targets: np.ndarray, samples: int
+) -> np.ndarray:
+    """Which targets the view (half extents ``half``, turned by ``yaw``) holds at some point
+    of the path through ``points`` (``samples`` points along each segment)."""
+    path = np.concatenate([np.linspace(p, q, samples) for p, q in itertools.pairwise(points)])
     axes = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
-    local = (region[:, None, :] - centres[None]) @ axes.T  # in the view's axes
-    return (np.abs(local) <= half + 1e-9).all(axis=2).any(axis=1)
+    local = np.abs((targets[:, None] - path[None]) @ axes.T)  # (targets, path, 2)
+    return np.all(local <= half + 1e-9, axis=2).any(axis=1)
 
 
 @pytest.mark.parametrize(
@@ -93,7 +91,7 @@ def test_a_turned_view_sweeps_lanes_as_wide_as_it_is_through_its_centre(
     expected[:, 1 - across] = np.tile([inset, length - inset, length - inset, inset], n)[: 2 * n]
     np.testing.assert_allclose(points, expected, rtol=0, atol=1e-12)
     grid = np.stack(np.meshgrid(np.linspace(0, 1, 21), np.linspace(0, 0.5, 11)), -1).reshape(-1, 2)
-    assert covered(points, yaw, half, grid).all()
+    assert in_view(points, yaw, half, grid, samples=1000).all()
 
 
 def test_a_region_smaller_than_the_view_is_one_point_at_its_centre() -> None:
@@ -151,3 +149,39 @@ def test_the_path_each_lane_set_is_judged_by_is_its_boustrophedon_s_length(yaw_d
     path = np.concatenate([pair if i % 2 == 0 else pair[::-1] for i, pair in enumerate(ends)])
     assert length == pytest.approx(np.linalg.norm(np.diff(path, axis=0), axis=1).sum(), abs=1e-12)
     assert len(ends) > 1  # transitions between lanes count
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.4, np.pi / 2, 2.5])
+def test_the_sweep_brings_every_point_of_the_region_into_view(yaw):
+    low, high = np.array([0.33, -0.52]), np.array([1.12, 0.52])
+    half = np.array([0.222, 0.167])  # the view of the table at the working height
+    start = np.array([0.7, 0.0])
+    points = SweepPlan(low, high).waypoints(start, yaw, half)
+    targets = np.random.default_rng(0).uniform(low, high, (2000, 2))
+    seen = in_view(np.array([start, *points]), yaw, half, targets, samples=200)
+    assert seen.all(), f"{(~seen).sum()} points never in view"
+    if yaw == 0.0:  # the view is 0.44 m wide: two lanes along y cover the 0.79 m
+        assert len(points) == 4 and np.allclose(np.abs(points[0]), [0.5275, 0.353])
+        assert np.linalg.norm(np.diff(np.array(points), axis=0), axis=1).sum() < 1.85
+
+
+def test_the_sweep_past_the_border_shows_an_object_there_whole():
+    """Discs centred on the lanes' end borders: cut at every point of the published sweep,
+    whole in view once the lane ends pass the border by the disc's radius; the lanes stay."""
+    low, high = np.array([0.33, -0.52]), np.array([1.12, 0.52])
+    half, radius = np.array([0.222, 0.167]), 0.05
+    start = np.array([0.7, 0.0])
+    plain = np.array(SweepPlan(low, high).waypoints(start, 0.0, half))
+    past = np.array(SweepPlan(low, high, past_border_m=radius).waypoints(start, 0.0, half))
+    assert np.allclose(past[:, 0], plain[:, 0])  # the same lanes, across x
+    assert np.allclose(np.abs(past[:, 1]), np.abs(plain[:, 1]) + radius)  # ends 5 cm out
+    lanes = np.unique(plain[:, 0])  # discs on each lane's line, at both borders
+    discs = np.array([(x, y) for x in lanes for y in (low[1], high[1])])
+
+    def whole_somewhere(points: np.ndarray) -> np.ndarray:
+        return in_view(points, 0.0, half - radius, discs, samples=400)
+
+    assert not whole_somewhere(plain).any() and whole_somewhere(past).all()
+    for bad in (-0.01, np.nan):
+        with pytest.raises(ValueError, match="past_border_m"):
+            SweepPlan(low, high, past_border_m=bad)
