@@ -17,10 +17,13 @@ from ebvs_gym.perception.grouping import (
     TargetPrior,
     angle_error_deg,
     edge_image,
+    edge_polarity,
     group_corners,
     interior_angles_deg,
+    judge_contrast,
     open_group_allowed,
     outline_contrast,
+    point_in_view,
     select_group,
     tracked_peaks,
     vertex_count,
@@ -516,6 +519,119 @@ def test_the_outlines_polarity_against_the_motion_says_darker_or_brighter():
     assert outline_contrast(SQUARE_CORNERS[:2], square_outline_polarity(-1), right) == (0.0, 0)
 
 
+def test_the_outline_contrast_votes_on_every_side_of_the_hull_across_the_motion():
+    """Every pixel ON, so each voting point says the sign of its side's speed along its
+    outward normal: the count and the mean are the sides' points by hand (int(0.6 x length)
+    each, one for a side under 2 px, none under 1 px)."""
+    on = np.ones((180, 240), np.int8)
+    # At 5.5 px/s the square's two sides across the motion vote (0.5 above the floor of 5).
+    slow = ImageMotion((5.5, 0.0))
+    assert outline_contrast(SQUARE_CORNERS, on, slow) == (0.0, 48)
+    assert outline_contrast(SQUARE_CORNERS, on, slow, min_speed_px_per_s=6.0) == (0.0, 0)
+    # A right triangle moving down: the top (normal -y) 24 points of -1, the hypotenuse (normal
+    # (1, 1)/sqrt 2, 7.1 px/s) int(0.6 x 56.6) = 33 of +1, the left side along the motion none.
+    triangle = np.array([(40.0, 30.0), (80.0, 30.0), (40.0, 70.0)])
+    assert outline_contrast(triangle, on, ImageMotion((0.0, 10.0))) == (9 / 57, 57)
+    # The square's corner cut by a 1.4 px side: one point of it votes, beside the right side's
+    # 23 (39 px) and the left's 24; cut by a 0.7 px side, none of it, and the left side,
+    # after it in the hull's order, still votes.
+    right = ImageMotion((50.0, 0.0))
+    cut = np.array([(100.0, 70.0), (140.0, 70.0), (140.0, 109.0), (139.0, 110.0), (100.0, 110.0)])
+    assert outline_contrast(cut, on, right) == (0.0, 48)
+    nicked = cut.copy()
+    nicked[2:4] = (140.0, 109.5), (139.5, 110.0)
+    assert outline_contrast(nicked, on, right) == (-1 / 47, 47)
+    # A side of exactly 1 px counts: a thin triangle's base, the one side across the motion.
+    thin = np.array([(100.0, 70.0), (101.0, 70.0), (100.5, 110.0)])
+    assert outline_contrast(thin, on, ImageMotion((0.0, 10.0))) == (-1.0, 1)
+
+
+def test_the_outline_contrast_reads_the_events_within_reach_of_each_side():
+    """A side reads the events from reach_px inside it to reach_px outside it, both ends
+    included: the square's right side (x = 140, moving right) with ON events in one column."""
+    right = ImageMotion((50.0, 0.0))
+    for column, votes in ((137, 24), (143, 24), (136, 0), (144, 0)):
+        polarity = np.zeros((180, 240), np.int8)
+        polarity[:, column] = 1
+        expected = (1.0, votes) if votes else (0.0, 0)
+        assert outline_contrast(SQUARE_CORNERS, polarity, right) == expected, column
+    # Exactly the floor's speed across the sides votes; a hull whose sides are all under a
+    # pixel has no point to vote.
+    on = np.ones((180, 240), np.int8)
+    assert outline_contrast(SQUARE_CORNERS, on, ImageMotion((5.0, 0.0))) == (0.0, 48)
+    speck = np.array([(100.0, 100.0), (100.5, 100.0), (100.0, 100.5)])
+    assert outline_contrast(speck, on, right) == (0.0, 0)
+
+
+@pytest.mark.parametrize("border", ["left", "right", "top", "bottom"])
+def test_the_outline_contrast_reads_the_border_pixel_for_a_side_beyond_it(border):
+    """A side 1 px inside the border reads its samples past the border at the border's pixel
+    (clipped, never wrapped to the other side): OFF there, ON in the two rows or columns beside
+    the other border, which a wrapped read would reach."""
+    width, height = 240, 180
+    polarity = np.zeros((height, width), np.int8)
+    x0, x1, y0, y1 = 1.0, 41.0, 70.0, 110.0  # the left side at x = 1
+    if border == "left":
+        polarity[:, 0], polarity[:, -2:] = -1, 1
+        motion = ImageMotion((-50.0, 0.0))
+    elif border == "right":
+        x0, x1 = width - 42.0, width - 2.0
+        polarity[:, -1], polarity[:, :2] = -1, 1
+        motion = ImageMotion((50.0, 0.0))
+    elif border == "top":
+        x0, x1, y0, y1 = 100.0, 140.0, 1.0, 41.0
+        polarity[0], polarity[-2:] = -1, 1
+        motion = ImageMotion((0.0, -50.0))
+    else:
+        x0, x1, y0, y1 = 100.0, 140.0, height - 42.0, height - 2.0
+        polarity[-1], polarity[:2] = -1, 1
+        motion = ImageMotion((0.0, 50.0))
+    corners = np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+    # The side at the border moves outward and fired OFF: darker than about it.
+    assert outline_contrast(corners, polarity, motion) == (-1.0, 24)
+
+
+def test_the_edges_polarity_is_the_latest_events_on_the_edges():
+    latest_on = np.array([[5, 0, 7], [3, -1, 9]])
+    latest_off = np.array([[4, 0, 8], [6, -1, 2]])
+    edges = np.array([[1, 1, 1], [1, 0, 1]], np.uint8)
+    polarity = edge_polarity(latest_on, latest_off, edges)
+    assert polarity.dtype == np.int8
+    np.testing.assert_array_equal(polarity, [[1, 1, -1], [-1, 0, 1]])  # a tie is ON
+
+
+def test_contrast_is_judged_only_on_enough_votes():
+    """The square's outline (48 votes, OFF ahead: darker) gets its contrast at 48 votes asked
+    and keeps the unknown 0 at 49; a group with none keeps its own."""
+    square = CornerGroup(SQUARE_CORNERS, SQUARE_CORNERS.mean(axis=0), 28.3, True, np.arange(4))
+    known = replace(square, contrast=0.5)
+    polarity, right = square_outline_polarity(-1), ImageMotion((50.0, 0.0))
+    judged = judge_contrast([square, known], polarity, right, min_votes=48)
+    assert [g.contrast for g in judged] == [-1.0, -1.0]
+    assert judged[0].corners is square.corners  # the group as it was, its contrast set
+    unjudged = judge_contrast([square, known], polarity, right, min_votes=49)
+    assert unjudged[0] is square and unjudged[1] is known
+
+
+def test_a_point_is_in_view_on_its_border_pixels_and_inside_an_inset():
+    view = (240, 180)
+    for point in ((0.0, 0.0), (239.0, 179.0), (0.0, 179.0), (239.0, 0.0)):
+        assert point_in_view(point, view), point
+    for point in ((-0.1, 5.0), (239.1, 5.0), (5.0, -0.1), (5.0, 179.1)):
+        assert not point_in_view(point, view), point
+    assert point_in_view((1.0, 178.0), view, inset=1.0)
+    assert not point_in_view((0.9, 5.0), view, inset=1.0)
+    assert not point_in_view((5.0, 178.1), view, inset=1.0)
+
+
+def test_an_open_group_beside_the_confirmed_circle_needs_a_margin():
+    """By default only a centre within the confirmed circle itself passes."""
+    view, reach = (240, 180), 40.0
+    inside = group((120.0, 90.0), 2, 30.0, closed=False)
+    assert open_group_allowed(inside, view, reach, (np.array([120.0, 120.0]), 30.0))
+    assert not open_group_allowed(inside, view, reach, (np.array([120.0, 120.5]), 30.0))
+
+
 def test_a_strict_target_takes_no_group_of_the_other_shade():
     def make(contrast: float) -> CornerGroup:
         return CornerGroup(
@@ -534,11 +650,11 @@ def test_a_strict_target_takes_no_group_of_the_other_shade():
     assert select_group([sheet], CENTRE, dark, max_contrast_disagreement=0.5) is sheet  # lax
 
 
-@pytest.mark.parametrize("contrast", [-1, 1, 0])
-def test_the_pipeline_keeps_the_square_of_the_named_shade(contrast):
+@pytest.mark.parametrize(("contrast", "hint"), [(-1, True), (1, True), (0, True), (-1, False)])
+def test_the_pipeline_keeps_the_square_of_the_named_shade(contrast, hint):
     """A dark and a bright square of one size on a grey table, translating together: a named
-    shade is chosen by its outline's polarity, an unnamed one by the distance to the centre
-    (the bright one's)."""
+    shade is chosen by its outline's polarity, an unnamed one, or one named without a motion
+    hint to judge the polarity by, by the distance to the centre (the bright one's)."""
     square = regular_polygon(4, 25.0, np.pi / 4)
     velocity = (30.0, 12.0)
     trajectories = {-1: Trajectory((40.0, 80.0), velocity), 1: Trajectory((125.0, 80.0), velocity)}
@@ -557,8 +673,9 @@ def test_the_pipeline_keeps_the_square_of_the_named_shade(contrast):
     pipe.set_target(TargetPrior(4, (22.0, 28.0), (90.0,) * 4, contrast))
     end = round(DURATION_S * 1e6)
     for chunk, t in chunks(events, 20_000, end):
-        pipe.process(chunk, until_us=t, motion=image_motion(trajectories[-1], (t - 20_000) * 1e-6))
-    chosen = trajectories[contrast or 1]
+        motion = image_motion(trajectories[-1], (t - 20_000) * 1e-6) if hint else None
+        pipe.process(chunk, until_us=t, motion=motion)
+    chosen = trajectories[contrast if contrast and hint else 1]
     assert_corners_of(pipe.corners, chosen.vertices(square, DURATION_S), 3.0)
 
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -35,8 +35,10 @@ __all__ = [
     "TargetPrior",
     "angle_error_deg",
     "edge_image",
+    "edge_polarity",
     "group_corners",
     "interior_angles_deg",
+    "judge_contrast",
     "open_group_allowed",
     "outline_contrast",
     "point_in_view",
@@ -484,16 +486,14 @@ def outline_contrast(
     hull = cv2.convexHull(corners.astype(np.float32)).reshape(-1, 2).astype(np.float64)
     if len(hull) < 3:
         return 0.0, 0
-    centre = hull.mean(axis=0)
     points, normals = [], []
     for a, b in zip(hull, np.roll(hull, -1, axis=0), strict=True):
         side = b - a
         length = float(np.hypot(*side))
         if length < 1.0:
             continue
+        # OpenCV's hull runs clockwise as the image shows it (y down), so this points out.
         normal = np.array([side[1], -side[0]]) / length
-        if normal @ ((a + b) / 2 - centre) < 0:
-            normal = -normal
         # Away from the corners, where two sides' events meet.
         t = np.linspace(0.2, 0.8, max(int(0.6 * length), 1))
         points.append(a + t[:, None] * side)
@@ -513,6 +513,28 @@ def outline_contrast(
     if votes == 0:
         return 0.0, 0
     return float((fired[voting] * np.sign(across[voting])).mean()), votes
+
+
+def edge_polarity(
+    latest_on_us: np.ndarray, latest_off_us: np.ndarray, edges: np.ndarray
+) -> np.ndarray:
+    """(H, W) int8, the polarity `outline_contrast` reads: on the ``edges`` (nonzero) +1 where a
+    pixel's latest event was ON (the SAE's per-polarity times; a tie counts ON), -1 where it
+    was OFF; 0 elsewhere."""
+    on = latest_on_us >= latest_off_us
+    return np.where(edges != 0, np.where(on, 1, -1), 0).astype(np.int8)
+
+
+def judge_contrast(
+    groups: Sequence[CornerGroup], polarity: np.ndarray, motion: ImageMotion, min_votes: int
+) -> list[CornerGroup]:
+    """The ``groups`` with their outline's contrast (`outline_contrast`) where at least
+    ``min_votes`` of its points vote; the others as they are (contrast not known)."""
+    judged = []
+    for group in groups:
+        contrast, votes = outline_contrast(group.corners, polarity, motion)
+        judged.append(replace(group, contrast=contrast) if votes >= min_votes else group)
+    return judged
 
 
 def vertex_count(corners: np.ndarray, radius_px: float) -> int:

@@ -21,7 +21,7 @@ names it).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -32,12 +32,12 @@ from ebvs_gym.perception.config import PerceptionConfig
 from ebvs_gym.perception.detectors import CornerDetector, make_detector
 from ebvs_gym.perception.filters import NoiseFilter
 from ebvs_gym.perception.grouping import (
-    CornerGroup,
     TargetPrior,
     edge_image,
+    edge_polarity,
     group_corners,
+    judge_contrast,
     open_group_allowed,
-    outline_contrast,
     point_in_view,
     select_group,
     tracked_peaks,
@@ -517,8 +517,11 @@ class EventPipeline:
         groups = group_corners(peaks, edges, cfg, values, together)
         if together is not None:  # the tracked object's group is the one candidate
             groups = [g for g in groups if together[g.index].any()]
-        if cfg.strict_target and self._target is not None and self._target.contrast:
-            groups = self._with_contrast(groups, edges)
+        motion = self._latest_motion
+        named_shade = cfg.strict_target and self._target is not None and self._target.contrast
+        if named_shade and motion is not None:  # without a motion hint, contrast not known
+            polarity = edge_polarity(self.sae.per_polarity[1], self.sae.per_polarity[0], edges)
+            groups = judge_contrast(groups, polarity, motion, cfg.min_contrast_votes)
         if cfg.strict_target and self._target is not None and cfg.confirm_margin_px > 0:
             reach = self._target.size_px_range[1] * (1 + cfg.size_tolerance) + cfg.confirm_margin_px
             confirmed = self._confirmed
@@ -552,21 +555,6 @@ class EventPipeline:
         if remember and chosen.closed and cfg.confirm_margin_px > 0:
             self._confirmed = (chosen.centre.copy(), chosen.size_px)
         return chosen.corners, values[chosen.index]
-
-    def _with_contrast(self, groups: list[CornerGroup], edges: np.ndarray) -> list[CornerGroup]:
-        """The groups with their outline's contrast where enough of it votes
-        (`outline_contrast` on the edges' latest polarity); without a motion hint as they are."""
-        motion = self._latest_motion
-        if motion is None or not groups:
-            return groups
-        on = self.sae.per_polarity[1] >= self.sae.per_polarity[0]
-        polarity = np.where(edges != 0, np.where(on, 1, -1), 0).astype(np.int8)
-        judged = []
-        for group in groups:
-            contrast, votes = outline_contrast(group.corners, polarity, motion)
-            enough = votes >= self.config.grouping.min_contrast_votes
-            judged.append(replace(group, contrast=contrast) if enough else group)
-        return judged
 
     def _vertex_radius_px(self) -> float:
         """Corners nearer than this are one vertex of the named target (none: 0)."""
