@@ -70,6 +70,22 @@ def test_a_peak_exactly_at_the_threshold_counts():
     assert above.peaks(0)[0].shape == (0, 2)
 
 
+@pytest.mark.parametrize("affine", [None, translation(0.0, 0.0)])
+def test_a_threshold_passed_to_peaks_replaces_the_configs(affine):
+    """``peaks(t, affine, threshold)`` uses the threshold it is given, either way from the
+    config's: splats of 0.45 and 0.3 with the config's 0.7 give no peak, with 0.4 the
+    first, with 0.2 both; and the config's at or below 0.45 with 0.5 passed, none."""
+    hm = CornerHeatMap(HeatMapConfig(alpha=0.15, peak_threshold=0.7), W, H)
+    hm.add([20.0] * 3 + [50.0] * 2, [15.0] * 3 + [35.0] * 2, [0] * 5)
+    assert hm.peaks(0, affine)[0].shape == (0, 2)
+    np.testing.assert_allclose(hm.peaks(0, affine, 0.4)[0], [[20.0, 15.0]], atol=1e-9)
+    np.testing.assert_allclose(hm.peaks(0, affine, 0.2)[0], [[20.0, 15.0], [50.0, 35.0]], atol=1e-9)
+    low = CornerHeatMap(HeatMapConfig(alpha=0.15, peak_threshold=0.2), W, H)
+    low.add([20.0] * 3, [15.0] * 3, [0] * 3)
+    assert len(low.peaks(0, affine)[0]) == 1
+    assert low.peaks(0, affine, 0.5)[0].shape == (0, 2)
+
+
 def test_no_peaks_is_an_empty_k_by_2_array_on_every_path():
     """Empty, below the threshold, and below it after a move: (0, 2) points and (0,) values."""
     hm = CornerHeatMap(HeatMapConfig(), W, H)

@@ -267,3 +267,56 @@ def test_hint_flow_is_memoised_read_only_and_exact():
     assert pipe._flow(hint, 10_000) is first and not first.flags.writeable
     assert first.tobytes() == hint.flow(0.01).tobytes()
     assert pipe._flow(ImageMotion((0.0, 0.0)), 10_000) is None and pipe._flow(hint, 0) is None
+
+
+def test_features_report_the_clock_counts_and_a_valid_centroid_from_the_threshold_on(
+    square_stream,
+):
+    """Read after every 10 ms chunk: the clock, the age of the latest corner event (the last
+    of the chunks' corner events), the filter's count, and a centroid that is valid exactly
+    from C_th contiguous updates on (with the count below it, invalid though it exists)."""
+    events, traj = square_stream
+    pipe = EventPipeline()
+    threshold = pipe.config.save.contiguity_threshold
+    last_corner_us, seen = None, set()
+    for chunk, t in chunks(events, 10_000, 300_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, 0.0))
+        if pipe.corner_events.size:
+            last_corner_us = int(pipe.corner_events["t"][-1])
+        feats = pipe.features()
+        assert feats.time_us == t
+        if last_corner_us is not None:
+            assert feats.corner_age_s == pytest.approx((t - last_corner_us) * 1e-6, abs=1e-12)
+        assert feats.n_filtered_events == pipe.n_filtered_events
+        exists = feats.centroid is not None
+        assert feats.centroid_valid == (exists and feats.contiguity >= threshold)
+        seen.add((exists, min(feats.contiguity, threshold + 1) - threshold))
+    assert pipe.n_filtered_events > 0  # the hot pixel's
+    # Seen: a centroid one count below the threshold (invalid), at it and above it (valid).
+    assert {(True, -1), (True, 0), (True, 1)} <= seen
+
+
+def test_the_desired_point_is_kept_as_floats_and_cleared():
+    pipe = EventPipeline()
+    pipe.set_desired_point((64, 48))
+    point = pipe.features().desired_point
+    assert point.dtype == np.float64 and point.tolist() == [64.0, 48.0]
+    pipe.set_desired_point(None)
+    assert pipe.features().desired_point is None
+
+
+def test_the_sace_surface_is_the_heat_map_read_through_the_pending_motion_scaled_to_255():
+    """Between two updates the SACE channel is the heat-map moved by the hint's flow since the
+    last update, 0..rescale_max mapped to 0..255 (rounded, saturated)."""
+    pipe = EventPipeline(PerceptionConfig().merged({"tracking": {"enabled": False}}))
+    template, traj, _ = polygon_case("triangle", "translation")
+    hint = image_motion(traj, 0.0)
+    pipe.process(polygon_events(template, traj, 0.4), until_us=400_000, motion=hint)
+    pipe.process(empty_events(), until_us=407_000, motion=hint)  # 7 ms after the update
+    heat = pipe.heatmap.image_buffer(407_000, hint.flow(0.007))
+    scaled = np.clip(np.rint(heat * (255.0 / pipe.config.heatmap.rescale_max)), 0, 255)
+    surfaces = pipe.surfaces()
+    assert surfaces[1].max() > 100
+    np.testing.assert_array_equal(surfaces[1], scaled.astype(np.uint8))
+    unmoved = pipe.heatmap.image_buffer(407_000, None) * (255.0 / pipe.config.heatmap.rescale_max)
+    assert not np.array_equal(surfaces[1], np.clip(np.rint(unmoved), 0, 255).astype(np.uint8))
