@@ -15,6 +15,9 @@ from ebvs_gym.perception.config import GroupingConfig
 from ebvs_gym.perception.grouping import (
     CornerGroup,
     TargetPrior,
+    _coverage,
+    _explained,
+    _inside,
     angle_error_deg,
     edge_image,
     edge_polarity,
@@ -982,3 +985,232 @@ def test_a_strict_target_takes_no_group_that_cannot_be_it():
     assert select_group([open_square], CENTRE, triangle, **strict) is open_square
     assert select_group([open_pair], CENTRE, triangle, **strict) is open_pair
     assert select_group([closed_square], CENTRE, None, **strict) is closed_square  # no name
+
+
+# -- the closure's measures, exactly ----------------------------------------------------------
+def test_the_coverage_samples_every_pixel_of_each_side_and_counts_those_outside_the_view():
+    """A 21 x 17 px rectangle a quarter pixel over the top-left corner of a 20 x 16 view: its
+    side samples (half a pixel from each corner, a pixel apart) round to whole pixels; the top
+    side's 21 reach x = 0-20 at y = 0, the left side's 17 y = 16-0 at x = 0, the right and
+    bottom ones lie outside. 20 + 16 of the 76 fall inside the view, all covered."""
+    covered = np.ones((16, 20), np.uint8)
+    rect = np.array([(-0.25, -0.25), (20.75, -0.25), (20.75, 16.75), (-0.25, 16.75)])
+    assert _coverage(rect, covered) == 36 / 76
+    # A point-like polygon has no perimeter: none covered. Under a pixel of perimeter it still
+    # has its three samples, one a side, at the sides' middles.
+    assert _coverage(np.array([(5.0, 5.0)] * 3), covered) == 0.0
+    tiny = np.array([(5.1, 5.1), (5.35, 5.1), (5.1, 5.35)])  # 0.85 px around
+    assert _coverage(tiny, covered) == 1.0
+    one = np.zeros((16, 20), np.uint8)
+    one[5, 5] = 1  # the middles of a 1.4 px triangle's sides all round to (5, 5)
+    assert _coverage(np.array([(5.2, 5.2), (5.6, 5.2), (5.2, 5.6)]), one) == 1.0
+
+
+def test_the_inside_share_is_over_the_shrunk_polygons_pixels_within_the_view():
+    mask = np.zeros((30, 40), np.uint8)
+    mask[:, 25] = 1
+    # Shrunk by half about its centre, the 20 x 16 rectangle is x 15-25, y 14-22: 99 pixels.
+    rect = np.array([(10.0, 10.0), (30.0, 10.0), (30.0, 26.0), (10.0, 26.0)])
+    assert _inside(rect, np.array([20.0, 18.0]), mask, 0.5) == 9 / 99
+    # Over the top-left corner: x 0-30, y 0-20 (651 pixels) in view; its first row and column.
+    border = np.zeros((30, 40), np.uint8)
+    border[0, :], border[:, 0] = 1, 1
+    over = np.array([(-10.0, -8.0), (30.0, -8.0), (30.0, 20.0), (-10.0, 20.0)])
+    assert _inside(over, np.array([10.0, 6.0]), border, 1.0) == 51 / 651
+    # Over the bottom-right corner: x 10-39, y 10-29 (600) in view; its last column.
+    last = np.zeros((30, 40), np.uint8)
+    last[:, -1] = 1
+    under = np.array([(10.0, 10.0), (50.0, 10.0), (50.0, 40.0), (10.0, 40.0)])
+    assert _inside(under, np.array([30.0, 25.0]), last, 1.0) == 20 / 600
+    # Wholly left of the view (and ending on its first column's edge): nothing inside.
+    for x1 in (-10.0, -1.0):
+        out = np.array([(-20.0, 5.0), (x1, 5.0), (x1, 15.0), (-20.0, 15.0)])
+        assert _inside(out, out.mean(axis=0), np.ones((30, 40), np.uint8), 1.0) == 0.0
+
+
+def test_the_explained_share_counts_the_edges_within_reach_on_the_sides():
+    """A 20 px square's outline, with size 15 and radius 1 (reach 18 px): the marks inside it,
+    3 px off a side on either hand (a side holds what lies within radius + 1, OpenCV's line
+    of thickness 2 radius + 1) and at exactly 18 px from its centre count against it, one at
+    19 px does not count; with radius 2, 3 px off is on the side and 4 px off is not."""
+    square = np.array([(20.0, 20.0), (40.0, 20.0), (40.0, 40.0), (20.0, 40.0)])
+    mask = np.zeros((60, 70), np.uint8)
+    cv2.polylines(mask, [square.astype(np.int32)], True, 1)
+    clean, outline = mask.copy(), int(mask.sum())
+    for x, y in ((30, 30), (48, 30), (30, 48), (17, 30), (23, 30), (49, 30)):
+        mask[y, x] = 1
+    centre = np.array([30.0, 30.0])
+    assert _explained(square, centre, 15.0, mask, 1) == outline / (outline + 5)
+    wide = clean.copy()
+    wide[30, [16, 17, 23, 24]] = 1
+    assert _explained(square, centre, 15.0, wide, 2) == (outline + 2) / (outline + 4)
+    # Near the top-left corner the reach is clipped at the view's first row and column.
+    near = np.zeros((60, 70), np.uint8)
+    corner = square - 17.0  # x and y 3-23
+    cv2.polylines(near, [corner.astype(np.int32)], True, 1)
+    outline = int(near.sum())
+    near[13, 0] = near[0, 13] = 1  # 3 px off the sides, 13 px from the centre
+    assert _explained(corner, centre - 17.0, 15.0, near, 1) == outline / (outline + 2)
+    # No edge within reach, or the reach wholly outside the view: nothing to explain.
+    assert _explained(square, centre, 15.0, np.zeros((60, 70), np.uint8), 1) == 1.0
+    assert _explained(square + 200.0, centre + 200.0, 15.0, mask, 1) == 1.0
+    lone = np.zeros((60, 70), np.uint8)
+    lone[30, 30] = 1  # one edge pixel, off the sides
+    assert _explained(square, centre, 15.0, lone, 1) == 0.0
+
+
+def test_a_group_is_closed_at_each_bound_exactly():
+    """A clean square outline is explained and covered wholly, with nothing inside: closed at
+    min_explained = min_coverage = 1 and max_interior = 0 (the bounds are inclusive)."""
+    edges = outlines(SQUARE)
+    exact = GroupingConfig(min_explained=1.0, min_coverage=1.0, max_interior=0.0)
+    (square,) = group_corners(SQUARE, edges, exact)
+    assert square.closed and square.explained == 1.0
+    marked = edges.copy()
+    marked[95, 165] = 1  # a mark at its centre: inside and unexplained
+    assert not group_corners(SQUARE, marked, exact)[0].closed
+
+
+# -- which outline a corner is on -----------------------------------------------------------
+EXACT_LABELS = GroupingConfig(link_radius_px=0, coverage_radius_px=0, cluster_radius_px=10_000.0)
+
+
+@pytest.mark.parametrize("axis", [0, 1])
+def test_a_corner_past_the_border_reads_the_border_pixels_outline(axis):
+    """Edges along both borders of one axis (two outlines); a corner rounding past a border is
+    on that border's outline, one a pixel in from it on none, one on the far border on the
+    other: three groups, each corner alone (never wrapped round, nor read a pixel in)."""
+    size = (240, 180)[axis]
+    edges = np.zeros((180, 240), np.uint8)
+    first, last = [slice(None)] * 2, [slice(None)] * 2
+    first[1 - axis], last[1 - axis] = 0, size - 1
+    edges[tuple(first)] = edges[tuple(last)] = 1
+    for along in ((-0.6, 1.2, size - 1.0), (size - 0.4, size - 2.2, 0.0)):
+        corners = np.array([[a, 50.0 + 2.0 * i] for i, a in enumerate(along)])
+        if axis == 1:
+            corners = corners[:, ::-1]
+        groups = group_corners(corners, edges, EXACT_LABELS)
+        assert sorted(g.index.tolist() for g in groups) == [[0], [1], [2]], along
+
+
+def test_a_corner_on_an_outline_is_on_it_though_another_is_within_reach():
+    """Two outlines 3 px apart (labels 1 and 2): a corner on the first, within the coverage
+    radius of the second, is the first's, as is one on it beyond the second's reach: one group."""
+    edges = np.zeros((180, 240), np.uint8)
+    edges[20:101, 50] = 1  # label 1, the first in raster order
+    edges[25:61, 53] = 1  # label 2
+    config = replace(EXACT_LABELS, coverage_radius_px=3)
+    groups = group_corners(np.array([(50.0, 40.0), (50.0, 95.0)]), edges, config)
+    assert [g.index.tolist() for g in groups] == [[0, 1]]
+
+
+def test_corners_exactly_the_cluster_radius_apart_link():
+    edges = np.zeros((180, 240), np.uint8)
+    edges[50, 5:46] = 1
+    config = replace(EXACT_LABELS, cluster_radius_px=30.0)
+    assert len(group_corners(np.array([(10.0, 50.0), (40.0, 50.0)]), edges, config)) == 1
+    assert len(group_corners(np.array([(10.0, 50.0), (40.1, 50.0)]), edges, config)) == 2
+
+
+@pytest.mark.parametrize(
+    ("segments", "linked"),
+    [
+        (((50, slice(10, 31)), (50, slice(34, 55))), True),  # a 3 px gap: each grows 2 px
+        (((50, slice(10, 31)), (50, slice(36, 55))), False),  # 5 px along x
+        (((slice(10, 31), 50), (slice(36, 55), 50)), False),  # 5 px along y
+        (((50, slice(10, 31)), (55, slice(35, 55))), False),  # (5, 5) px: the disk's corner
+    ],
+)
+def test_the_link_radius_dilates_the_edges_by_a_disk(segments, linked):
+    """link_radius_px 2: a disk of radius 2 (5 x 5 without its corners) joins edges 3 px
+    apart, not 5 px apart along either axis, nor (5, 5) apart diagonally."""
+    edges = np.zeros((180, 240), np.uint8)
+    for segment in segments:
+        edges[segment] = 1
+    # The corners: the first and the last edge pixel in raster order, (x, y).
+    corners = np.argwhere(edges)[[0, -1], ::-1].astype(np.float64)
+    config = replace(EXACT_LABELS, link_radius_px=2)
+    assert (len(group_corners(corners, edges, config)) == 1) == linked
+
+
+def test_the_coverage_dilates_the_edges_by_a_disk_of_its_radius():
+    """An outline 2.6 px outside the corners' square (its sides scaled by 1.08) is covered by a
+    disk of the coverage radius 3, not by the bare edges or a 3 x 3 square: closed."""
+    centre = SQUARE.mean(axis=0)
+    edges = outlines((SQUARE - centre) * 1.08 + centre)
+    (square,) = group_corners(SQUARE, edges, CONFIG)
+    assert square.closed
+    assert not group_corners(SQUARE, edges, replace(CONFIG, coverage_radius_px=1))[0].closed
+
+
+def test_integer_corners_group_as_floats():
+    (square,) = group_corners(np.rint(SQUARE).astype(np.int64), outlines(SQUARE), CONFIG)
+    assert square.corners.dtype == np.float64 and square.centre.dtype == np.float64
+
+
+# -- the choice's rules at their bounds ------------------------------------------------------
+def test_a_target_prior_of_one_corner_is_allowed_and_a_zero_size_is_not():
+    assert TargetPrior(1, (5.0, 10.0)).n_corners == 1
+    with pytest.raises(ValueError, match="0 < low <= high"):
+        TargetPrior(3, (0.0, 10.0))
+
+
+def test_the_edge_image_holds_the_events_exactly_the_window_old():
+    latest = np.array([[100, 99, 101]])
+    np.testing.assert_array_equal(edge_image(latest, 150, 50.0), [[1, 0, 1]])
+
+
+def test_interior_angles_of_collinear_vertices_are_0_and_180_not_nan():
+    """Three points on one slanted line: their cosines round to 1 + 2e-16 and -1 - 2e-16,
+    clipped back into arccos's domain."""
+    line = np.array([(31.2, 42.3), (57.0, 41.6), (82.8, 40.9)])
+    np.testing.assert_array_equal(interior_angles_deg(line), [0.0, 180.0, 0.0])
+
+
+def test_the_angle_test_skips_a_subset_whose_hull_has_fewer_corners():
+    """A skewed rectangle's four corners and a fifth inside it: the first subset of four
+    (three corners and the inner one) spans a triangle and is passed over, not the end of the
+    search; the rectangle's subset gives its angles' error (5 deg)."""
+    skewed = np.array([(0.0, 0.0), (40.0, 0.0), (40.0 + 30 * np.tan(np.radians(5.0)), 30.0)])
+    skewed = np.vstack([skewed, skewed[0] + skewed[2] - skewed[1]])  # a parallelogram
+    corners = np.vstack([skewed[:3], [(20.0, 10.0)], skewed[3:]])
+    assert angle_error_deg(corners, (90.0,) * 4, extra=1) == pytest.approx(5.0)
+
+
+def test_a_spare_corner_on_the_subsets_outline_is_not_too_far_at_a_zero_share():
+    """A square's corners and a fifth at the middle of a side: at max_spare_offset 0 the spare
+    lies 0 outside the square's subset (kept); every other subset leaves a corner out."""
+    square = np.array([(0.0, 0.0), (40.0, 0.0), (40.0, 40.0), (0.0, 40.0)])
+    corners = np.vstack([square, [(40.0, 20.0)]])
+    assert angle_error_deg(corners, (90.0,) * 4, extra=1, max_spare_offset=0.0) == 0.0
+
+
+def test_vertices_within_the_radius_count_once_and_at_it_twice():
+    pair = np.array([(10.0, 10.0), (10.3, 10.0)])
+    assert vertex_count(pair, 0.5) == 1  # a radius under a pixel still merges
+    assert vertex_count(np.vstack([pair, [(30.0, 10.0)]]), 0.5) == 2
+    assert vertex_count(np.array([(10.0, 10.0), (12.0, 10.0)]), 2.0) == 2  # exactly 2 apart
+
+
+def test_a_peak_exactly_on_the_tracked_circle_counts_and_none_are_bool():
+    tracked = np.array([(10.0, 10.0), (20.0, 10.0)])  # centre (15, 10), radius 5
+    peaks = np.array([(15.0, 17.0), (15.0, 17.01)])  # at 5 + 2 and just past it
+    np.testing.assert_array_equal(tracked_peaks(peaks, tracked, 2.0), [True, False])
+    assert tracked_peaks(peaks, np.empty((0, 2)), 2.0).dtype == bool
+
+
+def test_select_groups_defaults_and_bounds():
+    """No vertex merging by default (two corners 0.5 px apart are two); no explained share
+    asked by default; an angle error exactly at its bound passes; a group outside the size
+    range ranks after one inside it, though closed and nearer (0.5 px outside)."""
+    square = np.array([(100.0, 70.0), (140.0, 70.0), (140.0, 110.0), (100.0, 110.0)])
+    doubled = np.vstack([square, [(100.5, 110.0)]])
+    five = CornerGroup(doubled, doubled.mean(axis=0), 28.3, True, np.arange(5))
+    prior = TargetPrior(4, (25.0, 35.0), (90.0,) * 4)
+    assert select_group([five], CENTRE, prior, max_extra_corners=0) is None
+    vague = CornerGroup(square, square.mean(axis=0), 28.3, False, np.arange(4), explained=0.9)
+    assert select_group([vague], CENTRE, prior, strict_target=True) is vague
+    assert select_group([vague], CENTRE, prior, strict_target=True, max_angle_error_deg=0.0)
+    inside = CornerGroup(square + 60.0, square.mean(axis=0) + 60.0, 28.3, False, np.arange(4))
+    big = CornerGroup(square, np.array(CENTRE), 35.0 * 1.15 + 0.5, True, np.arange(4))
+    assert select_group([big, inside], CENTRE, prior, size_tolerance=0.15) is inside

@@ -5,6 +5,8 @@ import pytest
 
 from ebvs_gym.events import EVENT_DTYPE, empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
+from ebvs_gym.perception.config import GroupingConfig
+from ebvs_gym.perception.grouping import TargetPrior
 from ebvs_gym.testing import (
     Trajectory,
     add_noise,
@@ -320,3 +322,26 @@ def test_the_sace_surface_is_the_heat_map_read_through_the_pending_motion_scaled
     np.testing.assert_array_equal(surfaces[1], scaled.astype(np.uint8))
     unmoved = pipe.heatmap.image_buffer(407_000, None) * (255.0 / pipe.config.heatmap.rescale_max)
     assert not np.array_equal(surfaces[1], np.clip(np.rint(unmoved), 0, 255).astype(np.uint8))
+
+
+def test_the_pipelines_small_rules_read_the_config_the_target_and_the_hint():
+    """The grouping's vertex radius (vertex_share of the target's least size, 0 without a
+    target), the edges' window (edge_window_px at the hint's speed, capped) and the hint's
+    speed at given points (None without a hint or points)."""
+    grouping = GroupingConfig(enabled=True, vertex_share=0.5, max_edge_window_us=10_000_000)
+    pipe = EventPipeline(PerceptionConfig(grouping=grouping))
+    assert pipe._vertex_radius_px() == 0.0
+    pipe.set_target(TargetPrior(4, (20.0, 30.0)))
+    assert pipe._vertex_radius_px() == 10.0
+    points = np.array([(10.0, 10.0), (50.0, 20.0)])
+    assert pipe._edge_window_us(points) == grouping.edge_window_us  # no hint yet
+    assert pipe._hint_speed(points) is None
+    pipe.process(empty_events(), until_us=1_000, motion=ImageMotion((100.0, 0.0)))
+    assert pipe._edge_window_us(points) == 30_000.0  # 3 px at 100 px/s
+    assert pipe._hint_speed(points) == 100.0
+    assert pipe._hint_speed(np.empty((0, 2))) is None
+    pipe.process(empty_events(), until_us=2_000, motion=ImageMotion((0.5, 0.0)))
+    assert pipe._edge_window_us(points) == 6_000_000.0  # 3 px at 0.5 px/s
+    turning = ImageMotion((0.0, 0.0), ((0.0, -2.0), (2.0, 0.0)), (0.0, 0.0))
+    pipe.process(empty_events(), until_us=3_000, motion=turning)
+    assert pipe._hint_speed(points) == pytest.approx(2.0 * np.hypot(50.0, 20.0))

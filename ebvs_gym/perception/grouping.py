@@ -258,8 +258,9 @@ def _explained(
     polygon: np.ndarray, centre: np.ndarray, size: float, mask: np.ndarray, radius: int
 ) -> float:
     """Share of the edge pixels of ``mask`` within ``size`` + ``radius`` + 2 of ``centre`` that
-    lie within ``radius`` of the closed ``polygon``'s sides (1 when there are none): a
-    polygon's outline lies along its sides, a circle's arcs and a texture's marks do not."""
+    lie within ``radius`` + 1 of the closed ``polygon``'s sides (OpenCV's line of thickness
+    2 ``radius`` + 1; 1 when there are none): a polygon's outline lies along its sides, a
+    circle's arcs and a texture's marks do not."""
     reach = size + radius + 2.0
     height, width = mask.shape
     x0, y0 = (max(int(np.floor(c - reach)), 0) for c in centre)
