@@ -996,6 +996,10 @@ def test_the_coverage_samples_every_pixel_of_each_side_and_counts_those_outside_
     covered = np.ones((16, 20), np.uint8)
     rect = np.array([(-0.25, -0.25), (20.75, -0.25), (20.75, 16.75), (-0.25, 16.75)])
     assert _coverage(rect, covered) == 36 / 76
+    # A 10 x 5 rectangle over the left border: its top and bottom sides' samples at x = -4 to
+    # 5 hold 6 in view each, the right side's 5 all, the left side's none: 17 of 30.
+    left = np.array([(-4.75, 2.25), (5.25, 2.25), (5.25, 7.25), (-4.75, 7.25)])
+    assert _coverage(left, covered) == 17 / 30
     # A point-like polygon has no perimeter: none covered. Under a pixel of perimeter it still
     # has its three samples, one a side, at the sides' middles.
     assert _coverage(np.array([(5.0, 5.0)] * 3), covered) == 0.0
@@ -1134,13 +1138,17 @@ def test_the_link_radius_dilates_the_edges_by_a_disk(segments, linked):
 
 
 def test_the_coverage_dilates_the_edges_by_a_disk_of_its_radius():
-    """An outline 2.6 px outside the corners' square (its sides scaled by 1.08) is covered by a
-    disk of the coverage radius 3, not by the bare edges or a 3 x 3 square: closed."""
+    """An outline 3 px outside the corners' square (scaled by 1.13 about its centre) covers
+    its perimeter through a disk of the coverage radius 3: closed; the bare edges, or a disk
+    of radius 1, cover too little of it."""
     centre = SQUARE.mean(axis=0)
-    edges = outlines((SQUARE - centre) * 1.08 + centre)
+    edges = outlines((SQUARE - centre) * 1.13 + centre)
     (square,) = group_corners(SQUARE, edges, CONFIG)
     assert square.closed
-    assert not group_corners(SQUARE, edges, replace(CONFIG, coverage_radius_px=1))[0].closed
+    covered = cv2.dilate(edges, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (7, 7)))
+    assert _coverage(square.corners, covered) >= CONFIG.min_coverage
+    for near in (edges, cv2.dilate(edges, np.ones((3, 3), np.uint8))):
+        assert _coverage(square.corners, near) < CONFIG.min_coverage
 
 
 def test_integer_corners_group_as_floats():

@@ -576,7 +576,7 @@ class EventPipeline:
         has three or more, silent corners included (``outline.enabled`` with a motion hint);
         else ``corners``."""
         outline = self.config.outline
-        if not outline.enabled or self._latest_motion is None or len(corners) == 0:
+        if not outline.enabled or self._latest_motion is None:
             return corners
         found = outline_corners(self.sae.latest, t_us, self._latest_motion, corners, outline)
         return found if len(found) >= 3 else corners
