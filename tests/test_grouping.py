@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from ebvs_gym.config import ConfigError
+from ebvs_gym.events import empty_events
 from ebvs_gym.perception import EventPipeline, PerceptionConfig
 from ebvs_gym.perception.config import GroupingConfig
 from ebvs_gym.perception.grouping import (
@@ -729,7 +730,8 @@ def test_a_part_in_full_view_is_not_the_target_unless_the_border_may_cut_it(y, k
 def test_an_object_seen_closed_stays_the_target_when_its_outline_opens(monkeypatch):
     """A square seen closed, then (the grouping made to judge every outline open) still
     taken where it moves with the image (40 px in the open half: farther than its own circle
-    and the margin, 36 px); one never seen closed is not."""
+    and the margin, 36 px), at an update or read between two; one never seen closed is not,
+    whatever the margin."""
     import ebvs_gym.perception.pipeline as pipeline
 
     square = regular_polygon(4, 30.0, np.pi / 4)
@@ -748,10 +750,16 @@ def test_an_object_seen_closed_stays_the_target_when_its_outline_opens(monkeypat
     assert len(pipe.corners) == 4
     feed(pipe, events[events["t"] >= 500_000], trajectory, 1_000_000, start_us=500_000)
     assert_corners_of(pipe.corners, trajectory.vertices(square, 1.0), 3.0)
-    opened["from_us"] = 0  # open from the start: never confirmed
-    pipe = square_pipeline(5.0, tracking=False)
-    feed(pipe, events, trajectory, 1_000_000)
-    assert len(pipe.corners) == 0
+    # Read 9 ms after an update under a hint of 200 px/s: the peaks and the confirmed object
+    # both move 1.8 px, and it is still taken.
+    before = pipe.corners
+    pipe.process(empty_events(), until_us=1_009_000, motion=ImageMotion((200.0, 0.0)))
+    np.testing.assert_allclose(pipe.corners - before, np.tile([1.8, 0.0], (4, 1)), atol=0.05)
+    for margin in (5.0, 0.5):
+        opened["from_us"] = 0  # open from the start: never confirmed
+        pipe = square_pipeline(margin, tracking=False)
+        feed(pipe, events, trajectory, 1_000_000)
+        assert len(pipe.corners) == 0, margin
 
 
 @pytest.mark.parametrize("forget", [True, False])
@@ -1222,3 +1230,22 @@ def test_select_groups_defaults_and_bounds():
     inside = CornerGroup(square + 60.0, square.mean(axis=0) + 60.0, 28.3, False, np.arange(4))
     big = CornerGroup(square, np.array(CENTRE), 35.0 * 1.15 + 0.5, True, np.arange(4))
     assert select_group([big, inside], CENTRE, prior, size_tolerance=0.15) is inside
+
+
+def test_reading_the_corners_between_updates_changes_nothing():
+    """A read looks at the state as of the pipeline time without changing it: two pipelines
+    fed alike, one read after every chunk (every other one ending between two updates), keep
+    the same confirmed object, and report the same corners."""
+    square = regular_polygon(4, 30.0, np.pi / 4)
+    trajectory = Trajectory((60.0, 60.0), (64.0, 48.0))
+    events = polygon_events(square, trajectory, 0.6, foreground=0.1, background=0.4)
+    reader, quiet = square_pipeline(5.0, tracking=False), square_pipeline(5.0, tracking=False)
+    for chunk, t in chunks(events, 15_000, 585_000):  # the last ends 5 ms after an update
+        motion = image_motion(trajectory, (t - 15_000) * 1e-6)
+        for pipe in (reader, quiet):
+            pipe.process(chunk, until_us=t, motion=motion)
+        reader.corners  # noqa: B018 (the read under test)
+    assert reader._confirmed is not None
+    np.testing.assert_array_equal(reader._confirmed[0], quiet._confirmed[0])
+    assert reader._confirmed[1] == quiet._confirmed[1]
+    np.testing.assert_array_equal(reader.corners, quiet.corners)
