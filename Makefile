@@ -27,8 +27,9 @@ test: setup
 	$(BIN)/ruff check .
 	$(BIN)/pytest -n 2 --dist loadgroup
 
-# Mutation testing of the core modules (pyproject's [tool.mutmut]; not in CI, under an hour on
-# 2 cores), then the score against the reviewed equivalent mutants of bench/mutants/.
+# Mutation testing of the core modules (pyproject's [tool.mutmut]; not in CI, hours on 2 cores
+# with every module: docs/testing.md runs one alone), then the score against the reviewed
+# equivalent mutants of bench/mutants/.
 mutants: setup
 	$(BIN)/python bench/mutmut_layout.py run --max-children 2
 	$(BIN)/python bench/mutation_score.py

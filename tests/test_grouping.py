@@ -745,11 +745,12 @@ def test_an_object_seen_closed_stays_the_target_when_its_outline_opens(monkeypat
         return [replace(g, closed=False) for g in groups] if late else groups
 
     monkeypatch.setattr(pipeline, "group_corners", opening)
-    pipe = square_pipeline(5.0, tracking=False)  # each update chooses afresh
-    feed(pipe, events[events["t"] < 500_000], trajectory, 500_000)
-    assert len(pipe.corners) == 4
-    feed(pipe, events[events["t"] >= 500_000], trajectory, 1_000_000, start_us=500_000)
-    assert_corners_of(pipe.corners, trajectory.vertices(square, 1.0), 3.0)
+    for margin in (0.5, 5.0):  # the last pipeline is read below
+        pipe = square_pipeline(margin, tracking=False)  # each update chooses afresh
+        feed(pipe, events[events["t"] < 500_000], trajectory, 500_000)
+        assert len(pipe.corners) == 4
+        feed(pipe, events[events["t"] >= 500_000], trajectory, 1_000_000, start_us=500_000)
+        assert_corners_of(pipe.corners, trajectory.vertices(square, 1.0), 3.0)
     # Read 9 ms after an update under a hint of 200 px/s: the peaks and the confirmed object
     # both move 1.8 px, and it is still taken.
     before = pipe.corners
@@ -851,7 +852,7 @@ def test_the_pipeline_hands_its_grouping_bounds_to_the_choice(scene, monkeypatch
     seen = []
 
     def spy(groups, centre, target=None, **bounds):
-        seen.append(bounds)
+        seen.append((centre, bounds))
         return select_group(groups, centre, target, **bounds)
 
     monkeypatch.setattr(pipeline, "select_group", spy)
@@ -863,12 +864,21 @@ def test_the_pipeline_hands_its_grouping_bounds_to_the_choice(scene, monkeypatch
         max_spare_offset_share=0.3,
         max_contrast_disagreement=0.7,
         strict_min_explained=0.45,
+        reject_open=True,
+        max_extra_corners=3,
+        size_tolerance=0.2,
+        vertex_share=0.4,
     )
     pipe = EventPipeline(PerceptionConfig(grouping=cfg))
     pipe.set_target(TargetPrior(4, (28.0, 36.0), (90.0,) * 4))
     pipe.process(scene, until_us=round(DURATION_S * 1e6))
     assert seen
-    for bounds in seen:
+    for centre, bounds in seen:
+        assert centre == (119.5, 89.5)  # the view's centre pixel, (W - 1) / 2, (H - 1) / 2
+        assert bounds["reject_open"] is True
+        assert bounds["max_extra_corners"] == 3
+        assert bounds["size_tolerance"] == 0.2
+        assert bounds["vertex_radius_px"] == pytest.approx(0.4 * 28.0)
         assert bounds["max_angle_error_deg"] == 23.0
         assert bounds["max_closed_angle_error_deg"] == 11.5
         assert bounds["max_spare_offset"] == 0.3
