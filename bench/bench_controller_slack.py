@@ -119,12 +119,13 @@ def main() -> None:
             print(f"{shape} {args.seed + i}: success {ok}, attach {attach}, e_grasp {error}, "
                   f"steps: {per_phase}", flush=True)  # fmt: skip
         env.close()
-    n, grasps = len(SHAPES) * args.episodes, np.array(grasps)
+    n, grasps = len(SHAPES) * args.episodes, np.array(grasps).reshape(-1, 4)  # none: (0, 4)
     seconds = ", ".join(f"{name.lower()} {k * period / n:.1f}" for name, k in phases.items())
     print(f"lower {args.lower} above {args.floor} m, settings {args.policy_config or 'defaults'}:")
     print(f"  success {successes}/{n}, mean e_grasp {grasps[:, 0].mean():.2f} mm, mean time to "
           f"the attach {np.mean(times):.2f} s; s per phase before it: {seconds}")  # fmt: skip
-    print(correctable(grasps))
+    if len(grasps) > 2:  # a line in the height offset needs three attaches
+        print(correctable(grasps))
 
 
 if __name__ == "__main__":
