@@ -6,6 +6,7 @@ import pytest
 from ebvs_gym.events import EVENT_DTYPE, empty_events
 from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
 from ebvs_gym.perception.config import GroupingConfig
+from ebvs_gym.perception.filters import NoiseFilter
 from ebvs_gym.perception.grouping import TargetPrior
 from ebvs_gym.testing import (
     Trajectory,
@@ -280,20 +281,22 @@ def test_features_report_the_clock_counts_and_a_valid_centroid_from_the_threshol
     events, traj = square_stream
     pipe = EventPipeline()
     threshold = pipe.config.save.contiguity_threshold
-    last_corner_us, seen = None, set()
+    alone = NoiseFilter(pipe.config.filter, 240, 180)  # the filter stage run by itself
+    last_corner_us, seen, removed = None, set(), 0
     for chunk, t in chunks(events, 10_000, 300_000):
         pipe.process(chunk, until_us=t, motion=image_motion(traj, 0.0))
+        removed += int((~alone.apply(chunk)).sum())
         if pipe.corner_events.size:
             last_corner_us = int(pipe.corner_events["t"][-1])
         feats = pipe.features()
         assert feats.time_us == t
         if last_corner_us is not None:
             assert feats.corner_age_s == pytest.approx((t - last_corner_us) * 1e-6, abs=1e-12)
-        assert feats.n_filtered_events == pipe.n_filtered_events
+        assert feats.n_filtered_events == removed
         exists = feats.centroid is not None
         assert feats.centroid_valid == (exists and feats.contiguity >= threshold)
         seen.add((exists, min(feats.contiguity, threshold + 1) - threshold))
-    assert pipe.n_filtered_events > 0  # the hot pixel's
+    assert removed > 0  # the hot pixel's
     # Seen: a centroid one count below the threshold (invalid), at it and above it (valid).
     assert {(True, -1), (True, 0), (True, 1)} <= seen
 

@@ -519,7 +519,7 @@ class EventPipeline:
             groups = [g for g in groups if together[g.index].any()]
         motion = self._latest_motion
         named_shade = cfg.strict_target and self._target is not None and self._target.contrast
-        if named_shade and motion is not None:  # without a motion hint, contrast not known
+        if groups and named_shade and motion is not None:  # no hint: contrast not known
             polarity = edge_polarity(self.sae.per_polarity[1], self.sae.per_polarity[0], edges)
             groups = judge_contrast(groups, polarity, motion, cfg.min_contrast_votes)
         if cfg.strict_target and self._target is not None and cfg.confirm_margin_px > 0:
