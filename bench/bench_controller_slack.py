@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 from collections import Counter
+from dataclasses import dataclass, field
 
 import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is imported)
 
@@ -30,34 +31,81 @@ import numpy as np
 from common import machine_line
 from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, Phase
 
+from ebvs_gym.perception.polygon import circumcentre
+
 SHAPES = ("triangle", "rectangle", "pentagon")
 LOWERED = (Phase.REACH, Phase.ALIGN)
 VZ = 2  # the action's vz entry (v1's free axes: vx, vy, vz, wz, then suction)
+CIRCLE_RESIDUAL_PX = 3.0  # as the goal estimate's (ebvs_gym.envs.estimate)
+TOP_SEARCH_M = 0.03  # the expansion fit looks for the top this far about the nominal height
+
+
+@dataclass
+class Episode:
+    """One episode: success, time to the attach (s; None: no attach), the grasp row at it
+    (`grasp_row`), the steps in each phase before it, the object top's height at the reset
+    (m), and the descent's (camera height m, corners' circumradius px) wherever the corners
+    fit a circle."""
+
+    top_m: float
+    success: bool = False
+    attach_s: float | None = None
+    grasp: np.ndarray | None = None
+    phases: Counter = field(default_factory=Counter)
+    descent: list[tuple[float, float]] = field(default_factory=list)
 
 
 def run_episode(
-    env: gym.Env, policy: EBVSPolicy, seed: int, lower: float, floor_m: float
-) -> tuple[bool, float | None, np.ndarray | None, Counter]:
-    """One episode: success, time to the attach (s), or None without an attach, the grasp
-    row at the attach (`grasp_row`), or None, and the steps in each phase before it."""
+    env: gym.Env, policy: EBVSPolicy, seed: int, lower: float, floor_m: float, true_depth: bool
+) -> Episode:
+    """One episode of ``policy`` (with ``lower`` added to its vz in the reach and align above
+    ``floor_m``; with ``true_depth`` the env's depth is the object's true one)."""
+    unwrapped = env.unwrapped
+    unwrapped._nominal_height_m = unwrapped.config.task.nominal_height_m
     obs, _ = env.reset(seed=seed)
-    scene, period = env.unwrapped.scene, env.unwrapped.config.control_period_s
-    phases: Counter = Counter()
-    attach_s = grasp = None
-    info: dict = {}
+    scene, period = unwrapped.scene, unwrapped.config.control_period_s
+    episode, info = Episode(top_m=float(scene.object.top_center()[2])), {}
+    if true_depth:  # the same scene again, the env's depth the true one from its first frame
+        unwrapped._nominal_height_m = episode.top_m
+        obs, _ = env.reset(seed=seed)
     for step in range(env.spec.max_episode_steps):
         action, _ = policy.predict(obs)
-        if attach_s is None:
-            phases[policy.phase().name] += 1
+        if episode.attach_s is None:
+            episode.phases[policy.phase().name] += 1
         if lower and policy.phase() in LOWERED and scene.gripper.center()[2] > floor_m:
             action = action.copy()
             action[VZ] = np.clip(action[VZ] + lower, -1.0, 1.0)
         obs, _, terminated, truncated, info = env.step(action)
-        if attach_s is None and "grasp_error_mm" in info:
-            attach_s, grasp = step * period, grasp_row(env, float(info["grasp_error_mm"]))
+        if policy.phase() == Phase.DESCEND:
+            radius = circumradius(unwrapped.perception.corners)
+            if radius is not None:
+                episode.descent.append((scene.camera_height_m(), radius))
+        if episode.attach_s is None and "grasp_error_mm" in info:
+            episode.attach_s = step * period
+            episode.grasp = grasp_row(env, float(info["grasp_error_mm"]))
         if terminated or truncated:
             break
-    return bool(info.get("is_success")), attach_s, grasp, phases
+    episode.success = bool(info.get("is_success"))
+    return episode
+
+
+def circumradius(corners: np.ndarray) -> float | None:
+    """The radius (px) of the circle through three corners or more, None where none fits."""
+    centre = circumcentre(corners, CIRCLE_RESIDUAL_PX)
+    return None if centre is None else float(np.linalg.norm(corners - centre, axis=1).mean())
+
+
+def top_from_expansion(descent: list[tuple[float, float]], nominal_m: float) -> float | None:
+    """The top's height (m) that makes radius x (camera height - top) most nearly constant
+    (least median deviation of its log, outliers ignored) over the descent; None with fewer
+    than five samples."""
+    if len(descent) < 5:
+        return None
+    heights, radii = np.array(descent).T
+    tops = nominal_m + np.linspace(-TOP_SEARCH_M, TOP_SEARCH_M, 601)
+    logs = np.log(radii) + np.log(np.maximum(heights[None] - tops[:, None], 1e-6))
+    spread = np.median(np.abs(logs - np.median(logs, axis=1, keepdims=True)), axis=1)
+    return float(tops[np.argmin(spread)])
 
 
 def grasp_row(env: gym.Env, error_mm: float) -> np.ndarray:
@@ -94,38 +142,49 @@ def main() -> None:
     parser.add_argument("--lower", type=float, default=0.0, help="vz added in reach and align")
     parser.add_argument("--floor", type=float, default=0.30, help="cups' height (m) it stops at")
     parser.add_argument("--policy-config", default=None, help="the controller's settings (YAML)")
+    parser.add_argument("--true-depth", action="store_true", help="the object's true height")
     args = parser.parse_args()
     if not 0.0 <= args.lower <= 1.0:
         parser.error(f"--lower must lie in [0, 1] (a share of v1's vz limit), not {args.lower}")
     config = EBVSPolicyConfig.from_yaml(args.policy_config) if args.policy_config else None
     print(machine_line())
-    successes, times, grasps, phases = 0, [], [], Counter()
+    successes, times, grasps, phases, fits = 0, [], [], Counter(), []
     for shape in SHAPES:
         env = gym.make("ebvs_gym/EBVSPick-v1", shape=shape, obs_mode="features")
         period = env.unwrapped.config.control_period_s
+        nominal = env.unwrapped.config.task.nominal_height_m
         for i in range(args.episodes):
             policy = EBVSPolicy.from_env(env, config)  # a fresh controller per episode
-            ok, attach_s, grasp, steps = run_episode(
-                env, policy, args.seed + i, args.lower, args.floor
-            )
-            successes += ok
-            phases.update(steps)
-            if attach_s is not None:
-                times.append(attach_s)
-                grasps.append(grasp)
-            per_phase = " ".join(f"{name.lower()} {n}" for name, n in steps.items())
-            attach = "none" if attach_s is None else f"{attach_s:.1f} s"
-            error = "-" if grasp is None else f"{grasp[0]:.1f} mm"
-            print(f"{shape} {args.seed + i}: success {ok}, attach {attach}, e_grasp {error}, "
-                  f"steps: {per_phase}", flush=True)  # fmt: skip
+            ep = run_episode(env, policy, args.seed + i, args.lower, args.floor, args.true_depth)
+            successes += ep.success
+            phases.update(ep.phases)
+            if ep.attach_s is not None:
+                times.append(ep.attach_s)
+                grasps.append(ep.grasp)
+            top = top_from_expansion(ep.descent, nominal)
+            if top is not None:
+                fits.append((top - ep.top_m, ep.top_m - nominal))
+            per_phase = " ".join(f"{name.lower()} {n}" for name, n in ep.phases.items())
+            attach = "none" if ep.attach_s is None else f"{ep.attach_s:.1f} s"
+            error = "-" if ep.grasp is None else f"{ep.grasp[0]:.1f} mm"
+            print(f"{shape} {args.seed + i}: success {ep.success}, attach {attach}, e_grasp "
+                  f"{error}, steps: {per_phase}", flush=True)  # fmt: skip
         env.close()
     n, grasps = len(SHAPES) * args.episodes, np.array(grasps).reshape(-1, 4)  # none: (0, 4)
     seconds = ", ".join(f"{name.lower()} {k * period / n:.1f}" for name, k in phases.items())
-    print(f"lower {args.lower} above {args.floor} m, settings {args.policy_config or 'defaults'}:")
+    depth = "true" if args.true_depth else "nominal"
+    print(f"lower {args.lower} above {args.floor} m, settings {args.policy_config or 'defaults'}, "
+          f"{depth} depth:")  # fmt: skip
     print(f"  success {successes}/{n}, mean e_grasp {grasps[:, 0].mean():.2f} mm, mean time to "
           f"the attach {np.mean(times):.2f} s; s per phase before it: {seconds}")  # fmt: skip
     if len(grasps) > 2:  # a line in the height offset needs three attaches
         print(correctable(grasps))
+    if fits:
+        error, offset = 1000.0 * np.array(fits).T
+        print(f"  the top's height from the corners' expansion in the descent ({len(fits)} "
+              f"episodes): error median |{np.median(np.abs(error)):.1f}| mm, mean "
+              f"{error.mean():.1f}, std {error.std():.1f} mm; the heights' own std about the "
+              f"nominal {offset.std():.1f} mm")  # fmt: skip
 
 
 if __name__ == "__main__":
