@@ -11,10 +11,19 @@ this and the lift), seconds per phase; then what of e_grasp a correction could r
 cups' offset from the top face's centre at the attach in the camera frame, its mean over the
 episodes and its least-squares line in the object's height offset from the nominal one (the
 controller's p_cc assumes the nominal height), and the mean e_grasp left once each is taken
-off::
+off. Last, what perception's corners tell of that height, per episode against the true one:
+from their expansion, the top's height that makes their circumradius times the depth most
+nearly constant over the descent (the top face is parallel to the image, so its image scales
+as 1/Z exactly); from parallax, the height at which the rays through their circle's centre
+from every view before the attach (the calibrated camera's pose from the arm) meet most
+nearly in one point.
+
+``--true-depth`` (a bound, not an agent: privileged) gives the env the object's true height
+in place of the nominal one from the reset on: p_cc, the goal estimate and perception's
+motion hint at the true depth::
 
     MUJOCO_GL=egl python bench/bench_controller_slack.py [--episodes 20] [--seed 0] \\
-        [--lower 1.0 --floor 0.30] [--policy-config SETTINGS.yaml]
+        [--lower 1.0 --floor 0.30] [--policy-config SETTINGS.yaml] [--true-depth]
 """
 
 from __future__ import annotations
@@ -37,15 +46,17 @@ SHAPES = ("triangle", "rectangle", "pentagon")
 LOWERED = (Phase.REACH, Phase.ALIGN)
 VZ = 2  # the action's vz entry (v1's free axes: vx, vy, vz, wz, then suction)
 CIRCLE_RESIDUAL_PX = 3.0  # as the goal estimate's (ebvs_gym.envs.estimate)
-TOP_SEARCH_M = 0.03  # the expansion fit looks for the top this far about the nominal height
+TOP_SEARCH_M = 0.03  # the fits look for the top this far about the nominal height
+MIN_SAMPLES = 5  # a fit needs this many views
 
 
 @dataclass
 class Episode:
     """One episode: success, time to the attach (s; None: no attach), the grasp row at it
     (`grasp_row`), the steps in each phase before it, the object top's height at the reset
-    (m), and the descent's (camera height m, corners' circumradius px) wherever the corners
-    fit a circle."""
+    (m), and wherever the corners fit a circle before the attach, the descent's (camera height
+    m, circumradius px) and every view's (optical centre, the ray through the circle's centre,
+    world)."""
 
     top_m: float
     success: bool = False
@@ -53,6 +64,7 @@ class Episode:
     grasp: np.ndarray | None = None
     phases: Counter = field(default_factory=Counter)
     descent: list[tuple[float, float]] = field(default_factory=list)
+    views: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
 def run_episode(
@@ -76,9 +88,15 @@ def run_episode(
             action = action.copy()
             action[VZ] = np.clip(action[VZ] + lower, -1.0, 1.0)
         obs, _, terminated, truncated, info = env.step(action)
-        if policy.phase() == Phase.DESCEND:
-            radius = circumradius(unwrapped.perception.corners)
-            if radius is not None:
+        corners = unwrapped.perception.corners
+        centre = circumcentre(corners, CIRCLE_RESIDUAL_PX)
+        if episode.attach_s is None and centre is not None:
+            rotation, optical_centre = scene.camera_pose()
+            f, cx, cy = scene.intrinsics
+            ray = rotation @ np.array([(centre[0] - cx) / f, (centre[1] - cy) / f, 1.0])
+            episode.views.append((optical_centre, ray))
+            if policy.phase() == Phase.DESCEND:
+                radius = float(np.linalg.norm(corners - centre, axis=1).mean())
                 episode.descent.append((scene.camera_height_m(), radius))
         if episode.attach_s is None and "grasp_error_mm" in info:
             episode.attach_s = step * period
@@ -89,23 +107,48 @@ def run_episode(
     return episode
 
 
-def circumradius(corners: np.ndarray) -> float | None:
-    """The radius (px) of the circle through three corners or more, None where none fits."""
-    centre = circumcentre(corners, CIRCLE_RESIDUAL_PX)
-    return None if centre is None else float(np.linalg.norm(corners - centre, axis=1).mean())
+def candidate_tops(nominal_m: float) -> np.ndarray:
+    """The top heights (m) the fits try: every 0.1 mm within ``TOP_SEARCH_M`` of nominal."""
+    return nominal_m + np.linspace(-TOP_SEARCH_M, TOP_SEARCH_M, 601)
 
 
 def top_from_expansion(descent: list[tuple[float, float]], nominal_m: float) -> float | None:
     """The top's height (m) that makes radius x (camera height - top) most nearly constant
     (least median deviation of its log, outliers ignored) over the descent; None with fewer
-    than five samples."""
-    if len(descent) < 5:
+    than ``MIN_SAMPLES`` samples."""
+    if len(descent) < MIN_SAMPLES:
         return None
     heights, radii = np.array(descent).T
-    tops = nominal_m + np.linspace(-TOP_SEARCH_M, TOP_SEARCH_M, 601)
+    tops = candidate_tops(nominal_m)
     logs = np.log(radii) + np.log(np.maximum(heights[None] - tops[:, None], 1e-6))
     spread = np.median(np.abs(logs - np.median(logs, axis=1, keepdims=True)), axis=1)
     return float(tops[np.argmin(spread)])
+
+
+def top_from_parallax(views: list[tuple[np.ndarray, np.ndarray]], nominal_m: float) -> float | None:
+    """The top's height (m) at which the views' rays meet the plane of that height most nearly
+    in one point (least median distance from the points' median); None with fewer than
+    ``MIN_SAMPLES`` views."""
+    if len(views) < MIN_SAMPLES:
+        return None
+    origins, rays = (np.array(a) for a in zip(*views, strict=True))
+    tops = candidate_tops(nominal_m)
+    reach = (tops[:, None] - origins[None, :, 2]) / rays[None, :, 2]  # (tops, views)
+    points = origins[None, :, :2] + reach[..., None] * rays[None, :, :2]
+    centre = np.median(points, axis=1, keepdims=True)
+    spread = np.median(np.linalg.norm(points - centre, axis=2), axis=1)
+    return float(tops[np.argmin(spread)])
+
+
+def height_fit_line(name: str, fits: list[tuple[float, float]]) -> str:
+    """A fit's errors (fitted minus true top, m) against the heights' spread (true minus
+    nominal, m), over the episodes it fitted."""
+    error, offset = 1000.0 * np.array(fits).reshape(-1, 2).T
+    return (
+        f"  the top's height from the corners' {name} ({len(fits)} episodes): error median "
+        f"|{np.median(np.abs(error)):.1f}| mm, mean {error.mean():.1f}, std {error.std():.1f} "
+        f"mm; the heights' own std about the nominal {offset.std():.1f} mm"
+    )
 
 
 def grasp_row(env: gym.Env, error_mm: float) -> np.ndarray:
@@ -148,7 +191,8 @@ def main() -> None:
         parser.error(f"--lower must lie in [0, 1] (a share of v1's vz limit), not {args.lower}")
     config = EBVSPolicyConfig.from_yaml(args.policy_config) if args.policy_config else None
     print(machine_line())
-    successes, times, grasps, phases, fits = 0, [], [], Counter(), []
+    successes, times, grasps, phases = 0, [], [], Counter()
+    fits: dict[str, list[tuple[float, float]]] = {"expansion in the descent": [], "parallax": []}
     for shape in SHAPES:
         env = gym.make("ebvs_gym/EBVSPick-v1", shape=shape, obs_mode="features")
         period = env.unwrapped.config.control_period_s
@@ -161,9 +205,10 @@ def main() -> None:
             if ep.attach_s is not None:
                 times.append(ep.attach_s)
                 grasps.append(ep.grasp)
-            top = top_from_expansion(ep.descent, nominal)
-            if top is not None:
-                fits.append((top - ep.top_m, ep.top_m - nominal))
+            tops = top_from_expansion(ep.descent, nominal), top_from_parallax(ep.views, nominal)
+            for found, fitted in zip(tops, fits.values(), strict=True):
+                if found is not None:
+                    fitted.append((found - ep.top_m, ep.top_m - nominal))
             per_phase = " ".join(f"{name.lower()} {n}" for name, n in ep.phases.items())
             attach = "none" if ep.attach_s is None else f"{ep.attach_s:.1f} s"
             error = "-" if ep.grasp is None else f"{ep.grasp[0]:.1f} mm"
@@ -179,12 +224,9 @@ def main() -> None:
           f"the attach {np.mean(times):.2f} s; s per phase before it: {seconds}")  # fmt: skip
     if len(grasps) > 2:  # a line in the height offset needs three attaches
         print(correctable(grasps))
-    if fits:
-        error, offset = 1000.0 * np.array(fits).T
-        print(f"  the top's height from the corners' expansion in the descent ({len(fits)} "
-              f"episodes): error median |{np.median(np.abs(error)):.1f}| mm, mean "
-              f"{error.mean():.1f}, std {error.std():.1f} mm; the heights' own std about the "
-              f"nominal {offset.std():.1f} mm")  # fmt: skip
+    for name, fitted in fits.items():
+        if fitted:
+            print(height_fit_line(name, fitted))
 
 
 if __name__ == "__main__":
