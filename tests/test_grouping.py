@@ -887,6 +887,39 @@ def test_the_pipeline_hands_its_grouping_bounds_to_the_choice(scene, monkeypatch
         assert bounds["strict_target"] is True
 
 
+def test_the_pipeline_hands_its_margins_to_the_open_group_rule(monkeypatch):
+    """An open group is judged with the config's re-check margin beside the confirmed circle
+    and a reach of the target's largest size, its tolerance and the confirmation margin."""
+    import ebvs_gym.perception.pipeline as pipeline
+
+    square = regular_polygon(4, 30.0, np.pi / 4)
+    trajectory = Trajectory((60.0, 60.0), (64.0, 48.0))
+    events = polygon_events(square, trajectory, 1.0, foreground=0.1, background=0.4)
+    grouped, seen = pipeline.group_corners, []
+
+    def every_outline_open(*args, **kwargs):
+        return [replace(g, closed=False) for g in grouped(*args, **kwargs)]
+
+    def spy(group, view_size, reach_px, confirmed=None, near_px=0.0):
+        seen.append((view_size, reach_px, near_px))
+        return open_group_allowed(group, view_size, reach_px, confirmed, near_px)
+
+    monkeypatch.setattr(pipeline, "group_corners", every_outline_open)
+    monkeypatch.setattr(pipeline, "open_group_allowed", spy)
+    cfg = GroupingConfig(
+        enabled=True, strict_target=True, confirm_margin_px=5.0, tracked_margin_px=9.0,
+        size_tolerance=0.2,
+    )  # fmt: skip
+    pipe = EventPipeline(PerceptionConfig(grouping=cfg).merged({"tracking": {"enabled": False}}))
+    pipe.set_target(TargetPrior(4, (25.0, 35.0), (90.0,) * 4))
+    feed(pipe, events, trajectory, 1_000_000)
+    assert seen
+    for view_size, reach_px, near_px in seen:
+        assert view_size == (240, 180)
+        assert reach_px == pytest.approx(35.0 * 1.2 + 5.0)
+        assert near_px == 9.0
+
+
 def test_the_heat_maps_peaks_can_be_read_at_another_threshold(scene):
     end = round(DURATION_S * 1e6)
     paper, low = (

@@ -348,3 +348,27 @@ def test_the_pipelines_small_rules_read_the_config_the_target_and_the_hint():
     turning = ImageMotion((0.0, 0.0), ((0.0, -2.0), (2.0, 0.0)), (0.0, 0.0))
     pipe.process(empty_events(), until_us=3_000, motion=turning)
     assert pipe._hint_speed(points) == pytest.approx(2.0 * np.hypot(50.0, 20.0))
+
+
+@pytest.mark.parametrize("found", [0, 1, 2, 3, 4])
+def test_an_outline_replaces_the_corners_only_with_three_corners_or_more(
+    square_stream, monkeypatch, found
+):
+    """With ``outline.enabled`` and a hint, an outline of fewer than three corners is no
+    polygon: the pipeline keeps its own corners (as with the outline off); one of three or
+    more replaces them."""
+    import ebvs_gym.perception.pipeline as pipeline
+
+    events, traj = square_stream
+    motion = image_motion(traj, 0.0)
+    plain = EventPipeline()
+    plain.process(events, until_us=600_000, motion=motion)
+    outline = np.array([(40.0, 50.0), (80.0, 52.0), (79.0, 90.0), (41.0, 88.0)])[:found]
+    monkeypatch.setattr(pipeline, "outline_corners", lambda *args: outline.copy())
+    pipe = EventPipeline(PerceptionConfig().merged({"outline": {"enabled": True}}))
+    pipe.process(events, until_us=600_000, motion=motion)
+    if found >= 3:
+        np.testing.assert_array_equal(pipe.corners, outline)
+    else:
+        assert len(plain.corners) == 4
+        np.testing.assert_array_equal(pipe.corners, plain.corners)
