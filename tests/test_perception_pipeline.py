@@ -372,3 +372,29 @@ def test_an_outline_replaces_the_corners_only_with_three_corners_or_more(
     else:
         assert len(plain.corners) == 4
         np.testing.assert_array_equal(pipe.corners, plain.corners)
+
+
+@pytest.mark.parametrize("chunk_us", [10_000, 7_000])
+def test_a_recheck_on_a_chunks_end_reads_no_hint_as_documented(square_stream, chunk_us):
+    """The re-check's speed hint is read after the update prunes the segments that end at its
+    instant (a known defect, kept for the published records: docs/design.md, "The re-check's
+    speed hint"): with chunks ending on the 10 ms update grid every check falls back on the
+    corners' own motion (None), with chunks off the grid every check has the hint's 50 px/s."""
+    events, traj = square_stream
+    motion = image_motion(traj, 0.0)
+    pipe = EventPipeline()
+    check, speeds = pipe.tracker.check, []
+
+    def spy(peaks, values, hint_speed_px_per_s, unreliable=None):
+        speeds.append(hint_speed_px_per_s)
+        return check(peaks, values, hint_speed_px_per_s, unreliable)
+
+    pipe.tracker.check = spy
+    for chunk, t in chunks(events, chunk_us, 600_000):
+        pipe.process(chunk, until_us=t, motion=motion)
+    on_grid = [t for t, _ in pipe.recheck_log if t % chunk_us == 0]
+    assert len(speeds) == len(pipe.recheck_log) >= 1
+    if chunk_us == 10_000:
+        assert speeds == [None] * len(speeds)
+    else:
+        assert not on_grid and speeds == pytest.approx([50.0] * len(speeds))
