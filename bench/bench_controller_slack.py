@@ -73,11 +73,10 @@ def run_episode(
     """One episode of ``policy`` (with ``lower`` added to its vz in the reach and align above
     ``floor_m``; with ``true_depth`` the env's depth is the object's true one)."""
     unwrapped = env.unwrapped
-    unwrapped._nominal_height_m = unwrapped.config.task.nominal_height_m
     obs, _ = env.reset(seed=seed)
     scene, period = unwrapped.scene, unwrapped.config.control_period_s
     episode, info = Episode(top_m=float(scene.object.top_center()[2])), {}
-    if true_depth:  # the same scene again, the env's depth the true one from its first frame
+    if true_depth:  # the same scene again (the seed draws it), at the true depth from the start
         unwrapped._nominal_height_m = episode.top_m
         obs, _ = env.reset(seed=seed)
     for step in range(env.spec.max_episode_steps):
