@@ -20,17 +20,20 @@ nearly in one point.
 
 ``--true-depth`` (a bound, not an agent: privileged) gives the env the object's true height
 in place of the nominal one from the reset on: p_cc, the goal estimate and perception's
-motion hint at the true depth::
+motion hint at the true depth. ``--look-then-move`` (a strategy the depth does not enter, no
+privilege; see `LookThenMove`) has the controller servo the object onto the image centre
+instead of p_cc, and descend onto the goal estimate made there::
 
     MUJOCO_GL=egl python bench/bench_controller_slack.py [--episodes 20] [--seed 0] \\
-        [--lower 1.0 --floor 0.30] [--policy-config SETTINGS.yaml] [--true-depth]
+        [--lower 1.0 --floor 0.30] [--policy-config SETTINGS.yaml] \\
+        [--true-depth | --look-then-move]
 """
 
 from __future__ import annotations
 
 import argparse
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import ebvs_gym  # noqa: F401  (sets MUJOCO_GL=egl when unset, before mujoco is imported)
 
@@ -40,6 +43,7 @@ import numpy as np
 from common import machine_line
 from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, Phase
 
+from ebvs_gym.envs.estimate import FINE_SCALE_M, OFFSET_SCALE_M, goal_offset_m
 from ebvs_gym.perception.polygon import circumcentre
 
 SHAPES = ("triangle", "rectangle", "pentagon")
@@ -48,6 +52,8 @@ VZ = 2  # the action's vz entry (v1's free axes: vx, vy, vz, wz, then suction)
 CIRCLE_RESIDUAL_PX = 3.0  # as the goal estimate's (ebvs_gym.envs.estimate)
 TOP_SEARCH_M = 0.03  # the fits look for the top this far about the nominal height
 MIN_SAMPLES = 5  # a fit needs this many views
+GOAL = ("goal_dx", "goal_dy", "goal_dx_fine", "goal_dy_fine")
+LOOK_THEN_MOVE_REACH_M = 0.1  # the descent follows the frozen goal from this far (the cups' 6 cm)
 
 
 @dataclass
@@ -67,12 +73,57 @@ class Episode:
     views: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
+class LookThenMove:
+    """What the controller observes in a look-then-move strategy (no privilege).
+
+    The goal estimate back-projects the object's image centre at the nominal depth, so its
+    error is the object's image offset from the image centre times the depth's error over f:
+    none with the object on the optical axis. Until the descent, the controller is told p_cc
+    is the image centre, and servos the object there; from the descent on, its goal entries
+    are the estimate the descent started from, kept in the world and carried by the arm's own
+    kinematics (the cups' centre and the camera's axes), which it follows down.
+    """
+
+    def __init__(self, env: gym.Env):
+        layout = env.unwrapped.layout
+        self.desired = [layout.index("desired_x"), layout.index("desired_y")]
+        self.goal = [layout.index(name) for name in GOAL]
+        self.scene = env.unwrapped.scene
+        self.world_goal: np.ndarray | None = None
+
+    def observe(self, obs: np.ndarray, phase: Phase) -> np.ndarray:
+        """``obs`` as the controller is shown it in ``phase``."""
+        obs = obs.copy()
+        rotation, _ = self.scene.camera_pose()
+        cups_xy = self.scene.gripper.center()[:2]
+        if phase != Phase.DESCEND:
+            obs[self.desired] = 0.0  # the image centre
+            return obs
+        if self.world_goal is None:  # the estimate made with the object on the optical axis
+            offset = goal_offset_m(dict(zip(GOAL, obs[self.goal], strict=True)))
+            self.world_goal = cups_xy + rotation[:2, :2] @ offset
+        dx, dy = rotation[:2, :2].T @ (self.world_goal - cups_xy)
+        obs[self.goal] = [
+            dx / OFFSET_SCALE_M, dy / OFFSET_SCALE_M, np.tanh(dx / FINE_SCALE_M),
+            np.tanh(dy / FINE_SCALE_M),
+        ]  # fmt: skip
+        return obs
+
+
 def run_episode(
-    env: gym.Env, policy: EBVSPolicy, seed: int, lower: float, floor_m: float, true_depth: bool
+    env: gym.Env,
+    policy: EBVSPolicy,
+    seed: int,
+    lower: float,
+    floor_m: float,
+    true_depth: bool = False,
+    look_then_move: bool = False,
 ) -> Episode:
     """One episode of ``policy`` (with ``lower`` added to its vz in the reach and align above
-    ``floor_m``; with ``true_depth`` the env's depth is the object's true one)."""
+    ``floor_m``; with ``true_depth`` the env's depth is the object's true one; with
+    ``look_then_move`` the policy observes as `LookThenMove` shows it)."""
     unwrapped = env.unwrapped
+    shown = LookThenMove(env) if look_then_move else None
     obs, _ = env.reset(seed=seed)
     scene, period = unwrapped.scene, unwrapped.config.control_period_s
     episode, info = Episode(top_m=float(scene.object.top_center()[2])), {}
@@ -80,7 +131,7 @@ def run_episode(
         unwrapped._nominal_height_m = episode.top_m
         obs, _ = env.reset(seed=seed)
     for step in range(env.spec.max_episode_steps):
-        action, _ = policy.predict(obs)
+        action, _ = policy.predict(obs if shown is None else shown.observe(obs, policy.phase()))
         if episode.attach_s is None:
             episode.phases[policy.phase().name] += 1
         if lower and policy.phase() in LOWERED and scene.gripper.center()[2] > floor_m:
@@ -184,11 +235,17 @@ def main() -> None:
     parser.add_argument("--lower", type=float, default=0.0, help="vz added in reach and align")
     parser.add_argument("--floor", type=float, default=0.30, help="cups' height (m) it stops at")
     parser.add_argument("--policy-config", default=None, help="the controller's settings (YAML)")
-    parser.add_argument("--true-depth", action="store_true", help="the object's true height")
+    depth = parser.add_mutually_exclusive_group()
+    depth.add_argument("--true-depth", action="store_true", help="the object's true height")
+    depth.add_argument("--look-then-move", action="store_true", help="see LookThenMove")
     args = parser.parse_args()
     if not 0.0 <= args.lower <= 1.0:
         parser.error(f"--lower must lie in [0, 1] (a share of v1's vz limit), not {args.lower}")
     config = EBVSPolicyConfig.from_yaml(args.policy_config) if args.policy_config else None
+    if args.look_then_move:  # its descent starts with the cups 6 cm from the goal
+        config = replace(
+            config or EBVSPolicyConfig(), descend_centring_within_m=LOOK_THEN_MOVE_REACH_M
+        )
     print(machine_line())
     successes, times, grasps, phases = 0, [], [], Counter()
     fits: dict[str, list[tuple[float, float]]] = {"expansion in the descent": [], "parallax": []}
@@ -198,7 +255,10 @@ def main() -> None:
         nominal = env.unwrapped.config.task.nominal_height_m
         for i in range(args.episodes):
             policy = EBVSPolicy.from_env(env, config)  # a fresh controller per episode
-            ep = run_episode(env, policy, args.seed + i, args.lower, args.floor, args.true_depth)
+            ep = run_episode(
+                env, policy, args.seed + i, args.lower, args.floor, args.true_depth,
+                args.look_then_move,
+            )  # fmt: skip
             successes += ep.success
             phases.update(ep.phases)
             if ep.attach_s is not None:
@@ -217,6 +277,7 @@ def main() -> None:
     n, grasps = len(SHAPES) * args.episodes, np.array(grasps).reshape(-1, 4)  # none: (0, 4)
     seconds = ", ".join(f"{name.lower()} {k * period / n:.1f}" for name, k in phases.items())
     depth = "true" if args.true_depth else "nominal"
+    depth += ", look then move" if args.look_then_move else ""
     print(f"lower {args.lower} above {args.floor} m, settings {args.policy_config or 'defaults'}, "
           f"{depth} depth:")  # fmt: skip
     print(f"  success {successes}/{n}, mean e_grasp {grasps[:, 0].mean():.2f} mm, mean time to "
