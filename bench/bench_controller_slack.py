@@ -21,8 +21,8 @@ nearly in one point.
 ``--true-depth`` (a bound, not an agent: privileged) gives the env the object's true height
 in place of the nominal one from the reset on: p_cc, the goal estimate and perception's
 motion hint at the true depth. ``--look-then-move`` (a strategy the depth does not enter, no
-privilege; see `LookThenMove`) has the controller servo the object onto the image centre
-instead of p_cc, and descend onto the goal estimate made there::
+privilege) sets the controller's ``servo_point`` to ``"image_centre"``: it servos the object
+onto the image centre instead of p_cc, and descends onto the goal estimate made there::
 
     MUJOCO_GL=egl python bench/bench_controller_slack.py [--episodes 20] [--seed 0] \\
         [--lower 1.0 --floor 0.30] [--policy-config SETTINGS.yaml] \\
@@ -43,7 +43,6 @@ import numpy as np
 from common import machine_line
 from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, Phase
 
-from ebvs_gym.envs.estimate import FINE_SCALE_M, OFFSET_SCALE_M, goal_offset_m
 from ebvs_gym.perception.polygon import circumcentre
 
 SHAPES = ("triangle", "rectangle", "pentagon")
@@ -52,8 +51,7 @@ VZ = 2  # the action's vz entry (v1's free axes: vx, vy, vz, wz, then suction)
 CIRCLE_RESIDUAL_PX = 3.0  # as the goal estimate's (ebvs_gym.envs.estimate)
 TOP_SEARCH_M = 0.03  # the fits look for the top this far about the nominal height
 MIN_SAMPLES = 5  # a fit needs this many views
-GOAL = ("goal_dx", "goal_dy", "goal_dx_fine", "goal_dy_fine")
-LOOK_THEN_MOVE_REACH_M = 0.1  # the descent follows the frozen goal from this far (the cups' 6 cm)
+LOOK_THEN_MOVE_REACH_M = 0.1  # its descent follows the goal from this far (the cups' 6 cm)
 
 
 @dataclass
@@ -73,43 +71,6 @@ class Episode:
     views: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
-class LookThenMove:
-    """What the controller observes in a look-then-move strategy (no privilege).
-
-    The goal estimate back-projects the object's image centre at the nominal depth, so its
-    error is the object's image offset from the image centre times the depth's error over f:
-    none with the object on the optical axis. Until the descent, the controller is told p_cc
-    is the image centre, and servos the object there; from the descent on, its goal entries
-    are the estimate the descent started from, kept in the world and carried by the arm's own
-    kinematics (the cups' centre and the camera's axes), which it follows down.
-    """
-
-    def __init__(self, env: gym.Env):
-        layout = env.unwrapped.layout
-        self.desired = [layout.index("desired_x"), layout.index("desired_y")]
-        self.goal = [layout.index(name) for name in GOAL]
-        self.scene = env.unwrapped.scene
-        self.world_goal: np.ndarray | None = None
-
-    def observe(self, obs: np.ndarray, phase: Phase) -> np.ndarray:
-        """``obs`` as the controller is shown it in ``phase``."""
-        obs = obs.copy()
-        rotation, _ = self.scene.camera_pose()
-        cups_xy = self.scene.gripper.center()[:2]
-        if phase != Phase.DESCEND:
-            obs[self.desired] = 0.0  # the image centre
-            return obs
-        if self.world_goal is None:  # the estimate made with the object on the optical axis
-            offset = goal_offset_m(dict(zip(GOAL, obs[self.goal], strict=True)))
-            self.world_goal = cups_xy + rotation[:2, :2] @ offset
-        dx, dy = rotation[:2, :2].T @ (self.world_goal - cups_xy)
-        obs[self.goal] = [
-            dx / OFFSET_SCALE_M, dy / OFFSET_SCALE_M, np.tanh(dx / FINE_SCALE_M),
-            np.tanh(dy / FINE_SCALE_M),
-        ]  # fmt: skip
-        return obs
-
-
 def run_episode(
     env: gym.Env,
     policy: EBVSPolicy,
@@ -117,13 +78,10 @@ def run_episode(
     lower: float,
     floor_m: float,
     true_depth: bool = False,
-    look_then_move: bool = False,
 ) -> Episode:
     """One episode of ``policy`` (with ``lower`` added to its vz in the reach and align above
-    ``floor_m``; with ``true_depth`` the env's depth is the object's true one; with
-    ``look_then_move`` the policy observes as `LookThenMove` shows it)."""
+    ``floor_m``; with ``true_depth`` the env's depth is the object's true one)."""
     unwrapped = env.unwrapped
-    shown = LookThenMove(env) if look_then_move else None
     obs, _ = env.reset(seed=seed)
     scene, period = unwrapped.scene, unwrapped.config.control_period_s
     episode, info = Episode(top_m=float(scene.object.top_center()[2])), {}
@@ -131,7 +89,7 @@ def run_episode(
         unwrapped._nominal_height_m = episode.top_m
         obs, _ = env.reset(seed=seed)
     for step in range(env.spec.max_episode_steps):
-        action, _ = policy.predict(obs if shown is None else shown.observe(obs, policy.phase()))
+        action, _ = policy.predict(obs)
         if episode.attach_s is None:
             episode.phases[policy.phase().name] += 1
         if lower and policy.phase() in LOWERED and scene.gripper.center()[2] > floor_m:
@@ -242,9 +200,11 @@ def main() -> None:
     if not 0.0 <= args.lower <= 1.0:
         parser.error(f"--lower must lie in [0, 1] (a share of v1's vz limit), not {args.lower}")
     config = EBVSPolicyConfig.from_yaml(args.policy_config) if args.policy_config else None
-    if args.look_then_move:  # its descent starts with the cups 6 cm from the goal
+    if args.look_then_move:  # the controller's servo_point "image_centre"
         config = replace(
-            config or EBVSPolicyConfig(), descend_centring_within_m=LOOK_THEN_MOVE_REACH_M
+            config or EBVSPolicyConfig(),
+            servo_point="image_centre",
+            descend_centring_within_m=LOOK_THEN_MOVE_REACH_M,
         )
     print(machine_line())
     successes, times, grasps, phases = 0, [], [], Counter()
@@ -255,10 +215,7 @@ def main() -> None:
         nominal = env.unwrapped.config.task.nominal_height_m
         for i in range(args.episodes):
             policy = EBVSPolicy.from_env(env, config)  # a fresh controller per episode
-            ep = run_episode(
-                env, policy, args.seed + i, args.lower, args.floor, args.true_depth,
-                args.look_then_move,
-            )  # fmt: skip
+            ep = run_episode(env, policy, args.seed + i, args.lower, args.floor, args.true_depth)
             successes += ep.success
             phases.update(ep.phases)
             if ep.attach_s is not None:

@@ -76,6 +76,18 @@ class EBVSPolicyConfig(Config):
     # Reach: V = -λ L⁺ e (paper), saturated; centred within 1.5 px (impl: 3 px, which is
     # 5 mm at the working height) for a few steps.
     gain_per_s: float = field(default=3.0, metadata=bounds(0.0, 100.0))
+    # The point the reach servos the object onto: the paper's p_cc, where the cups' centre
+    # projects at the nominal object depth; or the image centre (ours, look then move), where
+    # the goal estimate does not depend on the depth (its error is the object's image offset
+    # from the centre times the depth's error over f; docs/learning.md), the descent then
+    # following that estimate, kept in the world by the arm's kinematics, onto the object:
+    # ``descend_centring_within_m`` must then reach past the cups' offset from the axis.
+    servo_point: str = field(default="p_cc", metadata=choices("p_cc", "image_centre"))
+    # Lower while reaching (ours; 0, the paper's reach at the working height): this much
+    # downward speed added to the reach's and the align's twists while the cups are above
+    # ``reach_lowering_floor_m`` (over the table), so the descent has begun when they end.
+    reach_lowering_speed_m_s: float = field(default=0.0, metadata=bounds(0.0, 1.0))
+    reach_lowering_floor_m: float = field(default=0.30, metadata=bounds(0.0, 1.0))
     reach_speed_m_s: float = field(default=0.15, metadata=bounds(0.0, 1.0))
     centred_px: float = field(default=1.5, metadata=bounds(0.1, 100.0))
     centred_steps: int = field(default=5, metadata=bounds(1, 1000))
@@ -194,6 +206,8 @@ class _EpisodeState:
     # step ago in PLACE's contact zone (None: not there yet).
     attach_height_m: float | None = None
     last_height_m: float | None = None
+    # servo_point "image_centre": the goal estimate the descent started from (m, world).
+    descent_goal_xy: np.ndarray | None = None
 
 
 class EBVSPolicy:
@@ -256,8 +270,26 @@ class EBVSPolicy:
                 f"action space {action_space.shape} does not match the free axes "
                 f"{self.geometry.free_axes} plus suction"
             )
+        if self.config.servo_point == "image_centre":
+            self._check_look_then_move()
         self._sweep = SweepPlan(*self.geometry.explore_region, self.config.sweep_past_border_m)
         self._states: list[_EpisodeState] = []
+
+    def _check_look_then_move(self) -> None:
+        """Raise ValueError where ``servo_point="image_centre"`` meets settings it cannot use."""
+        cfg = self.config
+        off_axis_m = float(np.linalg.norm(self.geometry.cups_offset_m[:2]))
+        if cfg.descend_centring_within_m <= off_axis_m:
+            raise ValueError(
+                f"servo_point 'image_centre' needs descend_centring_within_m above the cups' "
+                f"offset from the optical axis ({off_axis_m:.3f} m), not "
+                f"{cfg.descend_centring_within_m}: the descent starts that far off"
+            )
+        if cfg.calibrate_turn_deg > 0 or cfg.pcc_correction_m is not None:
+            raise ValueError(
+                "servo_point 'image_centre' does not servo p_cc, so p_cc's calibration "
+                "(calibrate_turn_deg, pcc_correction_m) has no use with it"
+            )
 
     @classmethod
     def from_env(cls, env: gym.Env, config: EBVSPolicyConfig | None = None) -> EBVSPolicy:
@@ -358,6 +390,13 @@ class EBVSPolicy:
             twist, suction = self._place(st, obs)
         else:
             twist, suction = self._release(st, obs)
+        if (
+            cfg.reach_lowering_speed_m_s
+            and st.phase in (Phase.REACH, Phase.ALIGN)
+            and geo.cups_height_m(obs) > cfg.reach_lowering_floor_m
+        ):
+            twist = twist.copy()
+            twist[2] += cfg.reach_lowering_speed_m_s  # the camera's z points down
         return geo.action_from(twist, suction)
 
     # -- pick and place -----------------------------------------------------------------------
@@ -469,7 +508,9 @@ class EBVSPolicy:
                 centre = centre if polygon is None else polygon
             whole = whole and fitted is not None
         desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]), cfg.pixel_origin)
-        if st.correction_m is not None:
+        if cfg.servo_point == "image_centre":
+            desired = geo.center_px.copy()
+        elif st.correction_m is not None:
             desired = desired + st.correction_m * geo.focal_px / geo.object_depth_m(obs)
         return centre, desired, whole
 
@@ -606,7 +647,12 @@ class EBVSPolicy:
         )
         twist = np.array([0, 0, speed, 0, 0, 0.0])
         offset = goal_offset_m(obs) if "goal_dx" in obs and obs["goal_known"] > 0.5 else None
-        if offset is not None and st.correction_m is not None:  # the goal is about p_cc
+        if offset is not None and cfg.servo_point == "image_centre":
+            axes = geo.camera_axes_xy(obs)  # the estimate made on the optical axis, kept
+            if st.descent_goal_xy is None:
+                st.descent_goal_xy = geo.gripper_xy(obs) + axes.T @ offset
+            offset = axes @ (st.descent_goal_xy - geo.gripper_xy(obs))
+        elif offset is not None and st.correction_m is not None:  # the goal is about p_cc
             offset = offset - st.correction_m
         if (
             offset is not None

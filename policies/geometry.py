@@ -105,11 +105,10 @@ class ServoGeometry:
 
     def camera_xy(self, obs: dict) -> np.ndarray:
         """Where the optical axis meets the world plane (m): the centre of the view."""
-        yaw = self.camera_yaw(obs)
-        x_axis = np.array([np.cos(yaw), np.sin(yaw)])
-        y_axis = np.array([np.sin(yaw), -np.cos(yaw)])  # the camera looks down: y = z × x
-        offset = self.cups_offset_m[0] * x_axis + self.cups_offset_m[1] * y_axis
-        return self.gripper_xy(obs) - offset
+        x_axis, y_axis = self.camera_axes_xy(obs)
+        return self.gripper_xy(obs) - (
+            self.cups_offset_m[0] * x_axis + self.cups_offset_m[1] * y_axis
+        )
 
     def camera_yaw(self, obs: dict) -> float:
         """Yaw of the camera's x axis in the world plane (rad)."""
@@ -129,13 +128,19 @@ class ServoGeometry:
         return depth_m * np.asarray(self.sensor_size, dtype=np.float64) / (2.0 * self.focal_px)
 
     # -- frames: the camera looks straight down, its z along the world's -z -----------------
-    def camera_twist_from_world(self, world_velocity_xy: np.ndarray, obs: dict) -> np.ndarray:
-        """A camera-frame twist moving the camera at a world-plane velocity."""
+    def camera_axes_xy(self, obs: dict) -> np.ndarray:
+        """(2, 2): the camera's x and y axes in the world plane, as rows (x = (c, s), and
+        y = z × x = (s, -c) for z = (0, 0, -1)): a world vector v is ``axes @ v`` along the
+        camera's x and y, and one u along them is ``axes.T @ u`` in the world."""
         yaw = self.camera_yaw(obs)
         c, s = np.cos(yaw), np.sin(yaw)
+        return np.array([[c, s], [s, -c]])
+
+    def camera_twist_from_world(self, world_velocity_xy: np.ndarray, obs: dict) -> np.ndarray:
+        """A camera-frame twist moving the camera at a world-plane velocity."""
+        (xx, xy), (yx, yy) = self.camera_axes_xy(obs)
         vx, vy = world_velocity_xy
-        # Camera axes in the world: x = (c, s, 0), y = z × x = (s, -c, 0) for z = (0, 0, -1).
-        return np.array([c * vx + s * vy, s * vx - c * vy, 0.0, 0.0, 0.0, 0.0])
+        return np.array([xx * vx + xy * vy, yx * vx + yy * vy, 0.0, 0.0, 0.0, 0.0])
 
     @staticmethod
     def yaw_change_for(camera_rotation_rad: float) -> float:

@@ -130,6 +130,18 @@ def test_camera_twist_moves_the_camera_at_the_world_velocity(yaw):
     np.testing.assert_array_equal(twist[2:], 0.0)
 
 
+def test_the_camera_axes_in_the_world_plane_are_the_scenes(turned_scene):
+    """Rows of `camera_axes_xy`: the camera's x and y axes over the table, as the scene's own
+    camera rotation has them; a vector goes between the frames and back unchanged."""
+    scene = turned_scene
+    rotation, _ = scene.camera_pose()
+    yaw = scene.camera_yaw()
+    axes = GEOMETRY.camera_axes_xy(_obs([0.9, -0.2], yaw))
+    np.testing.assert_allclose(axes, rotation[:2, :2].T, atol=1e-9)
+    vector = np.array([0.04, -0.013])
+    np.testing.assert_allclose(axes.T @ (axes @ vector), vector, atol=1e-15)
+
+
 @pytest.mark.parametrize("yaw", [0.3, -2.0])
 def test_rotation_about_the_camera_axis_changes_the_world_yaw_by_minus_as_much(yaw):
     turn = 0.25

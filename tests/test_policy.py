@@ -394,3 +394,75 @@ def test_an_object_out_of_sight_in_a_reach_stops_the_camera_or_keeps_its_twist(c
     act(policy, features())
     act(policy, features())
     assert policy.phase() == Phase.EXPLORE  # lost after lost_after_s all the same
+
+
+LOOK_THEN_MOVE = EBVSPolicyConfig(servo_point="image_centre", descend_centring_within_m=0.1)
+
+
+@pytest.mark.parametrize(
+    ("settings", "message"),
+    [
+        ({}, "descend_centring_within_m above the cups' offset from the optical axis"),
+        ({"descend_centring_within_m": 0.06}, r"\(0.060 m\), not 0.06"),
+        ({"descend_centring_within_m": 0.1, "calibrate_turn_deg": 90.0}, "calibration"),
+        ({"descend_centring_within_m": 0.1, "pcc_correction_m": (0.001, 0.0)}, "calibration"),
+    ],
+)
+def test_look_then_move_refuses_settings_it_cannot_use(settings, message):
+    with pytest.raises(ValueError, match=message):
+        make_policy(EBVSPolicyConfig(servo_point="image_centre", **settings))
+
+
+def test_look_then_move_servos_the_object_onto_the_image_centre():
+    """With servo_point "image_centre" the reach centres the object on the optical axis, not
+    on p_cc: centred there it aligns; seen at p_cc it moves the camera on towards it."""
+    at_centre = [(120.0 + 30 * np.cos(a), 90.0 + 30 * np.sin(a)) for a in (0.3, 2.4, 4.5)]
+    policy = make_policy(LOOK_THEN_MOVE)
+    for _ in range(1 + 5):
+        act(policy, seen((120.0, 90.0), contiguity=4, corners=at_centre))
+    assert policy.phase() == Phase.ALIGN
+    policy = make_policy(LOOK_THEN_MOVE)
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    action = act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert policy.phase() == Phase.REACH
+    assert action[0] > 0 and action[1] == pytest.approx(0.0, abs=1e-6)  # right, onto the axis
+
+
+@pytest.mark.parametrize("servo_point", ["p_cc", "image_centre"])
+def test_look_then_move_descends_onto_the_estimate_it_started_from(servo_point):
+    """The descent of "image_centre" follows its first goal estimate, kept in the world as
+    the cups move, not the later ones; p_cc's follows each new estimate."""
+    layout = FeatureLayout(8, goal=True)
+    space = spaces.Box(-1, 1, (layout.size,), np.float32)
+    config = dataclasses.replace(LOOK_THEN_MOVE, servo_point=servo_point)
+    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, GEOMETRY, layout)
+
+    def step(offset_mm, cups_x_mm):
+        vec = np.zeros(layout.size, np.float32)
+        vec[: LAYOUT.size] = features(gripper_x=cups_x_mm / 1000.0 / 0.5)  # half of 1 m
+        goal = GoalEstimate(True, True, 0.0, np.asarray(offset_mm) / 1000.0, 0.0)
+        start = layout.index("goal_known")
+        vec[start : start + len(GOAL)] = goal_block(goal)
+        return act(policy, vec)
+
+    step((8.0, -4.0), 0.0)
+    policy._states[0].phase = Phase.DESCEND
+    first = step((8.0, -4.0), 0.0)  # 3/s x (8, -4) mm, in action units of 0.15 m/s
+    np.testing.assert_allclose(first[:2], [0.024 / 0.15, -0.012 / 0.15], rtol=1e-3)
+    # The cups 4 mm on along the world's x (the camera's x at yaw 0), a new estimate of 0.
+    later = step((0.0, 0.0), 4.0)
+    want = [0.012 / 0.15, -0.012 / 0.15] if servo_point == "image_centre" else [0.0, 0.0]
+    np.testing.assert_allclose(later[:2], want, rtol=1e-3, atol=1e-6)
+
+
+@pytest.mark.parametrize(("cups_height_m", "lowered"), [(0.4, True), (0.2, False)])
+def test_the_reach_lowers_while_the_cups_are_above_the_floor(cups_height_m, lowered):
+    config = EBVSPolicyConfig(reach_lowering_speed_m_s=0.05, reach_lowering_floor_m=0.3)
+    policy = make_policy(config)
+    gripper_z = cups_height_m / 0.4 - 1.0  # over the working height, minus 1
+    explore = act(policy, features(gripper_z=gripper_z))
+    assert explore[2] == 0.0  # not while exploring
+    act(policy, seen((200, 150), contiguity=3, gripper_z=gripper_z))
+    assert policy.phase() == Phase.REACH
+    action = act(policy, seen((200, 150), contiguity=3, gripper_z=gripper_z))
+    assert action[2] == pytest.approx(0.5 if lowered else 0.0)  # 0.05 m/s of v0's 0.1
