@@ -107,3 +107,20 @@ def test_help_shows_every_default(capsys):
     shown = " ".join(capsys.readouterr().out.split())
     for default in ("ebvs_gym/EBVSPick-v0 and ebvs_gym/EBVSReach-v0", "10", "out/compare"):
         assert f"(default: {default})" in shown
+
+
+def test_the_pictures_panels_read_their_columns_over_all_shapes():
+    """compare.png's three panels: success, mean grasp error and mean time of each policy's
+    "all" row, '-' (no grasp) as NaN, found by name in the pick-and-place columns too."""
+    from ebvs_gym.train.compare import COLUMNS, PLACE_COLUMNS, overall_figures
+
+    rows = [
+        ["ebvs", "EBVSPick-v1", "triangle", "20", "95%", "1.0", "2.0", "9.0", "1", "0", "-"],
+        ["ebvs", "EBVSPick-v1", "all", "60", "100%", "1.9", "8.4", "15.0", "3", "0", "-"],
+        ["ebvs", "EBVSReach-v1", "all", "60", "90%", "-", "-", "4.5", "0", "0", "-"],
+    ]
+    figures = overall_figures(rows, COLUMNS)
+    assert figures["success"] == [100.0, 90.0] and figures["mean time (s)"] == [15.0, 4.5]
+    assert figures["mean e_grasp (mm)"][0] == 1.9 and math.isnan(figures["mean e_grasp (mm)"][1])
+    placed = [[*r[:7], "2.4", "3.0", *r[7:]] for r in rows]
+    assert overall_figures(placed, PLACE_COLUMNS)["mean time (s)"] == [15.0, 4.5]

@@ -20,6 +20,7 @@ import re
 import textwrap
 from pathlib import Path
 
+import numpy as np
 from ebvs_gym.train.agents import (
     ENSEMBLE,
     SCRIPTED,
@@ -155,8 +156,29 @@ def markdown(rows: list[list[str]], place: bool = False) -> str:
     return "\n".join(lines)
 
 
-def plot(rows: list[list[str]], path: Path) -> None:
-    """Bar chart of success rate per policy and task (over all shapes)."""
+# The panels of compare.png: a column over all shapes, and its axis label.
+PANELS = (("success", "success rate (%)"), ("mean e_grasp (mm)", "mean grasp error (mm)"),
+          ("mean time (s)", "mean time to success (s)"))  # fmt: skip
+
+
+def overall_figures(rows: list[list[str]], columns: tuple[str, ...]) -> dict[str, list[float]]:
+    """Each panel's column over all shapes, one number per policy and task (NaN where the
+    table has '-': nothing grasped, or no grasp on that task)."""
+    overall = [r for r in rows if r[2] == "all"]
+    return {
+        column: [
+            float("nan")
+            if r[columns.index(column)] == "-"
+            else float(r[columns.index(column)].rstrip("%"))
+            for r in overall
+        ]
+        for column, _ in PANELS
+    }
+
+
+def plot(rows: list[list[str]], path: Path, columns: tuple[str, ...] = COLUMNS) -> None:
+    """Bar charts of the success rate, the mean grasp error and the mean time to success per
+    policy and task (over all shapes): the table's three questions side by side."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -165,12 +187,19 @@ def plot(rows: list[list[str]], path: Path) -> None:
     overall = [r for r in rows if r[2] == "all"]
     # Long run names wrap at their underscores.
     labels = [f"{textwrap.fill(policy_label(r[0]).replace('_', ' '), 16)}\n{r[1]}" for r in overall]
-    success = [float(r[4].rstrip("%")) for r in overall]
-    fig, ax = plt.subplots(figsize=(max(4, 1.9 * len(overall)), 3.8))
-    bars = ax.bar(range(len(overall)), success, color="tab:blue")
-    ax.bar_label(bars, labels=[f"{v:.0f} %" for v in success], padding=2, fontsize=8)
-    ax.set_xticks(range(len(overall)), labels, fontsize=7)
-    ax.set(ylabel="success rate (%)", ylim=(0, 112), title="same seeds, same scenes")
+    figures = overall_figures(rows, columns)
+    width = max(4.0, 1.9 * len(overall))
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(width * len(PANELS) * 0.75, 3.8))
+    for ax, (column, label) in zip(axes, PANELS, strict=True):
+        values = figures[column]
+        bars = ax.bar(range(len(overall)), np.nan_to_num(values), color="tab:blue")
+        texts = ["-" if np.isnan(v) else f"{v:.0f} %" if column == "success" else f"{v:.1f}"
+                 for v in values]  # fmt: skip
+        ax.bar_label(bars, labels=texts, padding=2, fontsize=8)
+        ax.set_xticks(range(len(overall)), labels, fontsize=7)
+        top = 112 if column == "success" else 1.15 * max(np.nanmax([*values, 0.0]), 1e-9)
+        ax.set(ylabel=label, ylim=(0, top))
+    fig.suptitle("same seeds, same scenes")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -249,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = [row for run in evaluated for row in table_rows(*run, place=place)]
     text = markdown(rows, place=place)
     (out / COMPARISON_MARKER).write_text(text + "\n")
-    plot(rows, out / "compare.png")
+    plot(rows, out / "compare.png", PLACE_COLUMNS if place else COLUMNS)
     print(text)
     print(f"\nwritten: {out / COMPARISON_MARKER}, {out / 'compare.png'}")
     return 0
