@@ -8,6 +8,7 @@ from ebvs_gym.perception import EventPipeline, ImageMotion, PerceptionConfig
 from ebvs_gym.perception.config import GroupingConfig
 from ebvs_gym.perception.filters import NoiseFilter
 from ebvs_gym.perception.grouping import TargetPrior
+from ebvs_gym.perception.motion import compose_affine
 from ebvs_gym.testing import (
     Trajectory,
     add_noise,
@@ -147,7 +148,7 @@ def test_bad_input_is_rejected_with_a_clear_error():
         pipe.process(np.zeros((2, 4)))
     with pytest.raises(TypeError, match="must be integers"):
         pipe.process(np.zeros(2, dtype=[("t", "f8"), ("x", "u2"), ("y", "u2"), ("p", "i1")]))
-    with pytest.raises(TypeError, match="ImageMotion"):
+    with pytest.raises(TypeError, match="must be an ImageMotion or None, got tuple"):
         pipe.process(empty_events(), until_us=50, motion=(1.0, 2.0))
     with pytest.raises(ValueError, match="y=-1"):
         pipe.process(
@@ -188,6 +189,12 @@ def test_tracking_reverts_after_three_failed_checks_when_a_corner_is_occluded():
         if pipe.n_switch and switched_at is None:
             switched_at = t
     assert pipe.n_switch == 1 and switched_at is not None
+    # n_switch counts on from where it stands: the same stream after two earlier losses.
+    again = EventPipeline()
+    again.n_switch = 2
+    for chunk, t in chunks(events, 20_000, 3_000_000):
+        again.process(chunk, until_us=t, motion=image_motion(traj, (t - 20_000) * 1e-6))
+    assert again.n_switch == 3
     log = pipe.recheck_log
     before = [o for t, o in log if t <= switched_at]
     assert before[-3:] == ["fail", "fail", "fail"] and "fail" not in before[:-3]
@@ -270,6 +277,7 @@ def test_hint_flow_is_memoised_read_only_and_exact():
     assert pipe._flow(hint, 10_000) is first and not first.flags.writeable
     assert first.tobytes() == hint.flow(0.01).tobytes()
     assert pipe._flow(ImageMotion((0.0, 0.0)), 10_000) is None and pipe._flow(hint, 0) is None
+    assert pipe._flow(hint, 1).tobytes() == hint.flow(1e-6).tobytes()  # one microsecond flows
 
 
 def test_features_report_the_clock_counts_and_a_valid_centroid_from_the_threshold_on(
@@ -398,3 +406,106 @@ def test_a_recheck_on_a_chunks_end_reads_no_hint_as_documented(square_stream, ch
         assert speeds == [None] * len(speeds)
     else:
         assert not on_grid and speeds == pytest.approx([50.0] * len(speeds))
+
+
+@pytest.mark.parametrize(("start_us", "updates"), [(12_345, 9), (20_000, 8)])
+def test_updates_fall_on_each_multiple_of_the_period_after_the_start(start_us, updates):
+    """The first centroid update is the first multiple of update_period_us (10 ms) after the
+    pipeline's start, not at it, then one each period: counted where every update asks the
+    contiguity counter once. Up to 100 ms: 20, 30, ... 100 ms from 12.3 ms; from 30 ms on
+    from a start at 20 ms."""
+    pipe = EventPipeline()
+    counter, asked = pipe.contiguity_counter, []
+
+    def spy(centroid, affine=None):
+        asked.append(pipe.time_us)
+        return type(counter).update(counter, centroid, affine)
+
+    counter.update = spy
+    one = np.zeros(1, dtype=EVENT_DTYPE)
+    one[0] = (start_us, 100, 50, 1)
+    pipe.process(one)
+    pipe.process(empty_events(), until_us=100_000)
+    assert len(asked) == updates
+
+
+def test_a_recheck_falls_on_the_instant_it_is_due():
+    """Tracking started at an update is re-checked exactly recheck_period_us (0.3 s) later,
+    then every period, not at the update after."""
+    events, traj = _occluded_square()
+    pipe = EventPipeline()
+    started = None
+    for chunk, t in chunks(events, 10_000, 1_500_000):  # one update a chunk, at its end
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, (t - 10_000) * 1e-6))
+        if pipe.tracking and started is None:
+            started = t
+    assert started is not None and len(pipe.recheck_log) >= 2
+    period = pipe.config.tracking.recheck_period_us
+    instants = [t for t, _ in pipe.recheck_log]
+    assert instants[0] == started + period
+    assert set(np.diff(instants)) == {period}
+
+
+def test_tracking_starts_at_the_update_whose_count_reaches_start_contiguity(square_stream):
+    events, traj = square_stream
+    pipe = EventPipeline()
+    for chunk, t in chunks(events, 10_000, 600_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, 0.0))
+        if pipe.tracking:
+            break
+    assert pipe.tracking and pipe.contiguity == pipe.config.tracking.start_contiguity
+
+
+@pytest.mark.parametrize("hint", [True, False])
+def test_contiguity_follows_a_fast_object_along_the_hints_flow(hint):
+    """At 300 px/s the centroid moves 3 px an update, past the 2 px of contiguity: with the
+    hint the previous centroid is moved along its flow first and the count grows; without,
+    it keeps resetting."""
+    template, traj = regular_polygon(4, 25, 0.3), Trajectory((60.0, 90.0), (300.0, 0.0))
+    events = polygon_events(template, traj, 0.45)  # in full view throughout
+    pipe = EventPipeline(PerceptionConfig().merged({"tracking": {"enabled": False}}))
+    counts = []
+    for chunk, t in chunks(events, 10_000, 450_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, 0.0) if hint else None)
+        counts.append(pipe.contiguity)
+    if hint:
+        assert max(counts) >= 20
+    else:
+        assert max(counts) < 5
+
+
+def test_the_save_surfaces_virtual_events_are_the_updates_centroids(square_stream):
+    """Every update with a centroid adds a virtual event at its instant (a multiple of the
+    update period) and the centroid's place."""
+    events, traj = square_stream
+    pipe = EventPipeline()
+    pipe.process(events, until_us=600_000, motion=image_motion(traj, 0.0))
+    virtual = pipe.save_surface.events(600_000)
+    assert len(virtual) > 10
+    assert (virtual[:, 0] % pipe.config.save.update_period_us == 0).all()
+    np.testing.assert_allclose(virtual[-1, 1:], pipe.centroid, atol=1e-9)
+
+
+def test_the_event_count_adds_up_over_calls(square_stream):
+    events, _ = square_stream
+    pipe = EventPipeline()
+    pipe.process(events[:1000])
+    pipe.process(events[1000:])
+    assert pipe.n_events == events.size
+
+
+def test_a_read_composes_every_motion_since_the_last_update():
+    """Two hints within one update period: the SACE channel read after both is the heat-map
+    moved by the second's flow after the first's."""
+    pipe = EventPipeline(PerceptionConfig().merged({"tracking": {"enabled": False}}))
+    template, traj, _ = polygon_case("triangle", "translation")
+    first, second = image_motion(traj, 0.0), ImageMotion((-80.0, 60.0))
+    pipe.process(polygon_events(template, traj, 0.4), until_us=400_000, motion=first)
+    pipe.process(empty_events(), until_us=403_000, motion=first)
+    pipe.process(empty_events(), until_us=407_000, motion=second)
+    flow = compose_affine(second.flow(0.004), first.flow(0.003))
+    heat = pipe.heatmap.image_buffer(407_000, flow)
+    scaled = np.clip(np.rint(heat * (255.0 / pipe.config.heatmap.rescale_max)), 0, 255)
+    np.testing.assert_array_equal(pipe.surfaces()[1], scaled.astype(np.uint8))
+    last_only = pipe.heatmap.image_buffer(407_000, second.flow(0.004))
+    assert not np.allclose(heat, last_only)
