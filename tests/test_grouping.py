@@ -887,6 +887,26 @@ def test_the_pipeline_hands_its_grouping_bounds_to_the_choice(scene, monkeypatch
         assert bounds["strict_target"] is True
 
 
+def test_a_recheck_confirms_the_closed_object_it_reads():
+    """While tracking, the re-checks are the only reads of the grouping: each one that finds
+    the object closed confirms it (the memory that lets its outline open later)."""
+    square = regular_polygon(4, 30.0, np.pi / 4)
+    trajectory = Trajectory((60.0, 60.0), (64.0, 48.0))
+    events = polygon_events(square, trajectory, 1.5, foreground=0.1, background=0.4)
+    pipe = square_pipeline(5.0)
+    forgotten_at = None
+    for chunk, t in chunks(events, 20_000, 1_500_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(trajectory, (t - 20_000) * 1e-6))
+        if pipe.tracking and forgotten_at is None:
+            pipe._confirmed, forgotten_at = None, t
+    assert forgotten_at is not None
+    assert any(t > forgotten_at and outcome == "pass" for t, outcome in pipe.recheck_log)
+    assert pipe.tracking and pipe._confirmed is not None
+    np.testing.assert_allclose(
+        pipe._confirmed[0], trajectory.vertices(square, 1.5).mean(axis=0), atol=3.0
+    )
+
+
 def test_the_pipeline_hands_its_margins_to_the_open_group_rule(monkeypatch):
     """An open group is judged with the config's re-check margin beside the confirmed circle
     and a reach of the target's largest size, its tolerance and the confirmation margin."""
