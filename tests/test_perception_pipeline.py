@@ -476,7 +476,7 @@ def test_contiguity_follows_a_fast_object_along_the_hints_flow(hint):
 
 def test_the_save_surfaces_virtual_events_are_the_updates_centroids(square_stream):
     """Every update with a centroid adds a virtual event at its instant (a multiple of the
-    update period) and the centroid's place."""
+    update period, up to and with the call's end) and the centroid's place."""
     events, traj = square_stream
     pipe = EventPipeline()
     pipe.process(events, until_us=600_000, motion=image_motion(traj, 0.0))
@@ -484,6 +484,7 @@ def test_the_save_surfaces_virtual_events_are_the_updates_centroids(square_strea
     assert len(virtual) > 10
     assert (virtual[:, 0] % pipe.config.save.update_period_us == 0).all()
     np.testing.assert_allclose(virtual[-1, 1:], pipe.centroid, atol=1e-9)
+    assert virtual[-1, 0] == 600_000  # the update at the call's end is the call's
 
 
 def test_the_event_count_adds_up_over_calls(square_stream):
