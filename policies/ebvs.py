@@ -278,6 +278,11 @@ class EBVSPolicy:
     def _check_look_then_move(self) -> None:
         """Raise ValueError where ``servo_point="image_centre"`` meets settings it cannot use."""
         cfg = self.config
+        if not self.layout.goal:
+            raise ValueError(
+                "servo_point 'image_centre' descends onto the goal estimate, which only v1's "
+                "features carry (their goal block): use a v1 env"
+            )
         off_axis_m = float(np.linalg.norm(self.geometry.cups_offset_m[:2]))
         if cfg.descend_centring_within_m <= off_axis_m:
             raise ValueError(

@@ -397,6 +397,20 @@ def test_an_object_out_of_sight_in_a_reach_stops_the_camera_or_keeps_its_twist(c
 
 
 LOOK_THEN_MOVE = EBVSPolicyConfig(servo_point="image_centre", descend_centring_within_m=0.1)
+V1_LAYOUT = FeatureLayout(8, goal=True)
+
+
+def make_v1_policy(config: EBVSPolicyConfig) -> EBVSPolicy:
+    """The controller on v1's features (the goal, motion and search blocks after v0's)."""
+    space = spaces.Box(-1, 1, (V1_LAYOUT.size,), np.float32)
+    return EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, GEOMETRY, V1_LAYOUT)
+
+
+def v1(vec: np.ndarray) -> np.ndarray:
+    """v0's features ``vec`` in a v1 vector, its other blocks zero (no goal known)."""
+    out = np.zeros(V1_LAYOUT.size, np.float32)
+    out[: LAYOUT.size] = vec
+    return out
 
 
 @pytest.mark.parametrize(
@@ -410,20 +424,25 @@ LOOK_THEN_MOVE = EBVSPolicyConfig(servo_point="image_centre", descend_centring_w
 )
 def test_look_then_move_refuses_settings_it_cannot_use(settings, message):
     with pytest.raises(ValueError, match=message):
-        make_policy(EBVSPolicyConfig(servo_point="image_centre", **settings))
+        make_v1_policy(EBVSPolicyConfig(servo_point="image_centre", **settings))
+
+
+def test_look_then_move_needs_v1s_goal_block():
+    with pytest.raises(ValueError, match="only v1's features carry"):
+        make_policy(LOOK_THEN_MOVE)
 
 
 def test_look_then_move_servos_the_object_onto_the_image_centre():
     """With servo_point "image_centre" the reach centres the object on the optical axis, not
     on p_cc: centred there it aligns; seen at p_cc it moves the camera on towards it."""
     at_centre = [(120.0 + 30 * np.cos(a), 90.0 + 30 * np.sin(a)) for a in (0.3, 2.4, 4.5)]
-    policy = make_policy(LOOK_THEN_MOVE)
+    policy = make_v1_policy(LOOK_THEN_MOVE)
     for _ in range(1 + 5):
-        act(policy, seen((120.0, 90.0), contiguity=4, corners=at_centre))
+        act(policy, v1(seen((120.0, 90.0), contiguity=4, corners=at_centre)))
     assert policy.phase() == Phase.ALIGN
-    policy = make_policy(LOOK_THEN_MOVE)
-    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
-    action = act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    policy = make_v1_policy(LOOK_THEN_MOVE)
+    act(policy, v1(seen(DESIRED, contiguity=4, corners=TRIANGLE)))
+    action = act(policy, v1(seen(DESIRED, contiguity=4, corners=TRIANGLE)))
     assert policy.phase() == Phase.REACH
     assert action[0] > 0 and action[1] == pytest.approx(0.0, abs=1e-6)  # right, onto the axis
 
@@ -432,16 +451,12 @@ def test_look_then_move_servos_the_object_onto_the_image_centre():
 def test_look_then_move_descends_onto_the_estimate_it_started_from(servo_point):
     """The descent of "image_centre" follows its first goal estimate, kept in the world as
     the cups move, not the later ones; p_cc's follows each new estimate."""
-    layout = FeatureLayout(8, goal=True)
-    space = spaces.Box(-1, 1, (layout.size,), np.float32)
-    config = dataclasses.replace(LOOK_THEN_MOVE, servo_point=servo_point)
-    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, GEOMETRY, layout)
+    policy = make_v1_policy(dataclasses.replace(LOOK_THEN_MOVE, servo_point=servo_point))
 
     def step(offset_mm, cups_x_mm):
-        vec = np.zeros(layout.size, np.float32)
-        vec[: LAYOUT.size] = features(gripper_x=cups_x_mm / 1000.0 / 0.5)  # half of 1 m
+        vec = v1(features(gripper_x=cups_x_mm / 1000.0 / 0.5))  # over half of 1 m
         goal = GoalEstimate(True, True, 0.0, np.asarray(offset_mm) / 1000.0, 0.0)
-        start = layout.index("goal_known")
+        start = V1_LAYOUT.index("goal_known")
         vec[start : start + len(GOAL)] = goal_block(goal)
         return act(policy, vec)
 

@@ -276,7 +276,10 @@ def load_policy(spec: str, env: gym.Env, trust_pickle: bool = False) -> PolicyPr
                 f"--policy ebvs reads the 'features' observation: use --obs-mode features or "
                 f"dict, not {obs_mode}"
             )
-        return EBVSPolicy.from_env(env, scripted_config(spec))
+        try:
+            return EBVSPolicy.from_env(env, scripted_config(spec))
+        except ValueError as exc:  # settings this env's controller cannot use together
+            raise PolicyError(f"--policy {spec}: {exc}") from None
     if is_ensemble(spec):
         members = ensemble_members(spec)
         policies = [load_policy(m, env, trust_pickle) for m in members]  # each one's errors
