@@ -3,8 +3,9 @@ its phases would gain (issue 23, part 2: a bound on what an agent correcting it 
 
 The controller (its defaults, or ``--policy-config``) on seeded ``ebvs_gym/EBVSPick-v1``
 episodes, features: the controller's phase at each step until the cups attach, and with
-``--lower`` a share of v1's vertical speed (the action's vz, in [0, 1]) added to its reach and
-align while the cups are above ``--floor`` (m above the table): the descent started while it
+``--lower`` a share of v1's vertical speed limit (in [0, 1]) added to its reach and align while
+the cups are above ``--floor`` (m above the table; the controller's own
+``reach_lowering_speed_m_s`` and ``reach_lowering_floor_m``): the descent started while it
 still reaches. Prints one line per episode (success, time to the attach, e_grasp, steps per
 phase) and the means: success, e_grasp, time to the attach (``ebvs-eval``'s time to grasp is
 this and the lift), seconds per phase; then what of e_grasp a correction could remove: the
@@ -46,8 +47,6 @@ from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, Phase
 from ebvs_gym.perception.polygon import circumcentre
 
 SHAPES = ("triangle", "rectangle", "pentagon")
-LOWERED = (Phase.REACH, Phase.ALIGN)
-VZ = 2  # the action's vz entry (v1's free axes: vx, vy, vz, wz, then suction)
 CIRCLE_RESIDUAL_PX = 3.0  # as the goal estimate's (ebvs_gym.envs.estimate)
 TOP_SEARCH_M = 0.03  # the fits look for the top this far about the nominal height
 MIN_SAMPLES = 5  # a fit needs this many views
@@ -75,12 +74,9 @@ def run_episode(
     env: gym.Env,
     policy: EBVSPolicy,
     seed: int,
-    lower: float,
-    floor_m: float,
     true_depth: bool = False,
 ) -> Episode:
-    """One episode of ``policy`` (with ``lower`` added to its vz in the reach and align above
-    ``floor_m``; with ``true_depth`` the env's depth is the object's true one)."""
+    """One episode of ``policy`` (with ``true_depth`` the env's depth the object's true one)."""
     unwrapped = env.unwrapped
     obs, _ = env.reset(seed=seed)
     scene, period = unwrapped.scene, unwrapped.config.control_period_s
@@ -92,9 +88,6 @@ def run_episode(
         action, _ = policy.predict(obs)
         if episode.attach_s is None:
             episode.phases[policy.phase().name] += 1
-        if lower and policy.phase() in LOWERED and scene.gripper.center()[2] > floor_m:
-            action = action.copy()
-            action[VZ] = np.clip(action[VZ] + lower, -1.0, 1.0)
         obs, _, terminated, truncated, info = env.step(action)
         corners = unwrapped.perception.corners
         centre = circumcentre(corners, CIRCLE_RESIDUAL_PX)
@@ -186,6 +179,25 @@ def correctable(rows: np.ndarray) -> str:
     )
 
 
+def controller_settings(args: argparse.Namespace, env: gym.Env) -> EBVSPolicyConfig:
+    """The controller's settings: ``--policy-config``'s (or the defaults), lowering while it
+    reaches at ``--lower`` of ``env``'s vertical limit, looking then moving."""
+    config = (
+        EBVSPolicyConfig.from_yaml(args.policy_config) if args.policy_config else EBVSPolicyConfig()
+    )
+    if args.lower:
+        config = replace(
+            config,
+            reach_lowering_speed_m_s=args.lower * env.unwrapped.config.action.max_axial_speed_m_s,
+            reach_lowering_floor_m=args.floor,
+        )
+    if args.look_then_move:
+        config = replace(
+            config, servo_point="image_centre", descend_centring_within_m=LOOK_THEN_MOVE_REACH_M
+        )
+    return config
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=20, help="episodes per shape")
@@ -195,17 +207,10 @@ def main() -> None:
     parser.add_argument("--policy-config", default=None, help="the controller's settings (YAML)")
     depth = parser.add_mutually_exclusive_group()
     depth.add_argument("--true-depth", action="store_true", help="the object's true height")
-    depth.add_argument("--look-then-move", action="store_true", help="see LookThenMove")
+    depth.add_argument("--look-then-move", action="store_true", help="servo_point image_centre")
     args = parser.parse_args()
     if not 0.0 <= args.lower <= 1.0:
         parser.error(f"--lower must lie in [0, 1] (a share of v1's vz limit), not {args.lower}")
-    config = EBVSPolicyConfig.from_yaml(args.policy_config) if args.policy_config else None
-    if args.look_then_move:  # the controller's servo_point "image_centre"
-        config = replace(
-            config or EBVSPolicyConfig(),
-            servo_point="image_centre",
-            descend_centring_within_m=LOOK_THEN_MOVE_REACH_M,
-        )
     print(machine_line())
     successes, times, grasps, phases = 0, [], [], Counter()
     fits: dict[str, list[tuple[float, float]]] = {"expansion in the descent": [], "parallax": []}
@@ -213,9 +218,10 @@ def main() -> None:
         env = gym.make("ebvs_gym/EBVSPick-v1", shape=shape, obs_mode="features")
         period = env.unwrapped.config.control_period_s
         nominal = env.unwrapped.config.task.nominal_height_m
+        config = controller_settings(args, env)
         for i in range(args.episodes):
             policy = EBVSPolicy.from_env(env, config)  # a fresh controller per episode
-            ep = run_episode(env, policy, args.seed + i, args.lower, args.floor, args.true_depth)
+            ep = run_episode(env, policy, args.seed + i, args.true_depth)
             successes += ep.success
             phases.update(ep.phases)
             if ep.attach_s is not None:
