@@ -144,8 +144,14 @@ def test_bad_input_is_rejected_with_a_clear_error():
         pipe.process(ev)
     with pytest.raises(TypeError, match="lack the field"):
         pipe.process(np.zeros(2, dtype=[("t", "i8"), ("x", "u2"), ("y", "u2")]))
-    with pytest.raises(TypeError, match="structured"):
+    with pytest.raises(TypeError, match=r"a structured numpy array of EVENT_DTYPE .* got list"):
+        pipe.process([(70, 1, 2, 1)])
+    with pytest.raises(TypeError, match="got ndarray"):
         pipe.process(np.zeros((2, 4)))
+    two_d = np.zeros((2, 2), dtype=EVENT_DTYPE)
+    two_d["t"] = [[70, 71], [72, 73]]
+    with pytest.raises(ValueError, match=r"events must be 1-D, got shape \(2, 2\)"):
+        pipe.process(two_d)
     with pytest.raises(TypeError, match="must be integers"):
         pipe.process(np.zeros(2, dtype=[("t", "f8"), ("x", "u2"), ("y", "u2"), ("p", "i1")]))
     with pytest.raises(TypeError, match="must be an ImageMotion or None, got tuple"):
