@@ -185,20 +185,23 @@ def plot(rows: list[list[str]], path: Path, columns: tuple[str, ...] = COLUMNS) 
     import matplotlib.pyplot as plt
 
     overall = [r for r in rows if r[2] == "all"]
-    # Long run names wrap at their underscores.
-    labels = [f"{textwrap.fill(policy_label(r[0]).replace('_', ' '), 16)}\n{r[1]}" for r in overall]
+    # Long run names wrap at their underscores; the first policy on top.
+    labels = [f"{textwrap.fill(policy_label(r[0]).replace('_', ' '), 22)}\n{r[1]}" for r in overall]
     figures = overall_figures(rows, columns)
-    width = max(4.0, 1.9 * len(overall))
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(width * len(PANELS) * 0.75, 3.8))
+    height = 1.2 + 0.55 * len(overall)
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(11.5, height), sharey=True)
+    rows_at = np.arange(len(overall))[::-1]
     for ax, (column, label) in zip(axes, PANELS, strict=True):
         values = figures[column]
-        bars = ax.bar(range(len(overall)), np.nan_to_num(values), color="tab:blue")
+        bars = ax.barh(rows_at, np.nan_to_num(values), color="tab:blue")
         texts = ["-" if np.isnan(v) else f"{v:.0f} %" if column == "success" else f"{v:.1f}"
                  for v in values]  # fmt: skip
         ax.bar_label(bars, labels=texts, padding=2, fontsize=8)
-        ax.set_xticks(range(len(overall)), labels, fontsize=7)
-        top = 112 if column == "success" else 1.15 * max(np.nanmax([*values, 0.0]), 1e-9)
-        ax.set(ylabel=label, ylim=(0, top))
+        right = 125 if column == "success" else 1.25 * max(np.nanmax([*values, 0.0]), 1e-9)
+        ax.set(xlabel=label, xlim=(0, right))
+        if column == "success":
+            ax.set_xticks([0, 25, 50, 75, 100])
+    axes[0].set_yticks(rows_at, labels, fontsize=8)
     fig.suptitle("same seeds, same scenes")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
