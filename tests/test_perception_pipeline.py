@@ -126,7 +126,7 @@ def test_bad_input_is_rejected_with_a_clear_error():
     pipe = EventPipeline(width=64, height=48)
     ev = np.zeros(3, dtype=EVENT_DTYPE)
     ev["t"] = [10, 30, 20]
-    with pytest.raises(ValueError, match=r"out of time order.*event 2"):
+    with pytest.raises(ValueError, match=r"event 2 at t=20 us comes after t=30 us"):
         pipe.process(ev)
     ev["t"] = [10, 20, 30]
     ev["x"][1] = 64
@@ -144,6 +144,8 @@ def test_bad_input_is_rejected_with_a_clear_error():
         pipe.process(ev)
     with pytest.raises(TypeError, match="lack the field"):
         pipe.process(np.zeros(2, dtype=[("t", "i8"), ("x", "u2"), ("y", "u2")]))
+    with pytest.raises(TypeError, match=r"lack the field\(s\) x, p; need"):
+        pipe.process(np.zeros(2, dtype=[("t", "i8"), ("y", "u2")]))
     with pytest.raises(TypeError, match=r"a structured numpy array of EVENT_DTYPE .* got list"):
         pipe.process([(70, 1, 2, 1)])
     with pytest.raises(TypeError, match="got ndarray"):
@@ -154,17 +156,21 @@ def test_bad_input_is_rejected_with_a_clear_error():
         pipe.process(two_d)
     with pytest.raises(TypeError, match="must be integers"):
         pipe.process(np.zeros(2, dtype=[("t", "f8"), ("x", "u2"), ("y", "u2"), ("p", "i1")]))
+    with pytest.raises(TypeError, match=r"field\(s\) t, y must be integers .*got float64, float32"):
+        pipe.process(np.zeros(2, dtype=[("t", "f8"), ("x", "u2"), ("y", "f4"), ("p", "i1")]))
     with pytest.raises(TypeError, match="must be an ImageMotion or None, got tuple"):
         pipe.process(empty_events(), until_us=50, motion=(1.0, 2.0))
     with pytest.raises(ValueError, match="y=-1"):
         pipe.process(
             np.array([(60, 1, -1, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"), ("p", "i4")])
         )
-    # Castable structured arrays of other integer types are accepted.
-    pipe.process(
-        np.array([(60, 1, 2, 1)], dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"), ("p", "i4")])
-    )
-    assert pipe.time_us == 60
+    # Castable structured arrays of other integer types are accepted, as EVENT_DTYPE, and
+    # events at one instant are in order; two out of it are not.
+    castable = [("t", "i8"), ("x", "i4"), ("y", "i4"), ("p", "i4")]
+    pipe.process(np.array([(60, 1, 2, 1), (60, 3, 2, 0)], dtype=castable))
+    assert pipe.time_us == 60 and pipe.corner_events.dtype == EVENT_DTYPE
+    with pytest.raises(ValueError, match="event 1 at t=61 us comes after t=62 us"):
+        pipe.process(np.array([(62, 1, 2, 1), (61, 3, 2, 0)], dtype=castable))
     with pytest.raises(ValueError, match="desired point"):
         pipe.set_desired_point((1.0, np.nan))
 
