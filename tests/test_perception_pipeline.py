@@ -522,3 +522,57 @@ def test_a_read_composes_every_motion_since_the_last_update():
     np.testing.assert_array_equal(pipe.surfaces()[1], scaled.astype(np.uint8))
     last_only = pipe.heatmap.image_buffer(407_000, second.flow(0.004))
     assert not np.allclose(heat, last_only)
+
+
+def test_a_bad_config_is_named_by_its_type():
+    with pytest.raises(TypeError, match="config must be a PerceptionConfig, got dict"):
+        EventPipeline({"tracking": {}})
+
+
+def test_the_clocks_bounds_are_inclusive_and_named():
+    """Events at the pipeline time, and an until_us at the last event, are in order; the
+    errors name the first and the last event and the pipeline time."""
+    castable = [("t", "i8"), ("x", "i4"), ("y", "i4"), ("p", "i4")]  # checked event by event
+    pipe = EventPipeline()
+    pipe.process(np.array([(50, 1, 2, 1), (60, 3, 2, 0), (70, 5, 2, 1)], dtype=castable), 70)
+    pipe.process(np.array([(70, 1, 2, 1), (80, 3, 2, 0)], dtype=castable), until_us=80)
+    assert pipe.time_us == 80
+    with pytest.raises(ValueError, match="the first is at t=79 us, before the pipeline time 80"):
+        pipe.process(np.array([(79, 1, 2, 1), (90, 3, 2, 0)], dtype=castable))
+    late = np.array([(81, 1, 2, 1), (90, 3, 2, 0), (95, 5, 2, 1)], dtype=castable)
+    with pytest.raises(ValueError, match="until_us=94 is before the last event at t=95"):
+        pipe.process(late, until_us=94)
+    with pytest.raises(ValueError, match="until_us=79 is before the pipeline time 80 us"):
+        pipe.process(empty_events(), until_us=79)
+
+
+def test_chunks_under_one_turning_hint_make_one_flow(square_stream):
+    """A hint that turns and scales, the same over many calls: the tracked corners read
+    between two updates are the same to the bit as with one call, the calls' spans one flow
+    (the composed flows of its parts differ in the last bits)."""
+    events, _ = square_stream
+    events = events[events["t"] <= 400_000]
+    hint = ImageMotion((20.0, -10.0), ((0.05, -0.6), (0.6, 0.05)), (120.0, 90.0))
+    one, many = EventPipeline(), EventPipeline()
+    one.process(events, until_us=405_000, motion=hint)  # half a period past an update
+    for chunk, t in chunks(events, 2_500, 405_000):
+        many.process(chunk, until_us=t, motion=hint)
+    assert one.tracking and len(one.corners) == 4
+    np.testing.assert_array_equal(one.corners, many.corners)  # moved by one 5 ms flow
+
+
+def test_corner_events_are_moved_back_to_the_last_update_along_the_hint():
+    """A square at 300 px/s (3 px an update period): each corner event enters the heat-map
+    where the hint puts it at the last update, so the peaks read at an update lie on the
+    vertices there (0.7 px), not along the period's path (1.9 px without the hint)."""
+    template, traj = regular_polygon(4, 25, 0.3), Trajectory((60.0, 90.0), (300.0, 0.0))
+    events = polygon_events(template, traj, 0.45)
+    pipe = EventPipeline(PerceptionConfig().merged({"tracking": {"enabled": False}}))
+    errors = []
+    for chunk, t in chunks(events, 10_000, 450_000):
+        pipe.process(chunk, until_us=t, motion=image_motion(traj, 0.0))
+        if t >= 100_000 and len(pipe.corners) >= 3:  # each corner off its nearest vertex
+            vertices = traj.vertices(template, t * 1e-6)
+            off = np.linalg.norm(pipe.corners[:, None] - vertices[None], axis=2).min(axis=1)
+            errors.append(off.max())
+    assert len(errors) > 20 and np.median(errors) < 1.0
