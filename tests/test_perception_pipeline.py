@@ -576,3 +576,14 @@ def test_corner_events_are_moved_back_to_the_last_update_along_the_hint():
             off = np.linalg.norm(pipe.corners[:, None] - vertices[None], axis=2).min(axis=1)
             errors.append(off.max())
     assert len(errors) > 20 and np.median(errors) < 1.0
+
+
+@pytest.mark.parametrize("size", [(8, 100), (100, 8), (8, 8), (10.5, 20), (20, 10.5)])
+def test_a_sensor_smaller_than_9_px_or_of_fractional_size_is_refused(size):
+    with pytest.raises(ValueError, match=rf"integers of at least 9, got {size[0]} x {size[1]}"):
+        EventPipeline(width=size[0], height=size[1])
+
+
+def test_a_sensor_of_9_px_is_the_smallest_taken():
+    pipe = EventPipeline(width=9, height=9)
+    assert pipe.surfaces().shape == (3, 9, 9)
