@@ -110,6 +110,7 @@ def test_until_us_advances_time_without_events(square_stream):
 
 def test_empty_and_single_event_input():
     pipe = EventPipeline()
+    assert pipe.corner_events.dtype == EVENT_DTYPE and pipe.corner_events.size == 0
     pipe.process(empty_events())
     assert pipe.time_us is None and len(pipe.corners) == 0 and pipe.centroid is None
     feats = pipe.features()
@@ -146,7 +147,9 @@ def test_bad_input_is_rejected_with_a_clear_error():
         pipe.process(np.zeros(2, dtype=[("t", "i8"), ("x", "u2"), ("y", "u2")]))
     with pytest.raises(TypeError, match=r"lack the field\(s\) x, p; need"):
         pipe.process(np.zeros(2, dtype=[("t", "i8"), ("y", "u2")]))
-    with pytest.raises(TypeError, match=r"a structured numpy array of EVENT_DTYPE .* got list"):
+    with pytest.raises(
+        TypeError, match=r"^events must be a structured numpy array of EVENT_DTYPE .* got list"
+    ):
         pipe.process([(70, 1, 2, 1)])
     with pytest.raises(TypeError, match="got ndarray"):
         pipe.process(np.zeros((2, 4)))
@@ -437,6 +440,11 @@ def test_updates_fall_on_each_multiple_of_the_period_after_the_start(start_us, u
     one = np.zeros(1, dtype=EVENT_DTYPE)
     one[0] = (start_us, 100, 50, 1)
     pipe.process(one)
+    pipe.process(empty_events(), until_us=100_000)
+    assert len(asked) == updates
+    asked.clear()
+    pipe.reset(start_us=start_us)  # a clock started by hand, before any event
+    assert pipe.time_us == start_us
     pipe.process(empty_events(), until_us=100_000)
     assert len(asked) == updates
 
