@@ -44,10 +44,10 @@ import numpy as np
 from common import machine_line
 from ebvs_gym.policies import EBVSPolicy, EBVSPolicyConfig, Phase
 
+from ebvs_gym.envs.estimate import CIRCLE_RESIDUAL_PX  # the goal estimate's circle test
 from ebvs_gym.perception.polygon import circumcentre
 
 SHAPES = ("triangle", "rectangle", "pentagon")
-CIRCLE_RESIDUAL_PX = 3.0  # as the goal estimate's (ebvs_gym.envs.estimate)
 TOP_SEARCH_M = 0.03  # the fits look for the top this far about the nominal height
 MIN_SAMPLES = 5  # a fit needs this many views
 LOOK_THEN_MOVE_REACH_M = 0.1  # its descent follows the goal from this far (the cups' 6 cm)
