@@ -512,10 +512,10 @@ class EBVSPolicy:
                 polygon = polygon_centroid(corners)
                 centre = centre if polygon is None else polygon
             whole = whole and fitted is not None
-        desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]), cfg.pixel_origin)
         if cfg.servo_point == "image_centre":
-            desired = geo.center_px.copy()
-        elif st.correction_m is not None:
+            return centre, geo.center_px.copy(), whole
+        desired = geo.pixels(np.array([obs["desired_x"], obs["desired_y"]]), cfg.pixel_origin)
+        if st.correction_m is not None:
             desired = desired + st.correction_m * geo.focal_px / geo.object_depth_m(obs)
         return centre, desired, whole
 
@@ -653,10 +653,10 @@ class EBVSPolicy:
         twist = np.array([0, 0, speed, 0, 0, 0.0])
         offset = goal_offset_m(obs) if "goal_dx" in obs and obs["goal_known"] > 0.5 else None
         if offset is not None and cfg.servo_point == "image_centre":
-            axes = geo.camera_axes_xy(obs)  # the estimate made on the optical axis, kept
-            if st.descent_goal_xy is None:
-                st.descent_goal_xy = geo.gripper_xy(obs) + axes.T @ offset
-            offset = axes @ (st.descent_goal_xy - geo.gripper_xy(obs))
+            axes, cups_xy = geo.camera_axes_xy(obs), geo.gripper_xy(obs)
+            if st.descent_goal_xy is None:  # the estimate made on the optical axis, kept
+                st.descent_goal_xy = cups_xy + axes.T @ offset
+            offset = axes @ (st.descent_goal_xy - cups_xy)
         elif offset is not None and st.correction_m is not None:  # the goal is about p_cc
             offset = offset - st.correction_m
         if (

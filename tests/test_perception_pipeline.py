@@ -504,6 +504,7 @@ def test_the_save_surfaces_virtual_events_are_the_updates_centroids(square_strea
     assert len(virtual) > 10
     assert (virtual[:, 0] % pipe.config.save.update_period_us == 0).all()
     np.testing.assert_allclose(virtual[-1, 1:], pipe.centroid, atol=1e-9)
+    np.testing.assert_allclose(virtual[-1, 1:], traj.pose(0.6)[0], atol=1.5)  # the square's
     assert virtual[-1, 0] == 600_000  # the update at the call's end is the call's
 
 

@@ -63,6 +63,27 @@ def make_policy(config: EBVSPolicyConfig | None = None) -> EBVSPolicy:
     return EBVSPolicy(space, action_space, config or EBVSPolicyConfig(), GEOMETRY, LAYOUT)
 
 
+V1_LAYOUT = FeatureLayout(8, goal=True)
+
+
+def make_v1_policy(config: EBVSPolicyConfig) -> EBVSPolicy:
+    """The controller on v1's features (the goal, motion and search blocks after v0's)."""
+    space = spaces.Box(-1, 1, (V1_LAYOUT.size,), np.float32)
+    return EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, GEOMETRY, V1_LAYOUT)
+
+
+def v1(vec: np.ndarray, goal_offset_mm: tuple[float, float] | None = None) -> np.ndarray:
+    """v0's features ``vec`` in a v1 vector, its other blocks zero but, with
+    ``goal_offset_mm``, the goal block: an estimate seen now, that far from the cups."""
+    out = np.zeros(V1_LAYOUT.size, np.float32)
+    out[: LAYOUT.size] = vec
+    if goal_offset_mm is not None:
+        goal = GoalEstimate(True, True, 0.0, np.asarray(goal_offset_mm) / 1000.0, 0.0)
+        start = V1_LAYOUT.index("goal_known")
+        out[start : start + len(GOAL)] = goal_block(goal)
+    return out
+
+
 @pytest.fixture
 def policy():
     return make_policy()
@@ -275,16 +296,8 @@ def test_the_policy_reads_the_v0_part_of_v1_features():
 def test_the_v1_descent_centres_on_a_near_goal_estimate_only(offset_mm, gain, centres):
     """With the goal block (v1) the descent follows the estimate within the gate (8 mm):
     beyond it the estimate is a close view's false corners; gain 0 is the paper's open loop."""
-    layout = FeatureLayout(8, goal=True)
-    space = spaces.Box(-1, 1, (layout.size,), np.float32)
-    config = EBVSPolicyConfig(descend_centring_gain_per_s=gain)
-    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, GEOMETRY, layout)
-    vec = np.zeros(layout.size, np.float32)
-    vec[: LAYOUT.size] = features()
-    dx, dy = np.asarray(offset_mm) / 1000.0
-    goal = GoalEstimate(True, True, 0.0, np.array([dx, dy]), 0.0)
-    start = layout.index("goal_known")
-    vec[start : start + len(GOAL)] = goal_block(goal)
+    policy = make_v1_policy(EBVSPolicyConfig(descend_centring_gain_per_s=gain))
+    vec = v1(features(), offset_mm)
     policy.predict(vec[None])
     policy._states[0].phase = Phase.DESCEND
     action = act(policy, vec)
@@ -397,20 +410,6 @@ def test_an_object_out_of_sight_in_a_reach_stops_the_camera_or_keeps_its_twist(c
 
 
 LOOK_THEN_MOVE = EBVSPolicyConfig(servo_point="image_centre", descend_centring_within_m=0.1)
-V1_LAYOUT = FeatureLayout(8, goal=True)
-
-
-def make_v1_policy(config: EBVSPolicyConfig) -> EBVSPolicy:
-    """The controller on v1's features (the goal, motion and search blocks after v0's)."""
-    space = spaces.Box(-1, 1, (V1_LAYOUT.size,), np.float32)
-    return EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, GEOMETRY, V1_LAYOUT)
-
-
-def v1(vec: np.ndarray) -> np.ndarray:
-    """v0's features ``vec`` in a v1 vector, its other blocks zero (no goal known)."""
-    out = np.zeros(V1_LAYOUT.size, np.float32)
-    out[: LAYOUT.size] = vec
-    return out
 
 
 @pytest.mark.parametrize(
@@ -454,11 +453,8 @@ def test_look_then_move_descends_onto_the_estimate_it_started_from(servo_point):
     policy = make_v1_policy(dataclasses.replace(LOOK_THEN_MOVE, servo_point=servo_point))
 
     def step(offset_mm, cups_x_mm):
-        vec = v1(features(gripper_x=cups_x_mm / 1000.0 / 0.5))  # over half of 1 m
-        goal = GoalEstimate(True, True, 0.0, np.asarray(offset_mm) / 1000.0, 0.0)
-        start = V1_LAYOUT.index("goal_known")
-        vec[start : start + len(GOAL)] = goal_block(goal)
-        return act(policy, vec)
+        cups = features(gripper_x=cups_x_mm / 1000.0 / 0.5)  # over half the 1 m workspace
+        return act(policy, v1(cups, offset_mm))
 
     step((8.0, -4.0), 0.0)
     policy._states[0].phase = Phase.DESCEND
