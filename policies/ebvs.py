@@ -80,8 +80,9 @@ class EBVSPolicyConfig(Config):
     # projects at the nominal object depth; or the image centre (ours, look then move), where
     # the goal estimate does not depend on the depth (its error is the object's image offset
     # from the centre times the depth's error over f; docs/learning.md), the descent then
-    # following that estimate, kept in the world by the arm's kinematics, onto the object:
-    # ``descend_centring_within_m`` must then reach past the cups' offset from the axis.
+    # following that estimate, kept in the world by the arm's kinematics, onto the object
+    # (from the cups' offset from the axis: ``descend_centring_within_m`` gates only the
+    # refreshed estimates of p_cc's descent).
     servo_point: str = field(default="p_cc", metadata=choices("p_cc", "image_centre"))
     # Lower while reaching (ours; 0, the paper's reach at the working height): this much
     # downward speed added to the reach's and the align's twists while the cups are above
@@ -148,7 +149,8 @@ class EBVSPolicyConfig(Config):
     descend_speed_m_s: float = field(default=0.10, metadata=bounds(0.0, 1.0))
     descend_centring_gain_per_s: float = field(default=3.0, metadata=bounds(0.0, 100.0))
     # The descent starts centred within a few mm: an estimate farther off is a close view's
-    # false corners (the object no longer fits the view), and is not followed.
+    # false corners (the object no longer fits the view), and is not followed (servo_point
+    # "p_cc"; "image_centre" follows the one estimate it made on the optical axis).
     descend_centring_within_m: float = field(default=0.008, metadata=bounds(0.0, 1.0))
     approach_height_m: float = field(default=0.04, metadata=bounds(0.0, 1.0))  # above nominal top
     approach_speed_m_s: float = field(default=0.03, metadata=bounds(0.0, 1.0))
@@ -282,13 +284,6 @@ class EBVSPolicy:
             raise ValueError(
                 "servo_point 'image_centre' descends onto the goal estimate, which only v1's "
                 "features carry (their goal block): use a v1 env"
-            )
-        off_axis_m = float(np.linalg.norm(self.geometry.cups_offset_m[:2]))
-        if cfg.descend_centring_within_m <= off_axis_m:
-            raise ValueError(
-                f"servo_point 'image_centre' needs descend_centring_within_m above the cups' "
-                f"offset from the optical axis ({off_axis_m:.3f} m), not "
-                f"{cfg.descend_centring_within_m}: the descent starts that far off"
             )
         if cfg.calibrate_turn_deg > 0 or cfg.pcc_correction_m is not None:
             raise ValueError(
@@ -652,7 +647,8 @@ class EBVSPolicy:
         )
         twist = np.array([0, 0, speed, 0, 0, 0.0])
         offset = goal_offset_m(obs) if "goal_dx" in obs and obs["goal_known"] > 0.5 else None
-        if offset is not None and cfg.servo_point == "image_centre":
+        frozen = cfg.servo_point == "image_centre"
+        if offset is not None and frozen:
             axes, cups_xy = geo.camera_axes_xy(obs), geo.gripper_xy(obs)
             if st.descent_goal_xy is None:  # the estimate made on the optical axis, kept
                 st.descent_goal_xy = cups_xy + axes.T @ offset
@@ -662,7 +658,7 @@ class EBVSPolicy:
         if (
             offset is not None
             and not touching
-            and np.linalg.norm(offset) < cfg.descend_centring_within_m
+            and (frozen or np.linalg.norm(offset) < cfg.descend_centring_within_m)
         ):
             twist[:2] = saturate(cfg.descend_centring_gain_per_s * offset, cfg.approach_speed_m_s)
         return twist, touching

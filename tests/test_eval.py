@@ -116,7 +116,7 @@ ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder
     (["--policy", "ppo"], "--policy 'ppo' must be 'ebvs', 'ebvs:POLICY.yaml', 'ALGO:PATH'"),
     (["--policy", "ebvs:{tmp}/bad.yaml"], "ebvs:{tmp}/bad.yaml: unknown key(s) 'scene' in"),
     (["--policy", "ebvs:{tmp}/no.yaml"], "ebvs:{tmp}/no.yaml: config file {tmp}/no.yaml does not"),
-    (["--policy", "ebvs:{tmp}/look.yaml"], "look.yaml: servo_point 'image_centre' needs descend_"),
+    (["--policy", "ebvs:{tmp}/look.yaml"], "look.yaml: servo_point 'image_centre' does not servo"),
     (["--policy", "nope:x.zip"], "unknown algorithm 'nope'; known: a2c"),
     (["--policy", "ppo:{tmp}/missing.zip"], "no trained model at {tmp}/missing.zip"),
     (["--policy", "ppo:{tmp}/notes.txt"], "{tmp}/notes.txt is not a model saved by Stable-"),
@@ -142,7 +142,7 @@ ERRORS = [  # (arguments over SHORT, what stderr says); {tmp}: the test's folder
 def test_user_errors_are_one_line_with_exit_status_2(tmp_path, capsys, ppo_zip, extra, says):
     (tmp_path / "notes.txt").write_text("not a model\n")
     (tmp_path / "bad.yaml").write_text("scene:\n  nonsense: 1\n")
-    (tmp_path / "look.yaml").write_text("servo_point: image_centre\n")  # its window is 8 mm
+    (tmp_path / "look.yaml").write_text("servo_point: image_centre\ncalibrate_turn_deg: 90\n")
     (tmp_path / "old.png").write_bytes(b"a past run's")
     (tmp_path / "past").mkdir()
     (tmp_path / "past" / "episodes.json").write_text("[]")

@@ -409,21 +409,15 @@ def test_an_object_out_of_sight_in_a_reach_stops_the_camera_or_keeps_its_twist(c
     assert policy.phase() == Phase.EXPLORE  # lost after lost_after_s all the same
 
 
-LOOK_THEN_MOVE = EBVSPolicyConfig(servo_point="image_centre", descend_centring_within_m=0.1)
+LOOK_THEN_MOVE = EBVSPolicyConfig(servo_point="image_centre")
 
 
 @pytest.mark.parametrize(
-    ("settings", "message"),
-    [
-        ({}, "descend_centring_within_m above the cups' offset from the optical axis"),
-        ({"descend_centring_within_m": 0.06}, r"\(0.060 m\), not 0.06"),
-        ({"descend_centring_within_m": 0.1, "calibrate_turn_deg": 90.0}, "calibration"),
-        ({"descend_centring_within_m": 0.1, "pcc_correction_m": (0.001, 0.0)}, "calibration"),
-    ],
+    "settings", [{"calibrate_turn_deg": 90.0}, {"pcc_correction_m": (0.001, 0.0)}]
 )
-def test_look_then_move_refuses_settings_it_cannot_use(settings, message):
-    with pytest.raises(ValueError, match=message):
-        make_v1_policy(EBVSPolicyConfig(servo_point="image_centre", **settings))
+def test_look_then_move_refuses_p_ccs_calibration(settings):
+    with pytest.raises(ValueError, match="does not servo p_cc, so p_cc's calibration"):
+        make_v1_policy(dataclasses.replace(LOOK_THEN_MOVE, **settings))
 
 
 def test_look_then_move_needs_v1s_goal_block():
@@ -450,7 +444,10 @@ def test_look_then_move_servos_the_object_onto_the_image_centre():
 def test_look_then_move_descends_onto_the_estimate_it_started_from(servo_point):
     """The descent of "image_centre" follows its first goal estimate, kept in the world as
     the cups move, not the later ones; p_cc's follows each new estimate."""
-    policy = make_v1_policy(dataclasses.replace(LOOK_THEN_MOVE, servo_point=servo_point))
+    config = dataclasses.replace(
+        LOOK_THEN_MOVE, servo_point=servo_point, descend_centring_within_m=0.1
+    )
+    policy = make_v1_policy(config)
 
     def step(offset_mm, cups_x_mm):
         cups = features(gripper_x=cups_x_mm / 1000.0 / 0.5)  # over half the 1 m workspace
@@ -464,6 +461,20 @@ def test_look_then_move_descends_onto_the_estimate_it_started_from(servo_point):
     later = step((0.0, 0.0), 4.0)
     want = [0.012 / 0.15, -0.012 / 0.15] if servo_point == "image_centre" else [0.0, 0.0]
     np.testing.assert_allclose(later[:2], want, rtol=1e-3, atol=1e-6)
+
+
+@pytest.mark.parametrize("servo_point", ["p_cc", "image_centre"])
+def test_only_p_ccs_descent_gates_its_estimate(servo_point):
+    """An estimate 60 mm off, past the default window of 8 mm: p_cc's descent takes it for a
+    close view's false corners and goes straight down; image_centre's starts that far off
+    (the cups' offset from the optical axis) by design, and follows it."""
+    policy = make_v1_policy(dataclasses.replace(LOOK_THEN_MOVE, servo_point=servo_point))
+    act(policy, v1(features(), (60.0, 0.0)))
+    policy._states[0].phase = Phase.DESCEND
+    action = act(policy, v1(features(), (60.0, 0.0)))
+    # 3/s x 60 mm saturates at the approach speed, 0.03 of v1's 0.15 m/s
+    want = [0.2, 0.0] if servo_point == "image_centre" else [0.0, 0.0]
+    np.testing.assert_allclose(action[:2], want, rtol=1e-6, atol=1e-9)
 
 
 @pytest.mark.parametrize(("cups_height_m", "lowered"), [(0.4, True), (0.2, False)])

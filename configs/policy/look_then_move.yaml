@@ -7,7 +7,6 @@
 # gain). On Pick-v1:
 #   ebvs-eval --policy ebvs:look_then_move --env ebvs_gym/EBVSPick-v1 --episodes 20 --shape all
 servo_point: image_centre
-descend_centring_within_m: 0.1   # past the cups' 6 cm from the optical axis
 reach_lowering_speed_m_s: 0.1    # v1's vertical limit
 reach_lowering_floor_m: 0.30
 approach_speed_m_s: 0.06
