@@ -555,17 +555,22 @@ def test_the_clocks_bounds_are_inclusive_and_named():
         pipe.process(empty_events(), until_us=79)
 
 
-def test_chunks_under_one_turning_hint_make_one_flow(square_stream):
+@pytest.mark.parametrize("idle_calls", [False, True])
+def test_chunks_under_one_turning_hint_make_one_flow(square_stream, idle_calls):
     """A hint that turns and scales, the same over many calls: the tracked corners read
     between two updates are the same to the bit as with one call, the calls' spans one flow
-    (the composed flows of its parts differ in the last bits)."""
+    (the composed flows of its parts differ in the last bits). A call between them that
+    covers no time, under another hint, changes nothing: it has no flow to add."""
     events, _ = square_stream
     events = events[events["t"] <= 400_000]
     hint = ImageMotion((20.0, -10.0), ((0.05, -0.6), (0.6, 0.05)), (120.0, 90.0))
+    other = ImageMotion((-5.0, 3.0))
     one, many = EventPipeline(), EventPipeline()
     one.process(events, until_us=405_000, motion=hint)  # half a period past an update
     for chunk, t in chunks(events, 2_500, 405_000):
         many.process(chunk, until_us=t, motion=hint)
+        if idle_calls:
+            many.process(empty_events(), until_us=t, motion=other)
     assert one.tracking and len(one.corners) == 4
     np.testing.assert_array_equal(one.corners, many.corners)  # moved by one 5 ms flow
 
