@@ -845,6 +845,34 @@ def test_the_pipeline_reports_the_named_objects_corners_only(scene, prior, polyg
     np.testing.assert_allclose(pipe.centroid, at_end(polygon).mean(axis=0), atol=1.5)
 
 
+def test_a_failed_recheck_reverts_on_the_peaks_it_read_about_the_tracked_corners(scene):
+    """Tracked corners that drifted off the square (moved 100 px up, out of view by hand) fail
+    their re-check: no group lies about them, and the update that reverts to detection detects
+    on what the re-check read, nothing (no centroid, no virtual event at that instant), not
+    on a fresh choice among the view's groups; the next update finds the square again."""
+    cfg = PerceptionConfig(grouping=GroupingConfig(enabled=True))
+    pipe = EventPipeline(cfg.merged({"tracking": {"max_failed_checks": 1}}))
+    pipe.set_target(TargetPrior(4, (28.0, 36.0)))
+    updates = iter(chunks(scene, 10_000, round(DURATION_S * 1e6)))  # one update a chunk
+    for chunk, t in updates:
+        pipe.process(chunk, until_us=t)
+        if pipe.tracking:
+            break
+    pipe.tracker.transform(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, -100.0]]))
+    for chunk, t in updates:
+        pipe.process(chunk, until_us=t)
+        if pipe.n_switch:
+            break
+    assert pipe.recheck_log[-1] == (t, "fail") and not pipe.tracking
+    assert pipe.save_surface.events(t)[-1, 0] < t
+    chunk, t = next(updates)
+    pipe.process(chunk, until_us=t)
+    last = pipe.save_surface.events(t)[-1]
+    square_now = SQUARE + (t * 1e-6 - 0.5 * DURATION_S) * np.asarray(VELOCITY)  # as at_end
+    assert last[0] == t
+    assert np.hypot(*(last[1:] - square_now.mean(axis=0))) < 2.0
+
+
 def test_the_pipeline_hands_its_grouping_bounds_to_the_choice(scene, monkeypatch):
     """Each bound of the config reaches `select_group`, not a default of its own."""
     import ebvs_gym.perception.pipeline as pipeline
