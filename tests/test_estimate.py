@@ -31,8 +31,8 @@ def camera_rotation(yaw: float) -> np.ndarray:
     return np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])
 
 
-def seen(corners: list[tuple[float, float]] | None) -> PerceptionFeatures:
-    corners_px = np.zeros((0, 2)) if corners is None else np.array(corners, dtype=np.float64)
+def seen(corners: list[tuple[float, float]] | None, dtype=np.float64) -> PerceptionFeatures:
+    corners_px = np.zeros((0, 2)) if corners is None else np.array(corners, dtype=dtype)
     centroid = corners_px.mean(axis=0) if len(corners_px) else None
     return PerceptionFeatures(
         time_us=0, centroid=centroid, centroid_valid=centroid is not None, corner_age_s=0.0,
@@ -62,8 +62,9 @@ def estimator() -> GoalEstimator:
     return GoalEstimator(FOCAL_PX, cup_axis_image_angle_rad=0.2)
 
 
-def update(est, corners, cups_xy=CUPS_XY, yaw=YAW, time_s=1.5) -> GoalEstimate:
-    return est.update(seen(corners), P_CC, DEPTH_M, camera_rotation(yaw), cups_xy, yaw, time_s)
+def update(est, corners, cups_xy=CUPS_XY, yaw=YAW, time_s=1.5, dtype=np.float64) -> GoalEstimate:
+    feats = seen(corners, dtype)
+    return est.update(feats, P_CC, DEPTH_M, camera_rotation(yaw), cups_xy, yaw, time_s)
 
 
 def test_nothing_seen_yet_is_unknown():
@@ -85,6 +86,11 @@ def test_corners_no_circle_fits_give_their_mean():
     kite = [(140.0, 60.0), (150.0, 55.0), (180.0, 60.0), (150.0, 65.0)]  # mean (155, 60)
     goal = update(estimator(), kite)
     np.testing.assert_allclose(goal.offset_m, np.array([24.0, -2.0]) * DEPTH_M / FOCAL_PX)
+    # A detector's float32 corners are averaged in float64: as the same values in float64.
+    kite = [(140.1, 60.3), (150.2, 55.7), (180.3, 60.1), (150.7, 65.9)]
+    single = update(estimator(), kite, dtype=np.float32).offset_m
+    double = update(estimator(), np.float32(kite).astype(np.float64).tolist()).offset_m
+    assert single.tobytes() == double.tobytes()
 
 
 @pytest.mark.parametrize("corners", [CORNERS[:2], []])
@@ -157,16 +163,36 @@ OFFSETS = [(0.0, 0.0), (0.0123, -0.0261), (-0.0268, 0.0005), (0.31, -0.74), (-0.
 
 @pytest.mark.parametrize("offset", OFFSETS)
 def test_the_goal_blocks_offset_reads_back_from_float32_entries(offset):
+    """As the policy reads an observation: float32 entries, each axis from its fine entry
+    within 26.5 mm (|fine| < 0.99) and its coarse one beyond, computed in float64."""
     block = goal_block(GoalEstimate(True, True, 0.0, np.array(offset), 0.0)).astype(np.float32)
-    back = goal_offset_m(dict(zip(GOAL, block.astype(np.float64), strict=True)))
-    # float32 rounding: well under a micrometre on either side (the fine one's arctanh
+    entries = dict(zip(GOAL, block, strict=True))
+    back = goal_offset_m(entries)
+    assert back.dtype == np.float64
+    for axis, name in enumerate(("goal_dx", "goal_dy")):
+        fine = float(entries[f"{name}_fine"])
+        want = 0.01 * math.atanh(fine) if abs(fine) < 0.99 else 0.5 * float(entries[name])
+        assert back[axis] == want
+    # float32 rounding: well under a micrometre on either side (the fine one's atanh
     # multiplies it by at most 50, near the edge of its range)
     np.testing.assert_allclose(back, offset, rtol=0, atol=1e-6)
 
 
+@pytest.mark.parametrize("fine", [0.99, -0.99, 0.9899999])
+def test_a_fine_entry_of_099_reads_the_coarse_one(fine):
+    """The fine entries saturate: from |fine| = 0.99 on (26.5 mm) the coarse entry is read."""
+    entries = dict.fromkeys(GOAL, 0.0) | {"goal_dx_fine": fine, "goal_dx": 0.2, "goal_dy": 0.3}
+    back = goal_offset_m(entries)
+    want_x = 0.1 if abs(fine) >= 0.99 else 0.01 * math.atanh(fine)
+    assert back.tolist() == [want_x, 0.0]  # y's fine entry, 0, is read: not its coarse 0.15
+
+
 @pytest.mark.parametrize("offset", [*OFFSETS, (1.05, -1.4)])
 def test_the_target_block_reads_back(offset):
-    block = target_block(np.array([*offset, 0.25]))  # a third coordinate is ignored
+    block = target_block(np.array([*offset, 0.25], dtype=np.float32))  # a third is ignored
+    offset = np.float32(offset).astype(np.float64)  # what it was given, in float64
+    assert block.dtype == np.float64
+    assert block[2] == math.tanh(offset[0] / 0.01) and block[3] == math.tanh(offset[1] / 0.01)
     assert len(block) == len(TARGET)
     assert block[0] == pytest.approx(offset[0] / 1.5) and block[1] == pytest.approx(offset[1] / 1.5)
     np.testing.assert_allclose(
