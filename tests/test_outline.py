@@ -58,6 +58,10 @@ def test_each_pixel_is_moved_along_the_hint_by_its_age_up_to_the_window():
     assert_same_corners(found, outline + np.array([2.5, 0.0]))
     latest = ring(surface(), 80, 60, 130, 100, age_us=25_001)
     assert outline_corners(latest, NOW_US, RIGHT, outline, CONFIG).shape == (0, 2)
+    # At 100.0001 px/s the window is 24,999.975 us: the pixels of 25 ms are past it.
+    latest = ring(surface(), 80, 60, 130, 100, age_us=25_000)
+    faster = ImageMotion((100.0001, 0.0))
+    assert outline_corners(latest, NOW_US, faster, outline, CONFIG).shape == (0, 2)
 
 
 def test_a_slow_hints_window_is_its_length_in_time_up_to_the_cap():
@@ -96,11 +100,17 @@ def test_what_lies_past_the_window_is_not_the_objects():
 
 
 def test_the_window_ends_at_the_circle_margin_px_about_the_corners():
-    """One corner at (100, 90), margin 30: a square whose right side lies on column 129 (its
-    corners 29.8 px away) is found whole; the column one past the circle is not read."""
-    latest = ring(surface(), 115, 83, 129, 97)
-    found = outline_corners(latest, NOW_US, RIGHT, np.array([(100.0, 90.0)]), CONFIG)
-    assert_same_corners(found, rectangle(115, 83, 129, 97))
+    """One corner at (100, 90), margin 30: a square whose right side lies on column 129, or
+    whose bottom lies on row 119 (its corners 29.8 px away), is found whole; a bar's tip
+    exactly 30 px away is inside, the pixels beside it (30.02 px) are not."""
+    centre = np.array([(100.0, 90.0)])
+    for box in [(115, 83, 129, 97), (93, 105, 107, 119)]:
+        latest = ring(surface(), *box)
+        assert_same_corners(outline_corners(latest, NOW_US, RIGHT, centre, CONFIG), rectangle(*box))
+    latest = surface()
+    latest[89:92, 110:131] = NOW_US  # rows 89-91, columns 110-130
+    found = outline_corners(latest, NOW_US, RIGHT, centre, CONFIG)
+    assert (130.0, 90.0) in map(tuple, found) and found[:, 0].max() == 130.0
     config = OutlineConfig(enabled=True, border_px=0.0)
     latest = ring(surface(), 0, 60, 30, 100)  # the left side on the sensor's first column
     found = outline_corners(latest, NOW_US, RIGHT, rectangle(0, 60, 30, 100), config)
