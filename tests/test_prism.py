@@ -37,7 +37,11 @@ BAD = [  # (set's arguments changed, the error's words)
     ({"rgba": (2.0, 0.0, 0.0, 1.0)}, r"rgba values must lie in \[0, 1\]"),
     ({"mass_kg": 3.0}, r"\bmass_kg=3.0 is outside \[0.005, 2.0\]"),
     ({"mass_kg": np.nan}, r"\bmass_kg must be finite"),
-    ({"shape": "octagon"}, r"'octagon' is not one of this scene's triangle, rectangle, pentagon"),
+    (
+        {"shape": "octagon"},
+        r"'octagon' is not one of this scene's triangle, rectangle, pentagon, [^(]*"
+        r"\(a shape registered after a Scene was built needs a new Scene\)$",
+    ),
 ]
 
 
@@ -91,21 +95,36 @@ def test_hidden_shapes_neither_touch_nor_show_and_the_shown_keeps_its_colour(sce
 
 def test_a_general_inertia_is_set_on_its_principal_axes(scene):
     """An inertia with products (a polygon with no symmetry axis along x or y): MuJoCo's
-    principal moments and frame reproduce it, whichever sign eigh gives its axes."""
+    principal moments and frame reproduce it, whichever handedness eigh gives its axes (both
+    occur here, and right-handed frames whose determinant rounds below 1)."""
     model, body = scene.model, scene.model.body("object").id
-    found = 0
-    for angle in np.linspace(0.1, 3.0, 12):
-        c, s = np.cos(angle), np.sin(angle)
-        turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        inertia = turn @ np.diag([2e-4, 5e-4, 6e-4]) @ turn.T
-        found += np.linalg.det(np.linalg.eigh(inertia)[1]) < 0  # a left-handed frame to mend
-        set_body_inertia(model, body, inertia, 0.3)
-        frame = np.zeros(9)
-        mujoco.mju_quat2Mat(frame, model.body_iquat[body])
-        frame = frame.reshape(3, 3)
-        np.testing.assert_allclose(
-            frame @ np.diag(model.body_inertia[body]) @ frame.T, inertia, atol=1e-12
-        )
-        assert model.body_mass[body] == 0.3 and np.all(model.body_ipos[body] == 0.0)
-    assert found  # the mend was needed at least once
+    handedness = set()
+    for moments in ([2e-4, 5e-4, 6e-4], [6e-4, 2e-4, 5e-4]):
+        for angle in np.linspace(0.1, 3.0, 30):
+            c, s = np.cos(angle), np.sin(angle)
+            turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            inertia = turn @ np.diag(moments) @ turn.T
+            handedness.add(bool(np.linalg.det(np.linalg.eigh(inertia)[1]) > 0))
+            set_body_inertia(model, body, inertia, 0.3)
+            frame = np.zeros(9)
+            mujoco.mju_quat2Mat(frame, model.body_iquat[body])
+            frame = frame.reshape(3, 3)
+            principal = frame @ np.diag(model.body_inertia[body]) @ frame.T
+            np.testing.assert_allclose(principal, inertia, rtol=0, atol=1e-12)
+    assert handedness == {True, False}
     scene.object.set("triangle", 0.05, 0.04, (0.7, 0.0), 0.0)  # the fixture's object again
+
+
+def test_set_gives_the_object_its_mass_alone_and_stops_it_alone():
+    """The mass lands on the object's body (the arm's links keep theirs), and set() zeroes
+    the object's velocity, not the distractor's after it in qvel."""
+    scene = Scene(load_env_config("clutter").scene)
+    model, data = scene.model, scene.data
+    links = model.body_mass[: model.body("object").id].copy()
+    adr = model.jnt_dofadr[model.joint("object_freejoint").id]
+    data.qvel[adr:] = 0.5
+    scene.object.set("pentagon", 0.05, 0.04, (0.7, 0.0), 0.0, mass_kg=0.3)
+    assert scene.object.mass_kg == 0.3 and model.body_mass[model.body("object").id] == 0.3
+    np.testing.assert_array_equal(model.body_mass[: model.body("object").id], links)
+    np.testing.assert_array_equal(data.qvel[adr : adr + 6], 0.0)
+    np.testing.assert_array_equal(data.qvel[adr + 6 :], 0.5)
