@@ -209,6 +209,76 @@ def test_descend_contact_suction_lift(policy):
     assert policy.phase() == Phase.LIFT and lift[2] < 0 and lift[4] > 0
 
 
+def cups_at(height_m: float, **more) -> np.ndarray:
+    """v0's features with the cups ``height_m`` over the table (working height 0.4 m)."""
+    return features(gripper_z=height_m / 0.4 - 1.0, **more)
+
+
+@pytest.mark.parametrize(
+    ("height_m", "contacts", "speed"),
+    [
+        (0.30, {}, 0.10),  # fast, far above the nominal top (5 cm) plus the approach (4 cm)
+        (0.085, {}, 0.03),  # within 4 cm of the nominal top: the approach speed
+        (0.06, {"cup1_contact": 1.0}, 0.01),  # a cup touches: the contact speed, suction on
+        (0.06, {"cup2_contact": 1.0}, 0.01),  # the other cup alone, the same
+    ],
+)
+def test_the_descents_speed_in_each_zone(height_m, contacts, speed):
+    """Straight down along the optical axis (v0: no goal block), nothing else commanded."""
+    policy = make_policy()
+    policy.predict(features()[None])
+    policy._states[0].phase = Phase.DESCEND
+    action = act(policy, cups_at(height_m, **contacts))
+    suction = 1.0 if contacts else -1.0
+    np.testing.assert_allclose(action, [0.0, 0.0, speed / 0.1, 0.0, suction], atol=1e-6)
+
+
+def test_the_lift_rises_straight_up_holding():
+    policy = make_policy()
+    policy.predict(features()[None])
+    policy._states[0].phase = Phase.DESCEND
+    held = {"cup1_contact": 1.0, "cup2_contact": 1.0, "attached": 1.0, "suction": 1.0}
+    for _ in range(2):  # the step that sees the attach, and the next
+        action = act(policy, cups_at(0.06, **held))
+        assert policy.phase() == Phase.LIFT
+        np.testing.assert_allclose(action, [0.0, 0.0, -0.08 / 0.1, 0.0, 1.0], atol=1e-6)
+
+
+def test_the_carry_starts_carry_height_over_where_the_cups_attached():
+    """Pick and place: the cups attach at 6 cm; the lift's next step sees them 8 mm higher,
+    but the carry height (10 cm) counts from the attach: carrying from 16 cm, not 16.8."""
+    layout = FeatureLayout(8, goal=True, place_target=True)
+    space = spaces.Box(-1, 1, (layout.size,), np.float32)
+    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), None, GEOMETRY, layout)
+
+    def place(height_m, **more):
+        vec = np.zeros(layout.size, np.float32)
+        vec[: LAYOUT.size] = cups_at(height_m, **more)
+        vec[layout.index("target_dx")] = 0.2  # the target 0.3 m along x: the carry goes on
+        vec[layout.index("target_dx_fine")] = 1.0
+        return vec
+
+    held = {"cup1_contact": 1.0, "cup2_contact": 1.0, "attached": 1.0, "suction": 1.0}
+    policy.predict(place(0.3)[None])
+    policy._states[0].phase = Phase.DESCEND
+    act(policy, place(0.06, **held))
+    act(policy, place(0.068, **held))
+    assert policy.phase() == Phase.LIFT
+    act(policy, place(0.161, **held))
+    assert policy.phase() == Phase.CARRY
+
+
+def test_a_measured_correction_moves_the_v1_descents_goal():
+    """With p_cc's correction (2, -1) mm the descent centres the cups on the estimate less the
+    correction: the estimate (4, 2) mm off, the cups go (2, 3) mm, at 3/s."""
+    policy = make_v1_policy(EBVSPolicyConfig(pcc_correction_m=(0.002, -0.001)))
+    vec = v1(cups_at(0.2), (4.0, 2.0))
+    policy.predict(vec[None])
+    policy._states[0].phase = Phase.DESCEND
+    action = act(policy, vec)
+    np.testing.assert_allclose(action[:2], [0.006 / 0.15, 0.009 / 0.15], rtol=1e-6)
+
+
 def test_batched_predict_keeps_state_per_env_and_resets_on_episode_start(policy):
     batch = np.stack([features(), seen((60, 50), contiguity=3)])
     actions, state = policy.predict(batch, episode_start=np.array([True, True]))
@@ -413,10 +483,14 @@ LOOK_THEN_MOVE = EBVSPolicyConfig(servo_point="image_centre")
 
 
 @pytest.mark.parametrize(
-    "settings", [{"calibrate_turn_deg": 90.0}, {"pcc_correction_m": (0.001, 0.0)}]
+    "settings", [{"calibrate_turn_deg": 0.5}, {"pcc_correction_m": (0.001, 0.0)}]
 )
 def test_look_then_move_refuses_p_ccs_calibration(settings):
-    with pytest.raises(ValueError, match="does not servo p_cc, so p_cc's calibration"):
+    says = (
+        r"^servo_point 'image_centre' does not servo p_cc, so p_cc's calibration "
+        r"\(calibrate_turn_deg, pcc_correction_m\) has no use with it$"
+    )
+    with pytest.raises(ValueError, match=says):
         make_v1_policy(dataclasses.replace(LOOK_THEN_MOVE, **settings))
 
 
