@@ -279,6 +279,148 @@ def test_a_measured_correction_moves_the_v1_descents_goal():
     np.testing.assert_allclose(action[:2], [0.006 / 0.15, 0.009 / 0.15], rtol=1e-6)
 
 
+def reaching(config: EBVSPolicyConfig) -> EBVSPolicy:
+    """A v0 controller in its reach: the step that starts it taken, the whole object seen
+    away from p_cc (neither a partial view's wait nor a centred step counted)."""
+    policy = make_policy(config)
+    away = [(x - 100.0, y - 30.0) for x, y in TRIANGLE]
+    act(policy, seen((DESIRED[0] - 100.0, 60.0), contiguity=4, corners=away))
+    assert policy.phase() == Phase.REACH
+    return policy
+
+
+@pytest.mark.parametrize("grasp_centre", ["mean", "circumcentre"])
+def test_the_pixel_origin_is_the_configs_for_every_point(grasp_centre):
+    """With the env's principal point half a pixel off the sensor's centre (119.5, 89.5), read
+    about it ("principal_point", the default), the centre (the centroid's entries or the
+    corners' circle) and p_cc all move by the same half pixel: centred, no motion."""
+    geometry = dataclasses.replace(GEOMETRY, center_px=np.array([119.5, 89.5]))
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    config = EBVSPolicyConfig(grasp_centre=grasp_centre)
+    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, geometry, LAYOUT)
+    away = [(x - 100.0, y - 30.0) for x, y in TRIANGLE]
+    act(policy, seen((DESIRED[0] - 100.0, 60.0), contiguity=4, corners=away))
+    action = act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    np.testing.assert_allclose(action[:4], 0.0, atol=1e-6)
+
+
+# A kite (no circle within 3 px through its corners): its corners' mean and its area
+# centroid (shoelace, worked out for these corners) lie 8.1 px apart.
+KITE = np.array([(0.0, 0.0), (20.0, -15.0), (60.0, 0.0), (20.0, 15.0)])
+KITE_MEAN = KITE.mean(axis=0)  # (25, 0)
+KITE_CENTROID = np.array([(0.0 + 20.0 + 60.0) / 3, 0.0])  # both halves' triangles: (26.67, 0)
+
+
+def kite_seen(at: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """The kite with ``at`` (its mean or its centroid) on the pixel ``centre``."""
+    corners = KITE - at + centre
+    return seen(corners.mean(axis=0), contiguity=4, corners=[tuple(c) for c in corners])
+
+
+@pytest.mark.parametrize(
+    ("unfitted", "patience_s", "held", "target"),
+    [
+        ("mean", 0.0, KITE_MEAN, DESIRED),  # waited: its mean servoed onto p_cc
+        ("polygon", 0.0, KITE_CENTROID, DESIRED),  # waited: its area centroid onto p_cc
+        ("polygon", 2.0, KITE_MEAN, (120.0, 90.0)),  # waiting: its mean to the image centre
+    ],
+)
+def test_an_unfitted_kite_is_servoed_on_its_mean_or_its_area_centroid(
+    unfitted, patience_s, held, target
+):
+    config = EBVSPolicyConfig(unfitted_centre=unfitted, partial_view_patience_s=patience_s)
+    policy = reaching(config)
+    action = act(policy, kite_seen(held, np.array(target)))
+    np.testing.assert_allclose(action[:4], 0.0, atol=1e-6)  # what it servoes is there
+    other = KITE_CENTROID if held is KITE_MEAN else KITE_MEAN
+    moved = act(policy, kite_seen(other, np.array(target)))
+    assert abs(moved[0]) > 0.01  # 1.6 px off it: a motion
+
+
+def test_collinear_corners_have_no_area_centroid_and_keep_their_mean():
+    """Four corners on a line fit no circle, and span no polygon: "polygon" keeps their mean."""
+    config = EBVSPolicyConfig(unfitted_centre="polygon", partial_view_patience_s=0.0)
+    policy = reaching(config)
+    line = [(DESIRED[0] + dx, DESIRED[1]) for dx in (-30.0, -10.0, 5.0, 35.0)]
+    action = act(policy, seen(DESIRED, contiguity=4, corners=line))
+    np.testing.assert_allclose(action[:4], 0.0, atol=1e-6)
+
+
+def test_a_partial_view_waits_partial_view_patience_s_at_the_image_centre():
+    """Two corners, the object at the image centre: while waiting (0.04 s, two decisions of
+    0.02 s) the reach holds it there; then it servoes it onto p_cc, right of the centre."""
+    policy = reaching(EBVSPolicyConfig(partial_view_patience_s=0.04))
+    centre = (120.0, 90.0)
+    two = [(100.0, 90.0), (140.0, 90.0)]
+    actions = [act(policy, seen(centre, contiguity=4, corners=two)) for _ in range(3)]
+    np.testing.assert_allclose(np.array(actions)[:2, :4], 0.0, atol=1e-6)
+    assert actions[2][0] < -0.1  # p_cc is right of the object: the camera moves left
+
+
+def test_a_centroid_on_p_cc_while_waiting_for_the_whole_object_is_not_centred():
+    policy = reaching(EBVSPolicyConfig())
+    two = [(DESIRED[0] - 20, 90.0), (DESIRED[0] + 20, 90.0)]
+    for _ in range(10):
+        act(policy, seen(DESIRED, contiguity=4, corners=two))
+    assert policy.phase() == Phase.REACH
+
+
+def test_centred_steps_must_follow_each_other():
+    """Four centred steps, one off by 2 px, four more: not yet (five in a row); one more: align."""
+    policy = reaching(EBVSPolicyConfig())
+    off = [(x + 2.0, y) for x, y in TRIANGLE]
+    for corners in [TRIANGLE] * 4 + [off] + [TRIANGLE] * 4:
+        act(policy, seen(DESIRED, contiguity=4, corners=corners))
+    assert policy.phase() == Phase.REACH
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert policy.phase() == Phase.ALIGN
+
+
+def test_a_stored_correction_moves_the_reachs_set_point():
+    """p_cc + (3, -2) mm at the object: f x correction / Z pixels right of and above p_cc."""
+    policy = reaching(EBVSPolicyConfig(pcc_correction_m=(0.003, -0.002)))
+    depth = 0.4 + 0.1 - 0.05  # the cups at the working height, the camera 10 cm above them
+    shift = np.array([0.003, -0.002]) * 243.0 / depth
+    at = [(x + shift[0], y + shift[1]) for x, y in TRIANGLE]
+    action = act(policy, seen(DESIRED, contiguity=4, corners=at))
+    np.testing.assert_allclose(action[:4], 0.0, atol=1e-6)
+
+
+@pytest.mark.parametrize("turn_deg", [90.0, 0.5])
+def test_calibration_turns_centres_again_and_measures_the_correction(turn_deg):
+    """Centred on p_cc, CALIBRATE turns the camera counter-clockwise (world yaw up) by the
+    turn, stops there, and the reach centres again; the cups 1 cm further along the world's x
+    after a quarter turn measure the correction (I - R)^-1 t = (-5, 5) mm (worked by hand: t
+    is (0, 10) mm in the turned camera's axes), which the reach then servoes: five centred
+    steps later it aligns."""
+    policy = reaching(EBVSPolicyConfig(calibrate_turn_deg=turn_deg))
+    for _ in range(5):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert policy.phase() == Phase.CALIBRATE
+    if turn_deg < 1.0:  # within the align's tolerance of 1 degree: no turn to make
+        return
+    turning = act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert turning[3] < 0  # the camera's z points down: world yaw up is wz < 0
+    quarter = {"camera_yaw_sin": 1.0, "camera_yaw_cos": 0.0, "gripper_x": 0.02}  # +1 cm
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **quarter))
+    assert policy.phase() == Phase.REACH
+    for _ in range(5):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **quarter))
+    np.testing.assert_allclose(policy.pcc_correction_m(), [-0.005, 0.005], atol=1e-12)
+    assert policy.phase() == Phase.REACH
+    # The set point moved by f x correction / Z: held there, no motion, and five centred
+    # steps from the measurement on, it aligns.
+    depth = 0.4 + 0.1 - 0.05
+    shift = np.array([-0.005, 0.005]) * 243.0 / depth
+    at = [(x + shift[0], y + shift[1]) for x, y in TRIANGLE]
+    for _ in range(4):
+        action = act(policy, seen(DESIRED, contiguity=4, corners=at, **quarter))
+        np.testing.assert_allclose(action[:4], 0.0, atol=1e-6)
+        assert policy.phase() == Phase.REACH
+    act(policy, seen(DESIRED, contiguity=4, corners=at, **quarter))
+    assert policy.phase() == Phase.ALIGN
+
+
 def test_batched_predict_keeps_state_per_env_and_resets_on_episode_start(policy):
     batch = np.stack([features(), seen((60, 50), contiguity=3)])
     actions, state = policy.predict(batch, episode_start=np.array([True, True]))
