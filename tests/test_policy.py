@@ -173,8 +173,10 @@ def test_centred_then_align_then_descend(policy):
     )
     assert policy.phase() == Phase.REACH
     turned = {"camera_yaw_sin": np.sin(yaw), "camera_yaw_cos": np.cos(yaw)}
-    for _ in range(5):
+    for _ in range(4):  # five centred steps again, counted from the align's end
         act(policy, seen(desired, contiguity=4, corners=corners, **turned))
+    assert policy.phase() == Phase.REACH
+    act(policy, seen(desired, contiguity=4, corners=corners, **turned))
     assert policy.phase() == Phase.DESCEND
 
 
@@ -404,8 +406,10 @@ def test_calibration_turns_centres_again_and_measures_the_correction(turn_deg):
     quarter = {"camera_yaw_sin": 1.0, "camera_yaw_cos": 0.0, "gripper_x": 0.02}  # +1 cm
     act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **quarter))
     assert policy.phase() == Phase.REACH
-    for _ in range(5):
+    for _ in range(4):  # centred again for five steps, counted from the turn's end
         act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **quarter))
+    assert policy.pcc_correction_m() is None
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **quarter))
     np.testing.assert_allclose(policy.pcc_correction_m(), [-0.005, 0.005], atol=1e-12)
     assert policy.phase() == Phase.REACH
     # The set point moved by f x correction / Z: held there, no motion, and five centred
@@ -419,6 +423,138 @@ def test_calibration_turns_centres_again_and_measures_the_correction(turn_deg):
         assert policy.phase() == Phase.REACH
     act(policy, seen(DESIRED, contiguity=4, corners=at, **quarter))
     assert policy.phase() == Phase.ALIGN
+
+
+def yawed(deg: float, **more) -> dict:
+    """Feature entries of a camera heading ``deg`` (world yaw, degrees)."""
+    rad = np.radians(deg)
+    return {"camera_yaw_sin": np.sin(rad), "camera_yaw_cos": np.cos(rad), **more}
+
+
+def calibrating(turn_deg: float, yaw_deg: float = 0.0) -> EBVSPolicy:
+    """A v0 controller centred on p_cc at ``yaw_deg``, its calibration turn begun."""
+    policy = reaching(EBVSPolicyConfig(calibrate_turn_deg=turn_deg))
+    for _ in range(5):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **yawed(yaw_deg)))
+    assert policy.phase() == Phase.CALIBRATE
+    return policy
+
+
+def test_the_calibration_turn_ends_where_it_stalls():
+    """Turning at 0.46 degrees a step it goes on; held still (the wrist at its limit) for
+    0.3 s, 15 decisions of 0.02 s, it ends and the reach centres again."""
+    policy = calibrating(90.0)
+    for k in range(1, 21):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **yawed(0.46 * k)))
+    assert policy.phase() == Phase.CALIBRATE
+    phases = []
+    for _ in range(17):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **yawed(0.46 * 20)))
+        phases.append(policy.phase())
+    assert phases[:14] == [Phase.CALIBRATE] * 14 and phases[-1] == Phase.REACH
+
+
+def test_a_half_turn_calibration_goes_counter_clockwise():
+    policy = calibrating(180.0)
+    action = act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert action[3] < 0  # world yaw up, not the other way round (as short)
+
+
+def test_a_calibration_across_180_degrees_ends_at_its_goal_and_measures_the_quarter_turn():
+    """From 170 degrees a quarter turn to 260 (-100): on at 200 (-160), done at -100; the cups
+    1 cm along the world's x measure the correction (I - R)^-1 t, t that cm in the turned
+    camera's axes (x at 260 degrees, y at 170), worked out by hand for R a quarter turn."""
+    policy = calibrating(90.0, yaw_deg=170.0)
+    on = act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **yawed(-160.0)))
+    assert policy.phase() == Phase.CALIBRATE and on[3] < 0
+    there = yawed(-100.0, gripper_x=0.02)
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **there))
+    assert policy.phase() == Phase.REACH
+    for _ in range(5):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **there))
+    a = np.radians(-100.0)
+    t = 0.01 * np.array([np.cos(a), np.sin(a)])  # (1 cm, 0) on the camera's x and y axes
+    want = [(t[0] - t[1]) / 2, (t[0] + t[1]) / 2]  # (I - R)^-1 = [[1, -1], [1, 1]] / 2
+    np.testing.assert_allclose(policy.pcc_correction_m(), want, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("turn_deg", "start_deg", "measured"),
+    [(5.0, 0.0, False), (10.5, 0.0, True), (5.0, 178.0, False)],
+)
+def test_a_turn_under_10_degrees_measures_no_correction(turn_deg, start_deg, measured):
+    """Five degrees tell no correction, from 178 degrees (ending at -177) too; 10.5 do."""
+    policy = calibrating(turn_deg, yaw_deg=start_deg)
+    done = yawed(start_deg + turn_deg, gripper_x=0.002)  # the cups 1 mm along x
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **done))
+    assert policy.phase() == Phase.REACH
+    for _ in range(5):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **done))
+    correction = policy.pcc_correction_m()
+    assert correction.shape == (2,) and (np.abs(correction).max() > 1e-3) == measured
+    if not measured:
+        np.testing.assert_array_equal(correction, [0.0, 0.0])
+
+
+@pytest.mark.parametrize("start_deg", [0.0, -175.0])
+def test_the_align_turns_the_short_way_across_180_degrees(start_deg):
+    """Far corners at 0.5 rad (28.6 degrees): the camera turns by +0.5 about its z (world yaw
+    down, wz > 0), and keeps turning that way where the yaw passes -180 degrees."""
+    corners = [(DESIRED[0] + 30 * np.cos(a), DESIRED[1] + 30 * np.sin(a)) for a in (0.5, 2.6, 4.7)]
+    policy = reaching(EBVSPolicyConfig())
+    for _ in range(6):
+        act(policy, seen(DESIRED, contiguity=4, corners=corners, **yawed(start_deg)))
+    assert policy.phase() == Phase.ALIGN
+    for yaw in (start_deg, start_deg - 10.0):  # -185: read as +175
+        action = act(policy, seen(DESIRED, contiguity=4, corners=corners, **yawed(yaw)))
+        assert policy.phase() == Phase.ALIGN and action[3] == pytest.approx(0.4 / 0.6)
+
+
+def test_the_aligns_goal_reads_the_corners_about_the_configs_origin():
+    """The env's principal point half a pixel off the sensor's centre, a tolerance of 0.1
+    degree: the far corner at 0.3 rad about the corners' own circle, so the align is done at
+    a world yaw of -0.3 rad exactly (corners read about another origin than their centre
+    would put it 0.6 degree off)."""
+    geometry = dataclasses.replace(GEOMETRY, center_px=np.array([119.5, 89.5]))
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    config = EBVSPolicyConfig(align_tolerance_deg=0.1)
+    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), config, geometry, LAYOUT)
+    away = [(x - 100.0, y - 30.0) for x, y in TRIANGLE]
+    act(policy, seen((DESIRED[0] - 100.0, 60.0), contiguity=4, corners=away))
+    for _ in range(5):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert policy.phase() == Phase.ALIGN
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE, **yawed(np.degrees(-0.3))))
+    assert policy.phase() == Phase.REACH
+
+
+def test_the_carry_holds_and_places_when_over_the_target():
+    """Pick and place: the lift holds the object (suction on); at the carry height, with the
+    target 0.3 m away along x, it carries at full planar speed holding; over the target it
+    places at once."""
+    layout = FeatureLayout(8, goal=True, place_target=True)
+    space = spaces.Box(-1, 1, (layout.size,), np.float32)
+
+    def place(height_m, target_x_m):
+        vec = np.zeros(layout.size, np.float32)
+        held = {"cup1_contact": 1.0, "cup2_contact": 1.0, "attached": 1.0, "suction": 1.0}
+        vec[: LAYOUT.size] = cups_at(height_m, **held)
+        vec[layout.index("target_dx")] = target_x_m / 1.5
+        vec[layout.index("target_dx_fine")] = np.tanh(target_x_m / 0.01)
+        return vec
+
+    for target_x_m, phase in ((0.3, Phase.CARRY), (0.0, Phase.PLACE)):
+        policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), None, GEOMETRY, layout)
+        policy.predict(place(0.3, target_x_m)[None])
+        policy._states[0].phase = Phase.DESCEND
+        act(policy, place(0.06, target_x_m))
+        lift = act(policy, place(0.1, target_x_m))
+        assert policy.phase() == Phase.LIFT and lift[4] == 1.0
+        carry = act(policy, place(0.17, target_x_m))
+        assert policy.phase() == phase and carry[4] == 1.0
+        if phase == Phase.CARRY:
+            np.testing.assert_allclose(carry[:4], [1.0, 0.0, 0.0, 0.0], atol=1e-6)
 
 
 def test_batched_predict_keeps_state_per_env_and_resets_on_episode_start(policy):
