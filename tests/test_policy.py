@@ -529,6 +529,56 @@ def test_the_aligns_goal_reads_the_corners_about_the_configs_origin():
     assert policy.phase() == Phase.REACH
 
 
+def test_before_any_observation_it_explores_with_no_correction():
+    policy = make_policy(EBVSPolicyConfig(pcc_correction_m=(0.001, 0.0)))
+    assert policy.phase() == Phase.EXPLORE and policy.pcc_correction_m() is None
+    act(policy, features())
+    np.testing.assert_array_equal(policy.pcc_correction_m(), [0.001, 0.0])
+
+
+def test_the_v1_explore_heads_along_the_search_block_at_full_speed():
+    """v1's search block gives the sweep's heading (camera frame): followed at the explore
+    speed whatever its length (here 0.5)."""
+    policy = make_v1_policy(EBVSPolicyConfig())
+    vec = v1(features())
+    vec[V1_LAYOUT.index("search_dx")], vec[V1_LAYOUT.index("search_dy")] = 0.3, -0.4
+    action = act(policy, vec)
+    assert policy.phase() == Phase.EXPLORE
+    np.testing.assert_allclose(action, [0.6, -0.8, 0.0, 0.0, -1.0], atol=1e-6)
+
+
+def test_the_v0_sweep_heads_for_its_next_waypoint_and_takes_the_one_after_on_arrival():
+    policy = make_policy()
+    act(policy, features())
+    first = policy.explore_target()
+    position = GEOMETRY.camera_xy(LAYOUT.unpack(features()))
+    heading = (first - position) / np.linalg.norm(first - position)
+    action = act(policy, features())
+    # The camera looks down at yaw 0: its x is the world's x, its y the world's -y.
+    np.testing.assert_allclose(action[:2], [heading[0], -heading[1]], atol=1e-6)
+    # The view's centre within 3 cm of the waypoint: the next one is the target.
+    cups = GEOMETRY.gripper_xy(LAYOUT.unpack(features())) + (first - position)
+    entries = (cups - [0.8, 0.0]) / [0.5, 0.6]  # the workspace's centre and half size
+    act(policy, features(gripper_x=entries[0], gripper_y=entries[1]))
+    second = policy.explore_target()
+    assert np.linalg.norm(second - first) > 0.03
+
+
+def test_an_object_lost_after_the_align_is_aligned_again():
+    """Aligned, then lost for longer than lost_after_s: explored again, found, centred: it
+    aligns again before it descends (the alignment belonged to the object it lost)."""
+    policy = make_policy()
+    first_align_action(policy)
+    policy._states[0].aligned = True  # as the align's end leaves it
+    policy._states[0].phase = Phase.REACH
+    for _ in range(int(0.4 / 0.02) + 1):
+        act(policy, features())
+    assert policy.phase() == Phase.EXPLORE
+    for _ in range(1 + 5):
+        act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert policy.phase() == Phase.ALIGN
+
+
 def test_the_carry_holds_and_places_when_over_the_target():
     """Pick and place: the lift holds the object (suction on); at the carry height, with the
     target 0.3 m away along x, it carries at full planar speed holding; over the target it
@@ -555,6 +605,23 @@ def test_the_carry_holds_and_places_when_over_the_target():
         assert policy.phase() == phase and carry[4] == 1.0
         if phase == Phase.CARRY:
             np.testing.assert_allclose(carry[:4], [1.0, 0.0, 0.0, 0.0], atol=1e-6)
+            again = act(policy, place(0.17, target_x_m))  # a step in the carry itself
+            np.testing.assert_array_equal(again, carry)
+            continue
+        # Placing: down at the descent's speed while the object's bottom (the cups less their
+        # attach height) is 11 cm up; at the attach height it touches: let go and rise, back
+        # to the carry height, then hold.
+        np.testing.assert_allclose(carry[:4], [0.0, 0.0, 1.0, 0.0], atol=1e-6)
+        lowering = act(policy, place(0.12, 0.0))
+        assert policy.phase() == Phase.PLACE
+        np.testing.assert_allclose(lowering, [0.0, 0.0, 1.0, 0.0, 1.0], atol=1e-6)
+        released = act(policy, place(0.06, 0.0))
+        assert policy.phase() == Phase.RELEASE
+        np.testing.assert_allclose(released, [0.0, 0.0, -0.8, 0.0, -1.0], atol=1e-6)
+        rising = act(policy, place(0.12, 0.0))  # under the attach height plus 10 cm: on up
+        np.testing.assert_allclose(rising, [0.0, 0.0, -0.8, 0.0, -1.0], atol=1e-6)
+        risen = act(policy, place(0.17, 0.0))
+        np.testing.assert_allclose(risen, [0.0, 0.0, 0.0, 0.0, -1.0], atol=1e-6)
 
 
 def test_batched_predict_keeps_state_per_env_and_resets_on_episode_start(policy):
