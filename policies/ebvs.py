@@ -81,8 +81,8 @@ class EBVSPolicyConfig(Config):
     # the goal estimate does not depend on the depth (its error is the object's image offset
     # from the centre times the depth's error over f; docs/learning.md), the descent then
     # following that estimate, kept in the world by the arm's kinematics, onto the object
-    # (from the cups' offset from the axis: ``descend_centring_within_m`` gates only the
-    # refreshed estimates of p_cc's descent).
+    # from wherever it starts (the cups 6 cm off the axis; ``descend_centring_within_m``
+    # gates only p_cc's refreshed estimates).
     servo_point: str = field(default="p_cc", metadata=choices("p_cc", "image_centre"))
     # Lower while reaching (ours; 0, the paper's reach at the working height): this much
     # downward speed added to the reach's and the align's twists while the cups are above

@@ -38,8 +38,7 @@ def rectangle(x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
 def assert_same_corners(found: np.ndarray, want: np.ndarray) -> None:
     """The same points, in any order, to the bit."""
     assert found.shape == want.shape
-    key = lambda p: sorted(map(tuple, p))  # noqa: E731
-    assert key(found) == key(want)
+    assert sorted(map(tuple, found)) == sorted(map(tuple, want))
 
 
 def test_a_rectangles_outline_gives_its_four_vertices():
