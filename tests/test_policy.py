@@ -564,6 +564,22 @@ def test_the_v0_sweep_heads_for_its_next_waypoint_and_takes_the_one_after_on_arr
     assert np.linalg.norm(second - first) > 0.03
 
 
+def test_a_config_comes_from_a_shipped_name_or_a_file(tmp_path):
+    shipped = EBVSPolicyConfig.from_yaml("look_then_move")
+    assert shipped.servo_point == "image_centre" and shipped.centred_steps == 2
+    path = tmp_path / "mine.yaml"
+    path.write_text("gain_per_s: 4.5\n")
+    assert EBVSPolicyConfig.from_yaml(path).gain_per_s == 4.5
+    assert EBVSPolicyConfig.from_yaml(str(path)).gain_per_s == 4.5
+
+
+def test_the_reach_starts_with_no_time_lost():
+    """Found, then unseen for one step: 0.02 s lost of the 0.4 s allowed, still reaching."""
+    policy = reaching(EBVSPolicyConfig())
+    act(policy, features())
+    assert policy.phase() == Phase.REACH
+
+
 def test_an_object_lost_after_the_align_is_aligned_again():
     """Aligned, then lost for longer than lost_after_s: explored again, found, centred: it
     aligns again before it descends (the alignment belonged to the object it lost)."""
@@ -607,6 +623,8 @@ def test_the_carry_holds_and_places_when_over_the_target():
             np.testing.assert_allclose(carry[:4], [1.0, 0.0, 0.0, 0.0], atol=1e-6)
             again = act(policy, place(0.17, target_x_m))  # a step in the carry itself
             np.testing.assert_array_equal(again, carry)
+            act(policy, place(0.17, 0.0))  # arrived: placing from the same step
+            assert policy.phase() == Phase.PLACE
             continue
         # Placing: down at the descent's speed while the object's bottom (the cups less their
         # attach height) is 11 cm up; at the attach height it touches: let go and rise, back
@@ -721,6 +739,113 @@ def test_the_v1_descent_centres_on_a_near_goal_estimate_only(offset_mm, gain, ce
         np.testing.assert_allclose(action[:2], [0.012 / 0.15, -0.006 / 0.15], rtol=1e-3)
     else:
         np.testing.assert_allclose(action[:2], 0.0, atol=1e-9)
+
+
+def test_a_dict_observation_is_read_by_its_features_entry():
+    """obs_mode "dict": the features under "features" (the surfaces beside them unread) act
+    as the vector does, to the bit; float32 or float64 features alike."""
+    features_space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    space = spaces.Dict({"features": features_space, "surfaces": spaces.Box(0, 255, (3, 4, 4))})
+    actions = spaces.Box(-1, 1, (5,), np.float32)
+    on_dict = EBVSPolicy(space, actions, None, GEOMETRY, LAYOUT)
+    on_vector = EBVSPolicy(features_space, actions, None, GEOMETRY, LAYOUT)
+    assert on_dict.observation_space is space and on_dict.action_space is actions
+    vec = seen(
+        (200.0, 150.0), contiguity=4, corners=[(190.0, 140.0), (210.0, 140.0), (200.0, 160.0)]
+    )
+    for _ in range(3):
+        a, _ = on_dict.predict({"features": vec, "surfaces": np.zeros((3, 4, 4))})
+        b, _ = on_vector.predict(vec.astype(np.float64))
+        assert a.dtype == np.float32 and a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize(
+    ("space", "says"),
+    [
+        (
+            spaces.Dict({"surfaces": spaces.Box(0, 255, (3, 4, 4))}),
+            r"^EBVSPolicy needs the 'features' observation \(obs_mode 'features' or 'dict'\)$",
+        ),
+        (spaces.Box(0, 255, (LAYOUT.size,), np.uint8), r"needs obs_mode 'features' or 'dict'"),
+        (
+            spaces.Box(-1, 1, (LAYOUT.size + 1,), np.float32),
+            r"^features of size 43 fit no v0 layout \(a v1 env's carry the goal, motion and "
+            r"search blocks too\): for an env, use EBVSPolicy.from_env\(env\), which takes the "
+            r"layout, the geometry and its config from the env$",
+        ),
+    ],
+)
+def test_an_observation_it_cannot_read_is_refused_by_name(space, says):
+    with pytest.raises(ValueError, match=says):
+        EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), None, GEOMETRY)
+
+
+def test_an_action_space_of_other_axes_is_refused_by_name():
+    space = spaces.Box(-np.inf, np.inf, (LAYOUT.size,), np.float32)
+    says = (
+        r"^action space \(7,\) does not match the free axes \('vx', 'vy', 'vz', 'wz'\) plus "
+        r"suction$"
+    )
+    with pytest.raises(ValueError, match=says):
+        EBVSPolicy(space, spaces.Box(-1, 1, (7,), np.float32), None, GEOMETRY, LAYOUT)
+
+
+def test_the_sweep_passes_the_border_by_the_configs_margin():
+    targets = []
+    for past in (0.0, 0.1):
+        policy = make_policy(EBVSPolicyConfig(sweep_past_border_m=past))
+        act(policy, features())
+        targets.append(policy.explore_target())
+    assert np.linalg.norm(targets[1] - targets[0]) > 0.05
+
+
+def test_the_explore_target_is_only_the_explores():
+    policy = make_policy()
+    assert policy.explore_target() is None  # no observation yet
+    act(policy, features())
+    assert policy.explore_target() is not None
+    act(policy, seen(DESIRED, contiguity=4, corners=TRIANGLE))
+    assert policy.phase() == Phase.REACH and policy.explore_target() is None
+
+
+def test_the_place_slows_in_its_zones_and_lets_go_where_it_stalls():
+    """The object's bottom 2 cm over the table: the approach speed; 5 mm: the contact speed,
+    and where the cups then move less than a quarter of that speed's step (50 um in 0.02 s),
+    it touches: release. Moving 0.2 mm a step it goes on."""
+    layout = FeatureLayout(8, goal=True, place_target=True)
+    space = spaces.Box(-1, 1, (layout.size,), np.float32)
+
+    def placing(height_m):
+        vec = np.zeros(layout.size, np.float32)
+        held = {"cup1_contact": 1.0, "cup2_contact": 1.0, "attached": 1.0, "suction": 1.0}
+        vec[: LAYOUT.size] = cups_at(height_m, **held)
+        return vec
+
+    policy = EBVSPolicy(space, spaces.Box(-1, 1, (5,), np.float32), None, GEOMETRY, layout)
+    policy.predict(placing(0.3)[None])
+    policy._states[0].phase = Phase.DESCEND
+    act(policy, placing(0.06))  # attached at 6 cm
+    policy._states[0].phase = Phase.PLACE
+    assert act(policy, placing(0.08))[2] == pytest.approx(0.3)  # 0.03 m/s of 0.1
+    act(policy, placing(0.08))  # held up above the contact zone: no stall test there
+    assert policy.phase() == Phase.PLACE
+    assert act(policy, placing(0.065))[2] == pytest.approx(0.1)  # 0.01 m/s
+    assert act(policy, placing(0.0648))[2] == pytest.approx(0.1)  # 0.2 mm on: still placing
+    assert policy.phase() == Phase.PLACE
+    released = act(policy, placing(0.06478))  # 20 um: stalled on the table
+    assert policy.phase() == Phase.RELEASE and released[4] == -1.0
+
+
+def test_from_env_builds_on_dict_envs_with_the_given_config_and_refuses_others(make_env):
+    config = EBVSPolicyConfig(gain_per_s=5.0)
+    policy = EBVSPolicy.from_env(make_env("ebvs_gym/EBVSReach-v1", obs_mode="dict"), config)
+    assert policy.config is config
+    says = (
+        r"^EBVSPolicy reads the 'features' observation: make the env with "
+        r"obs_mode='features' or 'dict', not None$"
+    )
+    with pytest.raises(ValueError, match=says):
+        EBVSPolicy.from_env(make_env("CartPole-v1"))
 
 
 def test_from_env_acts_as_ebvs_eval_does_on_pick_v1(make_env):
