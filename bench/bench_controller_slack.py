@@ -50,7 +50,6 @@ from ebvs_gym.perception.polygon import circumcentre
 SHAPES = ("triangle", "rectangle", "pentagon")
 TOP_SEARCH_M = 0.03  # the fits look for the top this far about the nominal height
 MIN_SAMPLES = 5  # a fit needs this many views
-LOOK_THEN_MOVE_REACH_M = 0.1  # its descent follows the goal from this far (the cups' 6 cm)
 
 
 @dataclass
@@ -90,8 +89,9 @@ def run_episode(
             episode.phases[policy.phase().name] += 1
         obs, _, terminated, truncated, info = env.step(action)
         corners = unwrapped.perception.corners
-        centre = circumcentre(corners, CIRCLE_RESIDUAL_PX)
-        if episode.attach_s is None and centre is not None:
+        attached = episode.attach_s is not None
+        centre = None if attached else circumcentre(corners, CIRCLE_RESIDUAL_PX)
+        if centre is not None:
             rotation, optical_centre = scene.camera_pose()
             f, cx, cy = scene.intrinsics
             ray = rotation @ np.array([(centre[0] - cx) / f, (centre[1] - cy) / f, 1.0])
@@ -192,9 +192,7 @@ def controller_settings(args: argparse.Namespace, env: gym.Env) -> EBVSPolicyCon
             reach_lowering_floor_m=args.floor,
         )
     if args.look_then_move:
-        config = replace(
-            config, servo_point="image_centre", descend_centring_within_m=LOOK_THEN_MOVE_REACH_M
-        )
+        config = replace(config, servo_point="image_centre")
     return config
 
 
