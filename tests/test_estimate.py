@@ -18,7 +18,6 @@ from ebvs_gym.envs.estimate import (
 )
 from ebvs_gym.envs.features import GOAL, TARGET
 from ebvs_gym.perception import PerceptionFeatures
-from ebvs_gym.perception.polygon import rotation_to_far_corner
 
 FOCAL_PX, DEPTH_M = 250.0, 0.4  # 1 px at the object: 1.6 mm
 P_CC = np.array([131.0, 62.0])  # off the image centre, x and y apart
@@ -118,13 +117,17 @@ def test_the_estimate_stays_put_in_the_world_as_the_camera_moves_and_turns():
 
 
 def test_the_turn_is_the_far_corners_and_wraps_to_a_half_turn():
+    """The corners lie on one circle, so all are far: the cup axis (at 0.2 rad in the image)
+    reaches the nearest corner direction (0, 40 or 100 degrees, each mod a half turn) by a
+    camera turn of -0.2 rad (worked by hand). A quarter turn of the camera on, the same world
+    direction is a turn of -0.2 + pi/2."""
     est = estimator()
     goal = update(est, CORNERS)
-    theta = rotation_to_far_corner(np.array(CORNERS), np.array(CENTRE), 0.2, 0.85)
-    assert goal.rotation_rad == pytest.approx(theta, abs=1e-9)
-    turned = update(est, None, yaw=YAW + math.pi / 2)  # a quarter turn on: -pi/2 <= r < pi/2
-    want = (theta + math.pi / 2 + math.pi / 2) % math.pi - math.pi / 2
-    assert turned.rotation_rad == pytest.approx(want, abs=1e-9)
+    assert goal.rotation_rad == pytest.approx(-0.2, abs=1e-9)
+    turned = update(est, None, yaw=YAW + math.pi / 2)
+    assert turned.rotation_rad == pytest.approx(-0.2 + math.pi / 2, abs=1e-9)
+    turned = update(est, None, yaw=YAW + math.pi)  # a half turn on: the same, mod a half turn
+    assert turned.rotation_rad == pytest.approx(-0.2, abs=1e-9)
     assert -math.pi / 2 <= turned.rotation_rad < math.pi / 2
 
 
